@@ -1,0 +1,87 @@
+cmake_minimum_required(VERSION 3.10)
+project(uav_dqn)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp roslib std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
+  tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
+find_package(octomap REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_message_files(FILES
+  Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg)
+add_service_files(FILES ResetEpisode.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
+
+catkin_package(
+  INCLUDE_DIRS src
+  LIBRARIES uav_dqn_sim uav_dqn_reward
+  CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs message_runtime
+  DEPENDS OCTOMAP)
+
+include_directories(src ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+
+# ---- ROS-free cores ----------------------------------------------------------------------------
+add_library(uav_dqn_sim
+  src/sim/world.cpp src/sim/voxel_mesh.cpp src/sim/renderer.cpp src/sim/collision.cpp
+  src/sim/action_model.cpp src/sim/simulator.cpp)
+target_link_libraries(uav_dqn_sim ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
+
+add_library(uav_dqn_reward src/reward/reward.cpp)
+
+# ---- ROS wrappers and nodes --------------------------------------------------------------------
+add_library(uav_dqn_ros src/common/params.cpp src/sim/sim_ros.cpp src/reward/reward_ros.cpp)
+target_link_libraries(uav_dqn_ros uav_dqn_sim uav_dqn_reward ${catkin_LIBRARIES})
+add_dependencies(uav_dqn_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+
+add_executable(sim_node src/sim/sim_node.cpp)
+add_executable(reward_node src/reward/reward_node.cpp)
+add_executable(scripted_actor src/tools/scripted_actor.cpp)
+add_executable(world_tool src/tools/world_tool.cpp)
+foreach(node sim_node reward_node scripted_actor)
+  target_link_libraries(${node} uav_dqn_ros ${catkin_LIBRARIES})
+  add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+endforeach()
+target_link_libraries(world_tool uav_dqn_sim)
+
+# ---- Benchmarks (print figures; not tests) ------------------------------------------------------
+add_executable(render_bench bench/render_bench.cpp)
+target_link_libraries(render_bench uav_dqn_sim)
+
+# ---- Install -----------------------------------------------------------------------------------
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS sim_node reward_node scripted_actor world_tool render_bench
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---- Tests -------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catkin_add_gtest(test_world test/test_world.cpp)
+  target_link_libraries(test_world uav_dqn_sim)
+  catkin_add_gtest(test_render test/test_render.cpp)
+  target_link_libraries(test_render uav_dqn_sim)
+  catkin_add_gtest(test_collision test/test_collision.cpp)
+  target_link_libraries(test_collision uav_dqn_sim)
+  catkin_add_gtest(test_reward test/test_reward.cpp)
+  target_link_libraries(test_reward uav_dqn_reward)
+
+  add_rostest_gtest(test_sim_pipeline test/sim_pipeline.test test/test_sim_pipeline.cpp)
+  target_link_libraries(test_sim_pipeline ${catkin_LIBRARIES})
+  add_dependencies(test_sim_pipeline sim_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  add_rostest_gtest(test_reward_node test/reward_node.test test/test_reward_node.cpp)
+  target_link_libraries(test_reward_node ${catkin_LIBRARIES})
+  add_dependencies(test_reward_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

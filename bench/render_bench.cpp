@@ -1,0 +1,94 @@
+// Render benchmark: frames per second of the project's renderer and of OctoMap's castRay over the
+// same poses in each embedded world, at 103x103 and 320x180, on one core.
+// Usage: rosrun uav_dqn render_bench [worlds_dir]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sim/simulator.h"
+
+using namespace uav_dqn::sim;
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+// Free camera poses: the world's starts and random steps of a flight from them.
+std::vector<Eigen::Isometry3d> poses(Simulator& sim, int n) {
+  std::vector<Eigen::Isometry3d> out;
+  std::mt19937 rng(7);
+  while (static_cast<int>(out.size()) < n) {
+    sim.reset(-1);
+    for (int s = 0; s < 40 && static_cast<int>(out.size()) < n; ++s) {
+      if (sim.step(std::uniform_int_distribution<int>(0, sim.config().actions.size() - 1)(rng)).collision) break;
+      out.push_back(sim.opticalPose());
+    }
+  }
+  return out;
+}
+
+double rendererFps(const Renderer& r, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam, double min_s) {
+  std::vector<float> depth(cam.width * cam.height);
+  std::vector<uint8_t> rgb(cam.width * cam.height * 3);
+  size_t frames = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  do {
+    for (const auto& p : ps) r.render(p, cam, depth.data(), rgb.data());
+    frames += ps.size();
+  } while (seconds(t0) < min_s);
+  return frames / seconds(t0);
+}
+
+double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam,
+                  size_t max_poses) {
+  const auto t0 = std::chrono::steady_clock::now();
+  size_t frames = 0;
+  octomap::point3d end;
+  volatile float sink = 0;
+  for (size_t i = 0; i < std::min(max_poses, ps.size()); ++i) {
+    const Eigen::Vector3d o = ps[i].translation();
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const Eigen::Vector3d d =
+            ps[i].linear() * Eigen::Vector3d((x - cam.cx()) / cam.fx(), (y - cam.cy()) / cam.fy(), 1.0);
+        if (tree.castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end, true,
+                         cam.max_range_m))
+          sink = sink + end.x();
+      }
+    ++frames;
+  }
+  return frames / seconds(t0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string dir = argc > 1 ? argv[1] : std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
+  double fps103_sum = 0, fps320_sum = 0, cast_sum = 0;
+  int worlds = 0;
+  for (const std::string name : {"long_corridor", "compact_living_room"}) {
+    SimConfig cfg;
+    Simulator sim(loadWorld(name, dir), cfg);
+    const auto ps = poses(sim, 200);
+    const Renderer renderer(std::make_shared<VoxelMesh>(sim.mesh()));
+    CameraModel small = cfg.camera;  // 103 x 103, 80 deg
+    CameraModel pedra = small;
+    pedra.width = 320, pedra.height = 180;
+    const double f103 = rendererFps(renderer, ps, small, 2.0);
+    const double f320 = rendererFps(renderer, ps, pedra, 2.0);
+    const double c103 = castRayFps(*sim.world().tree, ps, small, 60);
+    std::printf("%-20s rects=%zu renderer: %8.0f fps at 103x103, %7.0f fps at 320x180; castRay: %6.1f fps at "
+                "103x103; ratio %.0fx\n",
+                name.c_str(), sim.mesh().rects.size(), f103, f320, c103, f103 / c103);
+    fps103_sum += f103, fps320_sum += f320, cast_sum += c103;
+    ++worlds;
+  }
+  std::printf("render_bench: fps_103=%.0f fps_320=%.0f castray_fps_103=%.1f ratio=%.1f\n", fps103_sum / worlds,
+              fps320_sum / worlds, cast_sum / worlds, fps103_sum / cast_sum);
+  return 0;
+}

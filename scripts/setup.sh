@@ -1,0 +1,39 @@
+#!/bin/bash
+# Installs every Debian package uav_dqn needs (if missing) and builds the catkin workspace.
+# Idempotent: when nothing is missing it only runs an incremental build.
+# Usage (as root on Debian 12): bash scripts/setup.sh
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+PACKAGES=(
+  build-essential cmake git pkg-config
+  ros-core-dev catkin python3-rostest python3-rosbag rosbash python3-roslaunch
+  librosbag-dev libtf2-ros-dev libtf2-eigen-dev libcv-bridge-dev libimage-transport-dev
+  libnodelet-dev libtopic-tools-dev topic-tools rviz catkin-lint
+  libtorch-dev libopenblas0-openmp python3-torch
+  liboctomap-dev octomap-tools libbullet-dev libopencv-dev libeigen3-dev libembree-dev
+  libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb xauth
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[setup] installing: ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then echo "[setup] error: run as root to install packages" >&2; exit 1; fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The workspace: catkin_ws/src/uav_dqn -> ../.. (the repository root).
+mkdir -p "$ROOT/catkin_ws/src"
+[ -L "$ROOT/catkin_ws/src/uav_dqn" ] || ln -sfn ../.. "$ROOT/catkin_ws/src/uav_dqn"
+
+cd "$ROOT/catkin_ws"
+JOBS="${UAV_DQN_JOBS:-$(nproc)}"
+catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -j"$JOBS" "$@" >build.log 2>&1 || {
+  tail -n 60 build.log >&2; echo "[setup] error: build failed, see catkin_ws/build.log" >&2; exit 1; }
+echo "[setup] workspace built: source $ROOT/catkin_ws/devel/setup.bash"

@@ -1,0 +1,146 @@
+#include "sim/simulator.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace uav_dqn::sim {
+
+void SimConfig::validate() const {
+  camera.validate();
+  actions.validate();
+  if (!(body_radius_m > 0.0 && body_radius_m < 5.0))
+    throw std::invalid_argument("body_radius_m must be in (0, 5), got " + std::to_string(body_radius_m));
+  if (!(step_duration_s > 0.0 && step_duration_s <= 10.0))
+    throw std::invalid_argument("step_duration_s must be in (0, 10], got " + std::to_string(step_duration_s));
+  if (!camera_offset_m.allFinite()) throw std::invalid_argument("camera_offset_m must be finite");
+  if (generated_starts < 1) throw std::invalid_argument("generated_starts must be >= 1");
+}
+
+Simulator::Simulator(World world, SimConfig config)
+    : world_(std::move(world)), config_(std::move(config)), rng_(config_.seed) {
+  config_.validate();
+  if (!world_.tree) throw WorldError("simulator: world '" + world_.name + "' has no OctoMap");
+  mesh_ = std::make_shared<VoxelMesh>(VoxelMesh::build(*world_.tree));
+  renderer_ = std::make_unique<Renderer>(mesh_);
+  collision_ = std::make_unique<CollisionWorld>(*mesh_, config_.body_radius_m);
+
+  starts_ = world_.starts;
+  for (size_t i = 0; i < starts_.size(); ++i)
+    if (collision_->blocked(starts_[i].position))
+      throw WorldError("world '" + world_.name + "': start " + std::to_string(i) + " at (" +
+                       std::to_string(starts_[i].position.x()) + ", " + std::to_string(starts_[i].position.y()) +
+                       ", " + std::to_string(starts_[i].position.z()) + ") is inside or touching an obstacle");
+  if (starts_.empty()) {
+    // Seeded free poses with clearance of three body radii.
+    std::mt19937_64 gen(config_.seed ^ 0x5eedull);
+    const Eigen::AlignedBox3d& b = world_.bounds;
+    const double clearance = 3.0 * config_.body_radius_m;
+    for (int tries = 0; tries < 200000 && static_cast<int>(starts_.size()) < config_.generated_starts; ++tries) {
+      Eigen::Vector3d p;
+      for (int a = 0; a < 3; ++a)
+        p[a] = std::uniform_real_distribution<double>(b.min()[a] + clearance, b.max()[a] - clearance)(gen);
+      bool free = !collision_->blocked(p);
+      for (int a = 0; a < 3 && free; ++a)
+        for (double s : {-1.0, 1.0}) free = free && !collision_->blocked(p + s * clearance * Eigen::Vector3d::Unit(a));
+      if (free) starts_.push_back({p, std::uniform_real_distribution<double>(-M_PI, M_PI)(gen)});
+    }
+    if (starts_.empty()) throw WorldError("world '" + world_.name + "': no free start pose found inside its bounds");
+  }
+  state_.position = starts_.front().position;
+  state_.yaw_rad = starts_.front().yaw_rad;
+}
+
+const DroneState& Simulator::reset(int start_index) {
+  if (start_index >= static_cast<int>(starts_.size()))
+    throw std::out_of_range("start_index " + std::to_string(start_index) + " is out of range: the world has " +
+                            std::to_string(starts_.size()) + " start poses");
+  if (start_index < 0)
+    start_index = static_cast<int>(std::uniform_int_distribution<size_t>(0, starts_.size() - 1)(rng_));
+  return resetTo(starts_[start_index]);
+}
+
+const DroneState& Simulator::resetTo(const StartPose& pose) {
+  if (!pose.position.allFinite() || !std::isfinite(pose.yaw_rad))
+    throw std::invalid_argument("reset pose is not finite");
+  if (!world_.bounds.contains(pose.position)) throw std::invalid_argument("reset pose lies outside the world's bounds");
+  if (collision_->blocked(pose.position)) throw std::invalid_argument("reset pose is inside or touching an obstacle");
+  const uint64_t tick = state_.tick + 1;
+  const uint32_t episode = state_.episode + 1;
+  state_ = DroneState{};
+  state_.position = pose.position;
+  state_.yaw_rad = std::remainder(pose.yaw_rad, 2.0 * M_PI);
+  state_.episode = episode;
+  state_.tick = tick;
+  return state_;
+}
+
+const DroneState& Simulator::step(int action) {
+  if (state_.episode == 0) throw std::logic_error("no episode: call reset before the first action");
+  const ActionModel::Motion m = config_.actions.apply(action, state_.yaw_rad);  // throws out_of_range
+  const Eigen::Vector3d from = state_.position;
+  Eigen::Vector3d to = from + m.displacement;
+  bool collided = false, outside = false;
+  // Leaving the bounds: stop where the motion crosses them.
+  double fraction = 1.0;
+  const Eigen::AlignedBox3d& b = world_.bounds;
+  for (int a = 0; a < 3; ++a) {
+    const double d = m.displacement[a];
+    if (to[a] > b.max()[a]) fraction = std::min(fraction, (b.max()[a] - from[a]) / d);
+    if (to[a] < b.min()[a]) fraction = std::min(fraction, (b.min()[a] - from[a]) / d);
+  }
+  if (fraction < 1.0) {
+    outside = true;
+    fraction = std::max(0.0, fraction);
+  }
+  const CollisionWorld::Sweep sweep = collision_->sweep(from, from + fraction * m.displacement);
+  if (sweep.hit) {
+    collided = true;
+    fraction *= sweep.fraction;
+  }
+  if (collided || outside) {
+    // Stop just short of the contact.
+    const double back = std::min(fraction, 0.01 / config_.actions.step_m);
+    fraction -= back;
+    to = from + fraction * m.displacement;
+  }
+  state_.position = to;
+  state_.yaw_rad = m.yaw_rad;
+  state_.step += 1;
+  state_.last_action = action;
+  state_.collision = collided || outside;
+  state_.out_of_bounds = outside;
+  state_.distance_m += (to - from).norm();
+  state_.tick += 1;
+  return state_;
+}
+
+Eigen::Isometry3d Simulator::basePose() const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = state_.position;
+  T.linear() = Eigen::AngleAxisd(state_.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+Eigen::Isometry3d Simulator::opticalInCameraLink() {
+  // REP 103: optical z forward = link x, optical x right = link -y, optical y down = link -z.
+  Eigen::Matrix3d R;
+  R << 0, 0, 1,
+      -1, 0, 0,
+      0, -1, 0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  return T;
+}
+
+Eigen::Isometry3d Simulator::opticalPose() const {
+  Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+  link.translation() = config_.camera_offset_m;
+  return basePose() * link * opticalInCameraLink();
+}
+
+void Simulator::render(float* depth, uint8_t* rgb, PixelHit* hits) const {
+  renderer_->render(opticalPose(), config_.camera, depth, rgb, hits);
+}
+
+}  // namespace uav_dqn::sim

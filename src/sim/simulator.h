@@ -1,0 +1,80 @@
+// The simulator's core, free of ROS: a world, the drone's state, the action model, collision and
+// the camera. Lock-step: step() moves the drone for one action; render() draws what it sees.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "sim/action_model.h"
+#include "sim/collision.h"
+#include "sim/renderer.h"
+#include "sim/world.h"
+
+namespace uav_dqn::sim {
+
+struct SimConfig {
+  CameraModel camera;
+  ActionModel actions;
+  double body_radius_m = 0.2;
+  double step_duration_s = 0.1;  // sim time per step (and per reset)
+  Eigen::Vector3d camera_offset_m{0.1, 0.0, 0.0};  // camera_link in base_link
+  uint64_t seed = 0;
+  int generated_starts = 8;  // start poses sampled for worlds that have none (OctoMap files)
+
+  void validate() const;  // throws std::invalid_argument naming the bad parameter
+};
+
+struct DroneState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  uint32_t episode = 0;  // 0 until the first reset
+  uint32_t step = 0;
+  int last_action = -1;
+  bool collision = false;
+  bool out_of_bounds = false;
+  double distance_m = 0.0;  // flown since the reset
+  uint64_t tick = 0;        // steps and resets since construction; sim time = (1 + tick) * step_duration_s
+};
+
+class Simulator {
+ public:
+  Simulator(World world, SimConfig config);  // throws WorldError / std::invalid_argument
+
+  // Starts a new episode at start pose `start_index` of the world, or one picked by the seeded
+  // generator when it is negative. Throws std::out_of_range for a bad index.
+  const DroneState& reset(int start_index = -1);
+  // Starts a new episode at the given pose; throws std::invalid_argument (state unchanged) when the
+  // pose is outside the bounds or the body there touches the world.
+  const DroneState& resetTo(const StartPose& pose);
+  // One action. Throws std::out_of_range (state unchanged) for an index out of range, and
+  // std::logic_error before the first reset. After a collision the drone stays at the contact.
+  const DroneState& step(int action);
+
+  void render(float* depth, uint8_t* rgb, PixelHit* hits = nullptr) const;
+
+  const DroneState& state() const { return state_; }
+  double simTime() const { return (1.0 + static_cast<double>(state_.tick)) * config_.step_duration_s; }
+  Eigen::Isometry3d basePose() const;     // base_link in the world
+  Eigen::Isometry3d opticalPose() const;  // camera_optical_frame in the world
+  static Eigen::Isometry3d opticalInCameraLink();
+  const World& world() const { return world_; }
+  const std::vector<StartPose>& starts() const { return starts_; }
+  const SimConfig& config() const { return config_; }
+  const VoxelMesh& mesh() const { return *mesh_; }
+  const CollisionWorld& collision() const { return *collision_; }
+
+ private:
+  World world_;
+  SimConfig config_;
+  std::shared_ptr<const VoxelMesh> mesh_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<CollisionWorld> collision_;
+  std::vector<StartPose> starts_;
+  std::mt19937_64 rng_;
+  DroneState state_;
+};
+
+}  // namespace uav_dqn::sim
