@@ -28,6 +28,7 @@ catkin_package(
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs message_runtime
   DEPENDS OCTOMAP)
 
+add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include_directories(src ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 
 # ---- ROS-free cores ----------------------------------------------------------------------------
@@ -68,15 +69,15 @@ install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DE
 # ---- Tests -------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catkin_add_gtest(test_world test/test_world.cpp)
-  target_link_libraries(test_world uav_dqn_sim)
-  catkin_add_gtest(test_render test/test_render.cpp)
-  target_link_libraries(test_render uav_dqn_sim)
-  catkin_add_gtest(test_collision test/test_collision.cpp)
-  target_link_libraries(test_collision uav_dqn_sim)
-  catkin_add_gtest(test_reward test/test_reward.cpp)
-  target_link_libraries(test_reward uav_dqn_reward)
+  # Core unit tests (no roscore): gtest with its main.
+  function(uav_dqn_core_test name library)
+    catkin_add_gtest(${name} test/${name}.cpp)
+    target_link_libraries(${name} ${library} gtest_main)
+  endfunction()
+  uav_dqn_core_test(test_world uav_dqn_sim)
+  uav_dqn_core_test(test_render uav_dqn_sim)
+  uav_dqn_core_test(test_collision uav_dqn_sim)
+  uav_dqn_core_test(test_reward uav_dqn_reward)
 
   add_rostest_gtest(test_sim_pipeline test/sim_pipeline.test test/test_sim_pipeline.cpp)
   target_link_libraries(test_sim_pipeline ${catkin_LIBRARIES})

@@ -28,12 +28,22 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The workspace: catkin_ws/src/uav_dqn -> ../.. (the repository root).
-mkdir -p "$ROOT/catkin_ws/src"
-[ -L "$ROOT/catkin_ws/src/uav_dqn" ] || ln -sfn ../.. "$ROOT/catkin_ws/src/uav_dqn"
+# The workspace: catkin_ws/src/uav_dqn mirrors the repository root with one symlink per top-level
+# entry (../../../ENTRY), never a link to the root itself: roslaunch and rostest search a package's
+# tree following links, and a link back to the root would be an endless loop for them.
+PKG="$ROOT/catkin_ws/src/uav_dqn"
+[ -L "$PKG" ] && rm -f "$PKG"
+mkdir -p "$PKG"
+for entry in "$ROOT"/* "$ROOT"/.ci; do
+  name="$(basename "$entry")"
+  [ -e "$entry" ] && [ "$name" != catkin_ws ] && [ ! -e "$PKG/$name" ] && ln -s "../../../$name" "$PKG/$name"
+done
+for link in "$PKG"/*; do [ -e "$link" ] || rm -f "$link"; done  # entries that are gone
 
+# ROS 1 from Debian runs on /usr/bin/python3 (a pyenv python3 earlier on PATH lacks rospkg).
+export PATH="/usr/bin:$PATH"
 cd "$ROOT/catkin_ws"
 JOBS="${UAV_DQN_JOBS:-$(nproc)}"
-catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -j"$JOBS" "$@" >build.log 2>&1 || {
+catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -j"$JOBS" "$@" >build.log 2>&1 || {
   tail -n 60 build.log >&2; echo "[setup] error: build failed, see catkin_ws/build.log" >&2; exit 1; }
 echo "[setup] workspace built: source $ROOT/catkin_ws/devel/setup.bash"

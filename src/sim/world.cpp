@@ -388,6 +388,15 @@ World loadOctomapFile(const std::string& path, double margin_m) {
   if (ext == ".ot") {
     abstract.reset(octomap::AbstractOcTree::read(path));
     if (!abstract) throw WorldError(path + ": corrupt or unsupported .ot file (OctoMap could not read it)");
+    // OctoMap stops quietly at the end of a truncated file: compare with the header's node count.
+    std::ifstream in(path);
+    std::string line;
+    size_t declared = 0;
+    while (std::getline(in, line) && line != "data")
+      if (line.rfind("size ", 0) == 0) declared = std::strtoull(line.c_str() + 5, nullptr, 10);
+    if (declared != abstract->size())
+      throw WorldError(path + ": corrupt .ot file: the header declares " + std::to_string(declared) +
+                       " nodes, the data holds " + std::to_string(abstract->size()));
   } else if (ext == ".bt") {
     auto t = std::make_unique<octomap::OcTree>(0.1);
     if (!t->readBinary(path) || t->size() == 0)

@@ -1,0 +1,4 @@
+# The paper's depth reward (Eqs. 9-13). The window size comes with the camera preset.
+thresh_m: 20.0          # depth clip, metres; NaN (nothing hit) counts as thresh
+trim_fraction: 0.1      # lambda: fraction dropped at each end of the sorted window
+crash_threshold: 0.07   # normalised D_new below which the drone has crashed (reward -1)

@@ -1,0 +1,21 @@
+<!-- Flies a fixed action sequence through the simulator and prints what the drone sees and earns.
+     roslaunch uav_dqn fly.launch steps:=200 -->
+<launch>
+  <arg name="world" default="long_corridor"/>
+  <arg name="camera" default="small"/>
+  <arg name="steps" default="80"/>
+  <arg name="actions" default="[12, 12, 12, 11, 12, 13, 12, 7, 12, 17]" doc="cycled action indices"/>
+  <arg name="start_index" default="0" doc="start pose of the world, -1 for seeded random"/>
+  <arg name="rviz" default="false"/>
+
+  <include file="$(find uav_dqn)/launch/sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+  </include>
+  <node ns="uav0" pkg="uav_dqn" type="scripted_actor" name="actor" output="screen" required="true">
+    <rosparam param="actions" subst_value="true">$(arg actions)</rosparam>
+    <param name="steps" value="$(arg steps)"/>
+    <param name="start_index" value="$(arg start_index)"/>
+  </node>
+</launch>

@@ -1,0 +1,28 @@
+<!-- The simulator and the reward node of one agent, in its own namespace.
+     roslaunch uav_dqn sim.launch world:=compact_living_room rviz:=true -->
+<launch>
+  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="camera" default="small" doc="camera preset in config/camera: small (103x103) or pedra (320x180)"/>
+  <arg name="ns" default="uav0" doc="the agent's namespace"/>
+  <arg name="seed" default="0"/>
+  <arg name="publish_clock" default="true" doc="only one sim of a ROS graph may publish /clock"/>
+  <arg name="save_octomap" default="" doc="if set, the world is also saved as this .ot file"/>
+  <arg name="rviz" default="false"/>
+  <arg name="use_sim_time" default="true"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <group ns="$(arg ns)">
+    <node pkg="uav_dqn" type="sim_node" name="sim" output="screen" required="true">
+      <rosparam command="load" file="$(find uav_dqn)/config/sim.yaml"/>
+      <rosparam command="load" file="$(find uav_dqn)/config/camera/$(arg camera).yaml" ns="/$(arg ns)"/>
+      <param name="world" value="$(arg world)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="publish_clock" value="$(arg publish_clock)"/>
+      <param name="save_octomap" value="$(arg save_octomap)"/>
+    </node>
+    <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
+      <rosparam command="load" file="$(find uav_dqn)/config/reward.yaml"/>
+    </node>
+  </group>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav_dqn)/rviz/uav_dqn.rviz"/>
+</launch>

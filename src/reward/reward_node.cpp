@@ -1,0 +1,16 @@
+// The reward node: see reward/reward_ros.h.
+#include <ros/ros.h>
+
+#include "reward/reward_ros.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "reward");
+  try {
+    uav_dqn::RewardRos node(ros::NodeHandle(), ros::NodeHandle("~"));
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("reward: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,65 @@
+#include "reward/reward_ros.h"
+
+#include <sensor_msgs/image_encodings.h>
+
+#include "common/params.h"
+#include "uav_dqn/StepReward.h"
+
+namespace uav_dqn {
+
+RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
+  const Params p(pnh);
+  reward::RewardConfig c;
+  c.thresh_m = p.number("thresh_m", c.thresh_m, 1e-3, 1e4);
+  c.window_width_px = p.integer("window_width_px", c.window_width_px, 1, 8192);
+  c.window_height_px = p.integer("window_height_px", c.window_height_px, 1, 8192);
+  c.trim_fraction = p.number("trim_fraction", c.trim_fraction, 0.0, 0.499);
+  c.crash_threshold = p.number("crash_threshold", c.crash_threshold, 0.0, 1.0);
+  c.crash_reward = StepReward::CRASH_REWARD;
+  reward_ = std::make_unique<reward::DepthReward>(c);
+
+  reward_pub_ = nh.advertise<StepReward>("reward", 10);
+  const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+  depth_sub_.subscribe(nh, "camera/depth/image_raw", 5, hints);
+  step_sub_.subscribe(nh, "step_info", 5, hints);
+  sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>>(depth_sub_, step_sub_, 10);
+  sync_->registerCallback(&RewardRos::onStep, this);
+  ROS_INFO("reward: thresh %.2f m, window %dx%d px, lambda %.3f, crash below %.3f", c.thresh_m, c.window_width_px,
+           c.window_height_px, c.trim_fraction, c.crash_threshold);
+}
+
+std::string RewardRos::checkImage(const sensor_msgs::Image& image, const reward::RewardConfig& config) {
+  if (image.encoding != sensor_msgs::image_encodings::TYPE_32FC1)
+    return "encoding '" + image.encoding + "' is not 32FC1 (depth in metres, REP 118)";
+  if (image.is_bigendian != (__BYTE_ORDER__ == __ORDER_BIG_ENDIAN__)) return "byte order differs from this host's";
+  if (image.step < image.width * 4 || image.step % 4 != 0) return "row step " + std::to_string(image.step) + " is invalid";
+  if (image.data.size() < static_cast<size_t>(image.step) * image.height)
+    return "data holds " + std::to_string(image.data.size()) + " bytes, fewer than step x height";
+  if (static_cast<int>(image.width) < config.window_width_px || static_cast<int>(image.height) < config.window_height_px)
+    return "size " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+           " is smaller than the reward window " + std::to_string(config.window_width_px) + "x" +
+           std::to_string(config.window_height_px);
+  return {};
+}
+
+void RewardRos::onStep(const sensor_msgs::Image::ConstPtr& depth, const StepInfo::ConstPtr& info) {
+  const std::string problem = checkImage(*depth, reward_->config());
+  if (!problem.empty()) {
+    ROS_ERROR_THROTTLE(1.0, "reward: skipping depth image of episode %u step %u: %s", info->episode, info->step,
+                       problem.c_str());
+    return;
+  }
+  const reward::RewardResult r = reward_->compute(reinterpret_cast<const float*>(depth->data.data()), depth->width,
+                                                  depth->height, depth->step / 4);
+  StepReward msg;
+  msg.header = depth->header;
+  msg.episode = info->episode;
+  msg.step = info->step;
+  msg.depth_score = static_cast<float>(r.depth_score);
+  msg.crash = r.crash;
+  msg.collision = info->collision || info->out_of_bounds;
+  msg.reward = (r.crash || msg.collision) ? StepReward::CRASH_REWARD : static_cast<float>(r.reward);
+  reward_pub_.publish(msg);
+}
+
+}  // namespace uav_dqn

@@ -1,0 +1,34 @@
+// ROS wrapper of the depth reward: the depth image and the simulator's StepInfo of the same stamp
+// in, StepReward out. An image of the wrong encoding or size is reported and skipped.
+#pragma once
+
+#include <memory>
+
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include "reward/reward.h"
+#include "uav_dqn/StepInfo.h"
+
+namespace uav_dqn {
+
+class RewardRos {
+ public:
+  RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh);  // throws ParamError when misconfigured
+
+  // Checks an image against what the reward needs; returns what is wrong, or an empty string.
+  static std::string checkImage(const sensor_msgs::Image& image, const reward::RewardConfig& config);
+
+ private:
+  void onStep(const sensor_msgs::Image::ConstPtr& depth, const StepInfo::ConstPtr& info);
+
+  std::unique_ptr<reward::DepthReward> reward_;
+  ros::Publisher reward_pub_;
+  message_filters::Subscriber<sensor_msgs::Image> depth_sub_;
+  message_filters::Subscriber<StepInfo> step_sub_;
+  std::unique_ptr<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>> sync_;
+};
+
+}  // namespace uav_dqn

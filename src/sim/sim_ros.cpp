@@ -1,0 +1,313 @@
+#include "sim/sim_ros.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <nav_msgs/Odometry.h>
+#include <ros/package.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/image_encodings.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "common/params.h"
+#include "uav_dqn/StepInfo.h"
+
+namespace uav_dqn {
+namespace {
+
+geometry_msgs::Pose toPose(const Eigen::Isometry3d& T) {
+  geometry_msgs::Pose p;
+  p.position.x = T.translation().x(), p.position.y = T.translation().y(), p.position.z = T.translation().z();
+  const Eigen::Quaterniond q(T.linear());
+  p.orientation.x = q.x(), p.orientation.y = q.y(), p.orientation.z = q.z(), p.orientation.w = q.w();
+  return p;
+}
+
+geometry_msgs::TransformStamped toTransform(const Eigen::Isometry3d& T, const std::string& parent,
+                                            const std::string& child, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  const geometry_msgs::Pose p = toPose(T);
+  t.transform.translation.x = p.position.x, t.transform.translation.y = p.position.y;
+  t.transform.translation.z = p.position.z;
+  t.transform.rotation = p.orientation;
+  return t;
+}
+
+sensor_msgs::CameraInfo cameraInfo(const sim::CameraModel& c, const std::string& frame) {
+  sensor_msgs::CameraInfo info;
+  info.header.frame_id = frame;
+  info.width = c.width, info.height = c.height;
+  info.distortion_model = "plumb_bob";
+  info.D.assign(5, 0.0);
+  info.K = {c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1};
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info.P = {c.fx(), 0, c.cx(), 0, 0, c.fy(), c.cy(), 0, 0, 0, 1, 0};
+  return info;
+}
+
+std::string prefixed(const std::string& ns, const std::string& frame) {
+  std::string p = ns;
+  while (!p.empty() && p.front() == '/') p.erase(p.begin());
+  return p.empty() ? frame : p + "/" + frame;
+}
+
+}  // namespace
+
+SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
+  const Params p(pnh);
+  sim::SimConfig cfg;
+  cfg.camera.width = p.integer("camera/width_px", cfg.camera.width, 1, 4096);
+  cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, 4096);
+  cfg.camera.hfov_rad = p.number("camera/hfov_deg", 80.0, 1.0, 179.0) * M_PI / 180.0;
+  cfg.camera.max_range_m = p.number("camera/max_range_m", cfg.camera.max_range_m, 0.1, 1000.0);
+  cfg.actions.climb_deg = p.numbers("actions/climb_angles_deg", cfg.actions.climb_deg);
+  cfg.actions.yaw_deg = p.numbers("actions/yaw_angles_deg", cfg.actions.yaw_deg);
+  cfg.actions.step_m = p.number("actions/step_length_m", cfg.actions.step_m, 0.001, 10.0);
+  cfg.body_radius_m = p.number("body_radius_m", cfg.body_radius_m, 0.01, 5.0);
+  cfg.step_duration_s = p.number("step_duration_s", cfg.step_duration_s, 0.001, 10.0);
+  cfg.seed = static_cast<uint64_t>(p.integer("seed", 0, 0, std::numeric_limits<int>::max()));
+  const std::vector<double> offset = p.numbers("camera_offset_m", {0.1, 0.0, 0.0});
+  if (offset.size() != 3) throw ParamError("parameter " + p.fullName("camera_offset_m") + " must be [x, y, z]");
+  cfg.camera_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+  cfg.validate();
+
+  const std::string world = p.text("world", "long_corridor");
+  const std::string worlds_dir = p.text("worlds_dir", ros::package::getPath("uav_dqn") + "/config/worlds");
+  world_frame_ = p.text("world_frame", "map");
+  publish_clock_ = p.flag("publish_clock", true);
+  const std::string ns = p.text("frame_prefix", nh.getNamespace());
+  base_frame_ = prefixed(ns, "base_link");
+  camera_frame_ = prefixed(ns, "camera_link");
+  optical_frame_ = prefixed(ns, "camera_optical_frame");
+
+  const ros::WallTime t0 = ros::WallTime::now();
+  sim_ = std::make_unique<sim::Simulator>(sim::loadWorld(world, worlds_dir), cfg);
+  ROS_INFO("sim: world '%s' (%s): %zu face rectangles, %zu start poses, bounds [%.1f %.1f %.1f]..[%.1f %.1f %.1f] m, "
+           "camera %dx%d, %d actions; built in %.2f s",
+           sim_->world().name.c_str(), world.c_str(), sim_->mesh().rects.size(), sim_->starts().size(),
+           sim_->world().bounds.min().x(), sim_->world().bounds.min().y(), sim_->world().bounds.min().z(),
+           sim_->world().bounds.max().x(), sim_->world().bounds.max().y(), sim_->world().bounds.max().z(),
+           cfg.camera.width, cfg.camera.height, cfg.actions.size(), (ros::WallTime::now() - t0).toSec());
+  const std::string save = p.text("save_octomap", "");
+  if (!save.empty()) {
+    sim::saveOctree(*sim_->world().tree, save);
+    ROS_INFO("sim: world saved as %s", save.c_str());
+  }
+
+  rgb_info_ = cameraInfo(cfg.camera, optical_frame_);
+  depth_info_ = rgb_info_;
+  rgb_pub_ = it_.advertiseCamera("camera/rgb/image_raw", 2);
+  depth_pub_ = it_.advertiseCamera("camera/depth/image_raw", 2);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+  step_pub_ = nh_.advertise<StepInfo>("step_info", 10);
+  marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("world/markers", 1, true);
+  if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
+  reset_srv_ = nh_.advertiseService("reset", &SimRos::onReset, this);
+
+  publishStatic();
+  publishMarkers();
+  if (publish_clock_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(sim_->simTime());
+    clock_pub_.publish(clock);
+  }
+}
+
+void SimRos::publishStatic() {
+  Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+  link.translation() = sim_->config().camera_offset_m;
+  const ros::Time stamp(sim_->simTime());
+  static_tf_.sendTransform({toTransform(link, base_frame_, camera_frame_, stamp),
+                            toTransform(sim::Simulator::opticalInCameraLink(), camera_frame_, optical_frame_, stamp)});
+  // The drone's initial pose, so that rviz shows it before the first episode.
+  tf_.sendTransform(toTransform(sim_->basePose(), world_frame_, base_frame_, stamp));
+}
+
+void SimRos::publishMarkers() {
+  visualization_msgs::MarkerArray array;
+  const sim::VoxelMesh& mesh = sim_->mesh();
+  visualization_msgs::Marker cubes;
+  cubes.header.frame_id = world_frame_;
+  cubes.header.stamp = ros::Time(sim_->simTime());
+  cubes.ns = "world";
+  cubes.id = 0;
+  cubes.type = visualization_msgs::Marker::CUBE_LIST;
+  cubes.action = visualization_msgs::Marker::ADD;
+  cubes.pose.orientation.w = 1.0;
+  const double res = mesh.grid.resolution;
+  cubes.scale.x = cubes.scale.y = cubes.scale.z = res;
+  const auto voxels = mesh.surfaceVoxels();
+  const size_t stride = std::max<size_t>(1, voxels.size() / 2'000'000 + 1);  // keep the message bounded
+  const octomap::ColorOcTree& tree = *sim_->world().tree;
+  for (size_t i = 0; i < voxels.size(); i += stride) {
+    const Eigen::Vector3d c = mesh.voxelCenter(voxels[i]);
+    geometry_msgs::Point pt;
+    pt.x = c.x(), pt.y = c.y(), pt.z = c.z();
+    cubes.points.push_back(pt);
+    std_msgs::ColorRGBA col;
+    const octomap::ColorOcTreeNode* node = tree.search(mesh.grid.key(voxels[i]));
+    const auto rgb = node ? node->getColor() : octomap::ColorOcTreeNode::Color(200, 200, 200);
+    col.r = rgb.r / 255.f, col.g = rgb.g / 255.f, col.b = rgb.b / 255.f, col.a = 1.f;
+    cubes.colors.push_back(col);
+  }
+  array.markers.push_back(cubes);
+
+  visualization_msgs::Marker bounds = cubes;
+  bounds.ns = "bounds";
+  bounds.type = visualization_msgs::Marker::LINE_LIST;
+  bounds.points.clear();
+  bounds.colors.clear();
+  bounds.scale.x = 0.03;
+  bounds.color.r = 1.0, bounds.color.g = 0.6, bounds.color.a = 1.0;
+  const Eigen::AlignedBox3d& b = sim_->world().bounds;
+  for (int a = 0; a < 3; ++a)
+    for (int corner = 0; corner < 8; ++corner) {
+      if (corner & (1 << a)) continue;
+      Eigen::Vector3d p0, p1;
+      for (int k = 0; k < 3; ++k) p0[k] = (corner & (1 << k)) ? b.max()[k] : b.min()[k];
+      p1 = p0;
+      p1[a] = b.max()[a];
+      geometry_msgs::Point q0, q1;
+      q0.x = p0.x(), q0.y = p0.y(), q0.z = p0.z(), q1.x = p1.x(), q1.y = p1.y(), q1.z = p1.z();
+      bounds.points.push_back(q0);
+      bounds.points.push_back(q1);
+    }
+  array.markers.push_back(bounds);
+
+  for (size_t i = 0; i < sim_->starts().size(); ++i) {
+    visualization_msgs::Marker arrow = bounds;
+    arrow.ns = "starts";
+    arrow.id = static_cast<int>(i);
+    arrow.type = visualization_msgs::Marker::ARROW;
+    arrow.points.clear();
+    arrow.scale.x = 0.8, arrow.scale.y = 0.12, arrow.scale.z = 0.12;
+    arrow.color.r = 0.1, arrow.color.g = 0.9, arrow.color.b = 0.2, arrow.color.a = 1.0;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = sim_->starts()[i].position;
+    T.linear() = Eigen::AngleAxisd(sim_->starts()[i].yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    arrow.pose = toPose(T);
+    array.markers.push_back(arrow);
+  }
+  marker_pub_.publish(array);
+}
+
+void SimRos::onAction(const Action::ConstPtr& msg) {
+  const sim::DroneState& s = sim_->state();
+  if (s.episode == 0) {
+    ROS_ERROR_THROTTLE(1.0, "sim: action received before the first reset; call %s first",
+                       reset_srv_.getService().c_str());
+    return;
+  }
+  if (msg->episode != s.episode || msg->step != s.step) {
+    ROS_WARN_THROTTLE(1.0, "sim: ignoring a stale action for episode %u step %u (now at episode %u step %u)",
+                      msg->episode, msg->step, s.episode, s.step);
+    return;
+  }
+  const int n = sim_->config().actions.size();
+  if (msg->index >= n) {
+    ROS_ERROR("sim: action index %u is out of range [0, %d); the drone does not move", msg->index, n);
+    return;
+  }
+  const Eigen::Vector3d before = s.position;
+  sim_->step(msg->index);
+  last_displacement_ = sim_->state().position - before;
+  publishObservation();
+}
+
+bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
+  try {
+    if (req.use_pose) {
+      const auto& q = req.pose.orientation;
+      const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+      sim_->resetTo({Eigen::Vector3d(req.pose.position.x, req.pose.position.y, req.pose.position.z), yaw});
+    } else {
+      if (req.start_index < ResetEpisode::Request::RANDOM_START)
+        throw std::out_of_range("start_index " + std::to_string(req.start_index) + " is negative (use RANDOM_START = -1)");
+      sim_->reset(req.start_index);
+    }
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = e.what();
+    ROS_ERROR("sim: reset refused: %s", e.what());
+    return true;
+  }
+  last_displacement_.setZero();
+  res.success = true;
+  res.episode = sim_->state().episode;
+  res.header.stamp = ros::Time(sim_->simTime());
+  res.header.frame_id = world_frame_;
+  res.pose = toPose(sim_->basePose());
+  res.message = "episode " + std::to_string(res.episode) + " started";
+  publishObservation();
+  return true;
+}
+
+void SimRos::publishObservation() {
+  const sim::DroneState& s = sim_->state();
+  const ros::Time stamp(sim_->simTime());
+  const Eigen::Isometry3d base = sim_->basePose();
+
+  if (publish_clock_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    clock_pub_.publish(clock);
+  }
+  tf_.sendTransform(toTransform(base, world_frame_, base_frame_, stamp));
+
+  StepInfo info;
+  info.header.stamp = stamp;
+  info.header.frame_id = world_frame_;
+  info.episode = s.episode;
+  info.step = s.step;
+  info.action = s.step == 0 ? -1 : s.last_action;
+  info.collision = s.collision;
+  info.out_of_bounds = s.out_of_bounds;
+  info.distance_m = s.distance_m;
+  info.pose = toPose(base);
+  step_pub_.publish(info);
+
+  const bool want_depth = depth_pub_.getNumSubscribers() > 0, want_rgb = rgb_pub_.getNumSubscribers() > 0;
+  if (want_depth || want_rgb) {
+    const sim::CameraModel& cam = sim_->config().camera;
+    sensor_msgs::ImagePtr depth, rgb;
+    if (want_depth) {
+      depth = boost::make_shared<sensor_msgs::Image>();
+      depth->encoding = sensor_msgs::image_encodings::TYPE_32FC1;
+      depth->width = cam.width, depth->height = cam.height, depth->step = cam.width * 4;
+      depth->data.resize(static_cast<size_t>(depth->step) * cam.height);
+    }
+    if (want_rgb) {
+      rgb = boost::make_shared<sensor_msgs::Image>();
+      rgb->encoding = sensor_msgs::image_encodings::RGB8;
+      rgb->width = cam.width, rgb->height = cam.height, rgb->step = cam.width * 3;
+      rgb->data.resize(static_cast<size_t>(rgb->step) * cam.height);
+    }
+    sim_->render(depth ? reinterpret_cast<float*>(depth->data.data()) : nullptr, rgb ? rgb->data.data() : nullptr);
+    // The depth image first: the reward node answers it while the RGB image travels.
+    if (depth) {
+      depth->header.stamp = stamp, depth->header.frame_id = optical_frame_, depth->header.seq = s.step;
+      depth_info_.header.stamp = stamp;
+      depth_pub_.publish(*depth, depth_info_);
+    }
+    if (rgb) {
+      rgb->header.stamp = stamp, rgb->header.frame_id = optical_frame_, rgb->header.seq = s.step;
+      rgb_info_.header.stamp = stamp;
+      rgb_pub_.publish(*rgb, rgb_info_);
+    }
+  }
+
+  nav_msgs::Odometry odom;
+  odom.header.stamp = stamp;
+  odom.header.frame_id = world_frame_;
+  odom.child_frame_id = base_frame_;
+  odom.pose.pose = info.pose;
+  const Eigen::Vector3d v = base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
+  odom.twist.twist.linear.x = v.x(), odom.twist.twist.linear.y = v.y(), odom.twist.twist.linear.z = v.z();
+  odom_pub_.publish(odom);
+}
+
+}  // namespace uav_dqn

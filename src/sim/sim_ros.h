@@ -1,0 +1,49 @@
+// ROS wrapper of the simulator: parameters in, topics, tf and the reset service out (DESIGN.md's
+// topic contract). Lock-step: an Action for the current observation moves the drone, then the next
+// observation is rendered and published; sim time advances by a fixed step and goes out on /clock.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "sim/simulator.h"
+#include "uav_dqn/Action.h"
+#include "uav_dqn/ResetEpisode.h"
+
+namespace uav_dqn {
+
+class SimRos {
+ public:
+  // Throws ParamError / sim::WorldError / std::invalid_argument when the configuration is wrong.
+  SimRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void onAction(const Action::ConstPtr& msg);
+  bool onReset(ResetEpisode::Request& req, ResetEpisode::Response& res);
+  void publishObservation();
+  void publishStatic();
+  void publishMarkers();
+
+  ros::NodeHandle nh_;
+  std::unique_ptr<sim::Simulator> sim_;
+  std::string world_frame_, base_frame_, camera_frame_, optical_frame_;
+  bool publish_clock_ = true;
+
+  image_transport::ImageTransport it_;
+  image_transport::CameraPublisher rgb_pub_, depth_pub_;
+  ros::Publisher odom_pub_, step_pub_, marker_pub_, clock_pub_;
+  ros::Subscriber action_sub_;
+  ros::ServiceServer reset_srv_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+  sensor_msgs::CameraInfo rgb_info_, depth_info_;
+  Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace uav_dqn

@@ -1,0 +1,147 @@
+// A scripted actor: flies a fixed, cycled action sequence through the simulator over ROS topics and
+// prints what the drone sees and earns. Resets on a crash or collision. Used by the quick start,
+// the tests and the lock-step loop benchmark (~bench: prints "loop_bench: steps_per_s=...").
+#include <cstdio>
+#include <memory>
+#include <numeric>
+
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include "common/params.h"
+#include "uav_dqn/Action.h"
+#include "uav_dqn/ResetEpisode.h"
+#include "uav_dqn/StepInfo.h"
+#include "uav_dqn/StepReward.h"
+
+namespace uav_dqn {
+
+class ScriptedActor {
+ public:
+  ScriptedActor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
+    const Params p(pnh);
+    sequence_ = p.integers("actions", {12});
+    if (sequence_.empty()) throw ParamError("parameter " + p.fullName("actions") + " must not be empty");
+    for (int a : sequence_)
+      if (a < 0 || a > 65534) throw ParamError("parameter " + p.fullName("actions") + " holds an invalid index");
+    max_steps_ = p.integer("steps", 100, 1, std::numeric_limits<int>::max());
+    print_ = p.flag("print", true);
+    bench_ = p.flag("bench", false);
+    start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
+
+    action_pub_ = nh_.advertise<Action>("action", 10);
+    const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+    reward_sub_.subscribe(nh_, "reward", 5, hints);
+    info_sub_.subscribe(nh_, "step_info", 5, hints);
+    rgb_sub_.subscribe(nh_, "camera/rgb/image_raw", 5, hints);
+    sync_ = std::make_unique<Sync>(reward_sub_, info_sub_, rgb_sub_, 10);
+    sync_->registerCallback(&ScriptedActor::onStep, this);
+    reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
+  }
+
+  bool start() {
+    if (!reset_.waitForExistence(ros::Duration(30.0))) {
+      ROS_FATAL("scripted_actor: no reset service at %s after 30 s", reset_.getService().c_str());
+      return false;
+    }
+    // Give the simulator time to see our subscriptions before the first observation.
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
+    while (ros::ok() && ros::WallTime::now() < deadline &&
+           (reward_sub_.getSubscriber().getNumPublishers() == 0 || rgb_sub_.getSubscriber().getNumPublishers() == 0 ||
+            info_sub_.getSubscriber().getNumPublishers() == 0))
+      ros::WallDuration(0.01).sleep();
+    return reset();
+  }
+
+ private:
+  using Sync = message_filters::TimeSynchronizer<StepReward, StepInfo, sensor_msgs::Image>;
+
+  bool reset() {
+    ResetEpisode srv;
+    srv.request.start_index = start_index_;
+    if (!reset_.call(srv) || !srv.response.success) {
+      ROS_ERROR("scripted_actor: reset failed: %s", srv.response.message.c_str());
+      ros::shutdown();
+      return false;
+    }
+    if (print_)
+      std::printf("--- episode %u starts at (%.2f, %.2f, %.2f)\n", srv.response.episode, srv.response.pose.position.x,
+                  srv.response.pose.position.y, srv.response.pose.position.z);
+    return true;
+  }
+
+  void onStep(const StepReward::ConstPtr& r, const StepInfo::ConstPtr& info, const sensor_msgs::Image::ConstPtr& rgb) {
+    if (steps_ == 0 && r->step == 0) t0_ = ros::WallTime::now();
+    episode_return_ += r->step == 0 ? 0.0 : r->reward;
+    if (print_) {
+      // What the drone sees: mean colour of the image's central third; what it earns: the reward.
+      double mean[3] = {0, 0, 0};
+      size_t n = 0;
+      for (uint32_t y = rgb->height / 3; y < 2 * rgb->height / 3; ++y)
+        for (uint32_t x = rgb->width / 3; x < 2 * rgb->width / 3; ++x, ++n)
+          for (int k = 0; k < 3; ++k) mean[k] += rgb->data[y * rgb->step + 3 * x + k];
+      for (double& m : mean) m /= std::max<size_t>(n, 1);
+      std::printf("ep %3u step %3u  action %3d  pos (%6.2f, %6.2f, %5.2f)  flown %5.1f m  sees %ux%u centre rgb "
+                  "(%3.0f,%3.0f,%3.0f)  depth score %.3f  reward %+.3f%s%s\n",
+                  r->episode, r->step, info->action, info->pose.position.x, info->pose.position.y,
+                  info->pose.position.z, info->distance_m, rgb->width, rgb->height, mean[0], mean[1], mean[2],
+                  r->depth_score, r->reward, r->crash ? "  CRASH" : "", r->collision ? "  COLLISION" : "");
+      std::fflush(stdout);
+    }
+    if (steps_ >= max_steps_) return finish();
+    if (r->crash || r->collision) {
+      if (print_) std::printf("--- episode %u ends after %u steps, return %.3f\n", r->episode, r->step, episode_return_);
+      episode_return_ = 0.0;
+      ++episodes_;
+      reset();
+      return;
+    }
+    Action a;
+    a.header = r->header;
+    a.episode = r->episode;
+    a.step = r->step;
+    a.index = static_cast<uint16_t>(sequence_[steps_ % sequence_.size()]);
+    a.source = Action::SOURCE_SCRIPTED;
+    a.q_value = std::numeric_limits<float>::quiet_NaN();
+    action_pub_.publish(a);
+    ++steps_;
+  }
+
+  void finish() {
+    const double s = (ros::WallTime::now() - t0_).toSec();
+    std::printf("scripted_actor: %d steps, %d episodes ended, in %.2f s wall\n", steps_, episodes_, s);
+    if (bench_) std::printf("loop_bench: steps_per_s=%.1f\n", steps_ / s);
+    std::fflush(stdout);
+    ros::shutdown();
+  }
+
+  ros::NodeHandle nh_;
+  std::vector<int> sequence_;
+  int max_steps_ = 100, steps_ = 0, episodes_ = 0, start_index_ = -1;
+  bool print_ = true, bench_ = false;
+  double episode_return_ = 0.0;
+  ros::WallTime t0_;
+  ros::Publisher action_pub_;
+  ros::ServiceClient reset_;
+  message_filters::Subscriber<StepReward> reward_sub_;
+  message_filters::Subscriber<StepInfo> info_sub_;
+  message_filters::Subscriber<sensor_msgs::Image> rgb_sub_;
+  std::unique_ptr<Sync> sync_;
+};
+
+}  // namespace uav_dqn
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "scripted_actor");
+  try {
+    uav_dqn::ScriptedActor actor(ros::NodeHandle(), ros::NodeHandle("~"));
+    if (!actor.start()) return 1;
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("scripted_actor: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,130 @@
+// Collision (Bullet sweep, bounds) and the action model's geometry.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/simulator.h"
+
+using namespace uav_dqn::sim;
+
+namespace {
+
+// A 0.1 m thin wall at x in [2.0, 2.1] and free space around it.
+World thinWall() {
+  return buildWorld(parseWorldYaml(R"(
+name: thin
+resolution_m: 0.1
+bounds: {min: [-3, -3, -3], max: [5, 3, 3]}
+starts: [{position: [1.5, 0, 0], yaw_deg: 0}, {position: [-2, 0, 0], yaw_deg: 180}]
+materials: {m: {color: [90, 90, 90]}}
+solids: [{box: {min: [2.0, -2, -2], max: [2.1, 2, 2]}, material: m}]
+)", "thin"));
+}
+
+}  // namespace
+
+TEST(Collision, SweepThroughThinWallCollides) {
+  const World w = thinWall();
+  const VoxelMesh mesh = VoxelMesh::build(*w.tree);
+  const CollisionWorld c(mesh, 0.05);
+  // Both end points are free, the wall lies between them.
+  EXPECT_FALSE(c.blocked({1.8, 0, 0}));
+  EXPECT_FALSE(c.blocked({2.3, 0, 0}));
+  const auto s = c.sweep({1.8, 0, 0}, {2.3, 0, 0});
+  EXPECT_TRUE(s.hit);
+  // The body (radius 0.05) touches the face x = 2.0 when its centre reaches x = 1.95.
+  EXPECT_NEAR(1.8 + s.fraction * 0.5, 1.95, 0.01);
+  // Free flight parallel to the wall does not collide.
+  EXPECT_FALSE(c.sweep({1.8, -1, 0}, {1.8, 1, 0}).hit);
+  EXPECT_FALSE(c.sweep({-2, 0, 0}, {-1, 0.5, 0.5}).hit);
+  EXPECT_TRUE(c.blocked({2.05, 0, 0}));   // inside the wall
+  EXPECT_TRUE(c.blocked({1.97, 0, 0}));   // touching it
+}
+
+TEST(Collision, SimulatorStopsAtTheWallAndAtTheBounds) {
+  SimConfig cfg;
+  cfg.body_radius_m = 0.1;
+  Simulator sim(thinWall(), cfg);
+  EXPECT_THROW(sim.step(12), std::logic_error);  // before the first reset
+  sim.reset(0);                                  // x = 1.5, facing the wall
+  const int straight = 12;                       // climb 0, yaw 0
+  EXPECT_FALSE(sim.step(straight).collision);    // 1.9
+  const DroneState& s = sim.step(straight);      // would end at 2.3, beyond the wall
+  EXPECT_TRUE(s.collision);
+  EXPECT_FALSE(s.out_of_bounds);
+  EXPECT_LT(s.position.x(), 1.9 + 1e-9);         // stopped before the face, body radius 0.1
+  EXPECT_GT(s.position.x(), 1.85);
+
+  sim.reset(1);  // x = -2, facing -x: the bounds at x = -3
+  bool out = false;
+  for (int i = 0; i < 5 && !out; ++i) out = sim.step(straight).out_of_bounds;
+  EXPECT_TRUE(out);
+  EXPECT_TRUE(sim.state().collision);
+  EXPECT_TRUE(sim.world().bounds.contains(sim.state().position));
+}
+
+TEST(ActionModel, GeometryOfEveryAction) {
+  const ActionModel m;
+  ASSERT_EQ(m.size(), 25);
+  const double yaw0 = 0.3;
+  for (int i = 0; i < m.size(); ++i) {
+    const ActionModel::Motion mo = m.apply(i, yaw0);
+    const double climb = m.climb_deg[i / 5] * M_PI / 180, dyaw = m.yaw_deg[i % 5] * M_PI / 180;
+    EXPECT_NEAR(mo.displacement.norm(), 0.4, 1e-12) << i;
+    EXPECT_NEAR(std::asin(mo.displacement.z() / 0.4), climb, 1e-12) << i;
+    EXPECT_NEAR(mo.yaw_rad, yaw0 + dyaw, 1e-12) << i;
+    EXPECT_NEAR(std::atan2(mo.displacement.y(), mo.displacement.x()), yaw0 + dyaw, 1e-12) << i;
+  }
+  // Index 12 is straight ahead; 0 is down-right, 24 up-left (REP 103: positive yaw turns left).
+  EXPECT_EQ(m.describe(12), "climb +0.0 deg, yaw +0.0 deg");
+  EXPECT_LT(m.apply(0, 0).displacement.z(), 0);
+  EXPECT_LT(m.apply(0, 0).displacement.y(), 0);
+  EXPECT_GT(m.apply(24, 0).displacement.z(), 0);
+  EXPECT_GT(m.apply(24, 0).displacement.y(), 0);
+}
+
+TEST(ActionModel, OutOfRangeIsRefusedAndTheDroneDoesNotMove) {
+  Simulator sim(thinWall(), SimConfig{});
+  sim.reset(0);
+  const DroneState before = sim.state();
+  try {
+    sim.step(25);
+    FAIL() << "no exception";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("action index 25"), std::string::npos);
+  }
+  EXPECT_THROW(sim.step(-1), std::out_of_range);
+  EXPECT_EQ(sim.state().position, before.position);
+  EXPECT_EQ(sim.state().step, before.step);
+  EXPECT_EQ(sim.state().tick, before.tick);
+  ActionModel bad;
+  bad.step_m = 0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = ActionModel{};
+  bad.climb_deg.clear();
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(Simulator, ResetPosesAndSimTime) {
+  Simulator sim(thinWall(), SimConfig{});
+  const double t0 = sim.simTime();
+  sim.reset(1);  // 1 m of free space ahead
+  EXPECT_EQ(sim.state().episode, 1u);
+  EXPECT_NEAR(sim.simTime() - t0, 0.1, 1e-12);
+  sim.step(12);
+  EXPECT_EQ(sim.state().step, 1u);
+  EXPECT_NEAR(sim.state().distance_m, 0.4, 1e-12);
+  EXPECT_THROW(sim.reset(7), std::out_of_range);
+  EXPECT_THROW(sim.resetTo({Eigen::Vector3d(2.05, 0, 0), 0}), std::invalid_argument);  // in the wall
+  EXPECT_THROW(sim.resetTo({Eigen::Vector3d(9, 0, 0), 0}), std::invalid_argument);     // outside
+  EXPECT_EQ(sim.state().episode, 1u);  // refused resets change nothing
+  sim.resetTo({Eigen::Vector3d(0, 1, 0), 1.0});
+  EXPECT_EQ(sim.state().episode, 2u);
+  EXPECT_EQ(sim.state().step, 0u);
+  EXPECT_DOUBLE_EQ(sim.state().distance_m, 0.0);
+  // Seeded random starts: two simulators with one seed pick the same sequence.
+  SimConfig cfg;
+  cfg.seed = 9;
+  Simulator a(thinWall(), cfg), b(thinWall(), cfg);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a.reset(-1).position, b.reset(-1).position);
+}

@@ -1,0 +1,175 @@
+// rostest: sim and reward launched; actions step the drone; images have the right size, encoding and
+// frame; tf is available; reset works; the reward arrives with the observation's stamp; a bad
+// action gets an error and the node keeps running.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "uav_dqn/Action.h"
+#include "uav_dqn/ResetEpisode.h"
+#include "uav_dqn/StepInfo.h"
+#include "uav_dqn/StepReward.h"
+
+namespace {
+
+bool waitFor(const std::function<bool()>& done, double seconds) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < deadline) {
+    if (done()) return true;
+    ros::WallDuration(0.005).sleep();
+  }
+  return done();
+}
+
+class SimPipeline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    rgb_sub_ = nh_.subscribe<sensor_msgs::Image>("camera/rgb/image_raw", 10, [this](const auto& m) { rgb_ = m; });
+    depth_sub_ = nh_.subscribe<sensor_msgs::Image>("camera/depth/image_raw", 10, [this](const auto& m) { depth_ = m; });
+    info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>("camera/rgb/camera_info", 10, [this](const auto& m) { info_ = m; });
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, [this](const auto& m) { odom_ = m; });
+    reward_sub_ = nh_.subscribe<uav_dqn::StepReward>("reward", 10, [this](const auto& m) { reward_ = m; });
+    action_pub_ = nh_.advertise<uav_dqn::Action>("action", 10);
+    reset_ = nh_.serviceClient<uav_dqn::ResetEpisode>("reset");
+    ASSERT_TRUE(reset_.waitForExistence(ros::Duration(60.0))) << "no reset service";
+    ASSERT_TRUE(waitFor([&] { return action_pub_.getNumSubscribers() > 0 && rgb_sub_.getNumPublishers() > 0 &&
+                                     reward_sub_.getNumPublishers() > 0 && depth_sub_.getNumPublishers() > 0; },
+                        30.0));
+  }
+
+  // Waits until an RGB image, a depth image, odometry and a reward of episode/step have arrived.
+  bool waitObservation(uint32_t episode, uint32_t step, double seconds = 10.0) {
+    return waitFor([&] {
+      return rgb_ && depth_ && reward_ && odom_ && reward_->episode == episode && reward_->step == step &&
+             rgb_->header.stamp == reward_->header.stamp && depth_->header.stamp == reward_->header.stamp &&
+             odom_->header.stamp == reward_->header.stamp;
+    }, seconds);
+  }
+
+  uav_dqn::ResetEpisode::Response reset(int start = uav_dqn::ResetEpisode::Request::RANDOM_START) {
+    uav_dqn::ResetEpisode srv;
+    srv.request.start_index = start;
+    EXPECT_TRUE(reset_.call(srv));
+    return srv.response;
+  }
+
+  void act(uint16_t index) {
+    uav_dqn::Action a;
+    a.header = reward_->header;
+    a.episode = reward_->episode;
+    a.step = reward_->step;
+    a.index = index;
+    a.source = uav_dqn::Action::SOURCE_SCRIPTED;
+    action_pub_.publish(a);
+  }
+
+  ros::NodeHandle nh_;
+  ros::AsyncSpinner spinner_{1};
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_{tf_buffer_};  // before the first reset: sees its tf
+  ros::Subscriber rgb_sub_, depth_sub_, info_sub_, odom_sub_, reward_sub_;
+  ros::Publisher action_pub_;
+  ros::ServiceClient reset_;
+  sensor_msgs::ImageConstPtr rgb_, depth_;
+  sensor_msgs::CameraInfoConstPtr info_;
+  nav_msgs::OdometryConstPtr odom_;
+  uav_dqn::StepRewardConstPtr reward_;
+
+ public:
+  SimPipeline() { spinner_.start(); }
+};
+
+TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
+  // Reset: a new episode, its first observation with one stamp on every message.
+  const auto r = reset(0);
+  ASSERT_TRUE(r.success) << r.message;
+  ASSERT_TRUE(waitObservation(r.episode, 0)) << "no first observation";
+  EXPECT_EQ(reward_->header.stamp, r.header.stamp);
+  EXPECT_EQ(rgb_->encoding, "rgb8");
+  EXPECT_EQ(depth_->encoding, "32FC1");
+  EXPECT_EQ(rgb_->width, 103u);
+  EXPECT_EQ(rgb_->height, 103u);
+  EXPECT_EQ(depth_->width, 103u);
+  EXPECT_EQ(rgb_->header.frame_id, "uav0/camera_optical_frame");
+  EXPECT_EQ(depth_->header.frame_id, "uav0/camera_optical_frame");
+  EXPECT_EQ(odom_->header.frame_id, "map");
+  EXPECT_EQ(odom_->child_frame_id, "uav0/base_link");
+  ASSERT_TRUE(waitFor([&] { return info_ != nullptr; }, 5.0));
+  EXPECT_EQ(info_->width, 103u);
+  EXPECT_NEAR(info_->K[0], 51.5 / std::tan(40.0 * M_PI / 180.0), 1e-6);
+  EXPECT_NEAR(info_->K[2], 51.0, 1e-9);
+  EXPECT_FALSE(reward_->crash);
+  EXPECT_GT(reward_->depth_score, 0.0);
+
+  // tf: map -> base_link -> camera_link -> camera_optical_frame at the observation's stamp.
+  std::string error;
+  EXPECT_TRUE(waitFor([&] {
+    error.clear();
+    return tf_buffer_.canTransform("map", "uav0/camera_optical_frame", reward_->header.stamp, &error);
+  }, 10.0)) << error;
+
+  // An action steps the drone 0.4 m; the next observation comes with a later stamp.
+  const auto p0 = odom_->pose.pose.position;
+  const ros::Time t0 = reward_->header.stamp;
+  act(12);
+  ASSERT_TRUE(waitObservation(r.episode, 1)) << "no observation after an action";
+  EXPECT_GT(reward_->header.stamp, t0);
+  const auto p1 = odom_->pose.pose.position;
+  EXPECT_NEAR(std::hypot(p1.x - p0.x, p1.y - p0.y, p1.z - p0.z), 0.4, 1e-6);
+
+  // A bad action: an error, no motion, no observation; the node keeps running.
+  act(99);
+  EXPECT_FALSE(waitObservation(r.episode, 2, 1.0));
+  EXPECT_EQ(odom_->pose.pose.position.x, p1.x);
+  act(12);
+  ASSERT_TRUE(waitObservation(r.episode, 2)) << "the sim did not take a valid action after a bad one";
+
+  // Reset to a requested pose; a bad start index is refused with a message.
+  uav_dqn::ResetEpisode srv;
+  srv.request.use_pose = true;
+  srv.request.pose.position.x = 2.6, srv.request.pose.position.y = 2.9, srv.request.pose.position.z = 1.0;
+  srv.request.pose.orientation.w = 1.0;
+  ASSERT_TRUE(reset_.call(srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  EXPECT_EQ(srv.response.episode, r.episode + 1);
+  ASSERT_TRUE(waitObservation(r.episode + 1, 0));
+  EXPECT_NEAR(odom_->pose.pose.position.z, 1.0, 1e-9);
+  const auto bad = reset(1000);
+  EXPECT_FALSE(bad.success);
+  EXPECT_NE(bad.message.find("start_index 1000"), std::string::npos) << bad.message;
+  srv.request.pose.position.z = -5.0;  // outside the bounds
+  ASSERT_TRUE(reset_.call(srv));
+  EXPECT_FALSE(srv.response.success);
+}
+
+TEST_F(SimPipeline, FlyingIntoAWallEndsWithACollisionReward) {
+  const auto r = reset(0);  // living room, facing +x towards the wall at x = 4.9
+  ASSERT_TRUE(r.success) << r.message;
+  ASSERT_TRUE(waitObservation(r.episode, 0));
+  bool ended = false;
+  for (uint32_t step = 0; step < 40 && !ended; ++step) {
+    act(12);
+    ASSERT_TRUE(waitObservation(r.episode, step + 1));
+    ended = reward_->crash || reward_->collision;
+    if (ended) {
+      EXPECT_FLOAT_EQ(reward_->reward, uav_dqn::StepReward::CRASH_REWARD);
+    }
+  }
+  EXPECT_TRUE(ended);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_sim_pipeline");
+  return RUN_ALL_TESTS();
+}
