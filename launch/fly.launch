@@ -5,7 +5,7 @@
   <arg name="camera" default="small"/>
   <arg name="steps" default="80"/>
   <arg name="actions" default="[12, 12, 12, 11, 12, 13, 12, 7, 12, 17]" doc="cycled action indices"/>
-  <arg name="start_index" default="0" doc="start pose of the world, -1 for seeded random"/>
+  <arg name="start_index" default="1" doc="start pose of the world (0 is the paper's), -1 for seeded random"/>
   <arg name="rviz" default="false"/>
 
   <include file="$(find uav_dqn)/launch/sim.launch">

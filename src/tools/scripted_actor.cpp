@@ -38,20 +38,29 @@ class ScriptedActor {
     rgb_sub_.subscribe(nh_, "camera/rgb/image_raw", 5, hints);
     sync_ = std::make_unique<Sync>(reward_sub_, info_sub_, rgb_sub_, 10);
     sync_->registerCallback(&ScriptedActor::onStep, this);
-    reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   }
 
   bool start() {
-    if (!reset_.waitForExistence(ros::Duration(30.0))) {
-      ROS_FATAL("scripted_actor: no reset service at %s after 30 s", reset_.getService().c_str());
+    const std::string service = nh_.resolveName("reset");
+    if (!ros::service::waitForService(service, ros::Duration(30.0))) {
+      ROS_FATAL("scripted_actor: no reset service at %s after 30 s", service.c_str());
       return false;
     }
+    // A persistent client connects when it is made: only once the service exists.
+    reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
     // Give the simulator time to see our subscriptions before the first observation.
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
     while (ros::ok() && ros::WallTime::now() < deadline &&
            (reward_sub_.getSubscriber().getNumPublishers() == 0 || rgb_sub_.getSubscriber().getNumPublishers() == 0 ||
             info_sub_.getSubscriber().getNumPublishers() == 0))
       ros::WallDuration(0.01).sleep();
+    // Lock-step has no clock of its own: if no observation follows a reset or an action (a node
+    // that was not connected yet missed it), start a new episode.
+    watchdog_ = nh_.createWallTimer(ros::WallDuration(2.0), [this](const ros::WallTimerEvent&) {
+      if ((ros::WallTime::now() - last_progress_).toSec() < 2.0) return;
+      ROS_WARN("scripted_actor: no observation for 2 s; resetting");
+      reset();
+    });
     return reset();
   }
 
@@ -59,10 +68,12 @@ class ScriptedActor {
   using Sync = message_filters::TimeSynchronizer<StepReward, StepInfo, sensor_msgs::Image>;
 
   bool reset() {
+    last_progress_ = ros::WallTime::now();
     ResetEpisode srv;
     srv.request.start_index = start_index_;
     if (!reset_.call(srv) || !srv.response.success) {
-      ROS_ERROR("scripted_actor: reset failed: %s", srv.response.message.c_str());
+      ROS_ERROR("scripted_actor: reset failed: %s",
+                srv.response.message.empty() ? "the service call failed" : srv.response.message.c_str());
       ros::shutdown();
       return false;
     }
@@ -73,7 +84,8 @@ class ScriptedActor {
   }
 
   void onStep(const StepReward::ConstPtr& r, const StepInfo::ConstPtr& info, const sensor_msgs::Image::ConstPtr& rgb) {
-    if (steps_ == 0 && r->step == 0) t0_ = ros::WallTime::now();
+    last_progress_ = ros::WallTime::now();
+    if (steps_ == 0 && r->step == 0) t0_ = last_progress_;
     episode_return_ += r->step == 0 ? 0.0 : r->reward;
     if (print_) {
       // What the drone sees: mean colour of the image's central third; what it earns: the reward.
@@ -111,7 +123,7 @@ class ScriptedActor {
 
   void finish() {
     const double s = (ros::WallTime::now() - t0_).toSec();
-    std::printf("scripted_actor: %d steps, %d episodes ended, in %.2f s wall\n", steps_, episodes_, s);
+    std::printf("scripted_actor: %d steps, %d episodes ended, in %.3f s wall\n", steps_, episodes_, s);
     if (bench_) std::printf("loop_bench: steps_per_s=%.1f\n", steps_ / s);
     std::fflush(stdout);
     ros::shutdown();
@@ -122,7 +134,8 @@ class ScriptedActor {
   int max_steps_ = 100, steps_ = 0, episodes_ = 0, start_index_ = -1;
   bool print_ = true, bench_ = false;
   double episode_return_ = 0.0;
-  ros::WallTime t0_;
+  ros::WallTime t0_, last_progress_;
+  ros::WallTimer watchdog_;
   ros::Publisher action_pub_;
   ros::ServiceClient reset_;
   message_filters::Subscriber<StepReward> reward_sub_;

@@ -1,0 +1,33 @@
+#!/bin/bash
+# Sets up whatever is missing (scripts/setup.sh), builds and runs every test: gtest unit tests of
+# the cores and the rostest integration tests. Last line: "N passed, N failed"; exit 1 on failure.
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$ROOT/scripts/setup.sh" || { echo "0 passed, 1 failed"; exit 1; }
+export PATH="/usr/bin:$PATH"
+cd "$ROOT/catkin_ws"
+set +u  # ROS setup scripts read unset variables
+# shellcheck disable=SC1091
+source devel/setup.bash
+set -u
+rm -rf build/test_results
+CATKIN="catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 -j${UAV_DQN_JOBS:-$(nproc)}"
+if ! $CATKIN tests >tests_build.log 2>&1; then
+  tail -n 60 tests_build.log
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+# One job at a time: the rostests time their pipelines and must not starve each other.
+$CATKIN run_tests -j1 2>&1 | grep -E "^\[ *(RUN|OK|FAILED|PASSED) |Failure|RESULT|rays,|\[Testcase" || true
+summary="$(catkin_test_results build/test_results 2>&1)"
+echo "$summary" | grep -vE "^Summary" | grep -E "FAIL|ERROR|failure|error" || true
+line="$(echo "$summary" | grep -E "^Summary:")"
+echo "$line"
+tests=$(echo "$line" | sed -E 's/.* ([0-9]+) tests.*/\1/')
+errors=$(echo "$line" | sed -E 's/.* ([0-9]+) errors.*/\1/')
+failures=$(echo "$line" | sed -E 's/.* ([0-9]+) failures.*/\1/')
+skipped=$(echo "$line" | sed -E 's/.* ([0-9]+) skipped.*/\1/')
+if [ -z "$line" ] || [ "${tests:-0}" -eq 0 ]; then echo "0 passed, 1 failed"; exit 1; fi
+failed=$((errors + failures))
+echo "$((tests - failed - skipped)) passed, $failed failed"
+[ "$failed" -eq 0 ]
