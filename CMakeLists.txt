@@ -22,11 +22,10 @@ add_message_files(FILES
 add_service_files(FILES ResetEpisode.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 
+# The cores are libraries of this package only (their headers live beside their sources in src/).
 catkin_package(
-  INCLUDE_DIRS src
-  LIBRARIES uav_dqn_sim uav_dqn_reward
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs message_runtime
-  DEPENDS OCTOMAP)
+  CATKIN_DEPENDS roscpp roslib std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
+    tf2_ros image_transport message_filters message_runtime)
 
 add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include_directories(src ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})

@@ -37,7 +37,7 @@ fi
 PKG="$ROOT/catkin_ws/src/uav_dqn"
 [ -L "$PKG" ] && rm -f "$PKG"
 mkdir -p "$PKG"
-for entry in "$ROOT"/* "$ROOT"/.ci; do
+for entry in "$ROOT"/*; do
   name="$(basename "$entry")"
   [ -e "$entry" ] && [ "$name" != catkin_ws ] && [ ! -e "$PKG/$name" ] && ln -s "../../../$name" "$PKG/$name"
 done

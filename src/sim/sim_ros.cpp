@@ -213,8 +213,10 @@ void SimRos::onAction(const Action::ConstPtr& msg) {
     return;
   }
   const Eigen::Vector3d before = s.position;
+  const double yaw_before = s.yaw_rad;
   sim_->step(msg->index);
   last_displacement_ = sim_->state().position - before;
+  last_yaw_change_ = std::remainder(sim_->state().yaw_rad - yaw_before, 2.0 * M_PI);
   publishObservation();
 }
 
@@ -236,6 +238,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
     return true;
   }
   last_displacement_.setZero();
+  last_yaw_change_ = 0.0;
   res.success = true;
   res.episode = sim_->state().episode;
   res.header.stamp = ros::Time(sim_->simTime());
@@ -307,6 +310,7 @@ void SimRos::publishObservation() {
   odom.pose.pose = info.pose;
   const Eigen::Vector3d v = base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
   odom.twist.twist.linear.x = v.x(), odom.twist.twist.linear.y = v.y(), odom.twist.twist.linear.z = v.z();
+  odom.twist.twist.angular.z = last_yaw_change_ / sim_->config().step_duration_s;
   odom_pub_.publish(odom);
 }
 

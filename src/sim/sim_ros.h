@@ -43,7 +43,8 @@ class SimRos {
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   sensor_msgs::CameraInfo rgb_info_, depth_info_;
-  Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();  // of the last step, world frame
+  double last_yaw_change_ = 0.0;                                  // of the last step, radians
 };
 
 }  // namespace uav_dqn
