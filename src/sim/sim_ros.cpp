@@ -108,6 +108,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = nh_.advertiseService("reset", &SimRos::onReset, this);
 
+  // The world's markers leave out the top layer (the ceiling) so that rviz sees the drone inside.
+  markers_max_z_m_ = p.number("markers_max_z_m", sim_->world().bounds.max().z() - 0.35, -1e4, 1e4);
   publishStatic();
   publishMarkers();
   if (publish_clock_) {
@@ -145,6 +147,7 @@ void SimRos::publishMarkers() {
   const octomap::ColorOcTree& tree = *sim_->world().tree;
   for (size_t i = 0; i < voxels.size(); i += stride) {
     const Eigen::Vector3d c = mesh.voxelCenter(voxels[i]);
+    if (c.z() > markers_max_z_m_) continue;
     geometry_msgs::Point pt;
     pt.x = c.x(), pt.y = c.y(), pt.z = c.z();
     cubes.points.push_back(pt);

@@ -34,6 +34,7 @@ class SimRos {
   std::unique_ptr<sim::Simulator> sim_;
   std::string world_frame_, base_frame_, camera_frame_, optical_frame_;
   bool publish_clock_ = true;
+  double markers_max_z_m_ = 0.0;  // surface voxels above this height are left out of the markers
 
   image_transport::ImageTransport it_;
   image_transport::CameraPublisher rgb_pub_, depth_pub_;

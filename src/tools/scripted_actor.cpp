@@ -55,10 +55,10 @@ class ScriptedActor {
             info_sub_.getSubscriber().getNumPublishers() == 0))
       ros::WallDuration(0.01).sleep();
     // Lock-step has no clock of its own: if no observation follows a reset or an action (a node
-    // that was not connected yet missed it), start a new episode.
-    watchdog_ = nh_.createWallTimer(ros::WallDuration(2.0), [this](const ros::WallTimerEvent&) {
-      if ((ros::WallTime::now() - last_progress_).toSec() < 2.0) return;
-      ROS_WARN("scripted_actor: no observation for 2 s; resetting");
+    // whose connection was not up yet missed it), start a new episode.
+    watchdog_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) {
+      if ((ros::WallTime::now() - last_progress_).toSec() < 1.0) return;
+      ROS_WARN("scripted_actor: no observation for 1 s; resetting");
       reset();
     });
     return reset();
@@ -148,8 +148,10 @@ class ScriptedActor {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "scripted_actor");
+  // The handles outlive the try block: the last handle's end shuts roscpp (and its logging) down.
+  ros::NodeHandle nh, pnh("~");
   try {
-    uav_dqn::ScriptedActor actor(ros::NodeHandle(), ros::NodeHandle("~"));
+    uav_dqn::ScriptedActor actor(nh, pnh);
     if (!actor.start()) return 1;
     ros::spin();
   } catch (const std::exception& e) {
