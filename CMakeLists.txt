@@ -16,6 +16,7 @@ find_package(embree 3 REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Torch REQUIRED)
 
 add_message_files(FILES
   Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg)
@@ -38,6 +39,10 @@ target_link_libraries(uav_dqn_sim ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES
 
 add_library(uav_dqn_reward src/reward/reward.cpp)
 
+add_library(uav_dqn_learner
+  src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp)
+target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
+
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 add_library(uav_dqn_ros src/common/params.cpp src/sim/sim_ros.cpp src/reward/reward_ros.cpp)
 target_link_libraries(uav_dqn_ros uav_dqn_sim uav_dqn_reward ${catkin_LIBRARIES})
@@ -56,12 +61,14 @@ target_link_libraries(world_tool uav_dqn_sim)
 # ---- Benchmarks (print figures; not tests) ------------------------------------------------------
 add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench uav_dqn_sim)
+add_executable(learner_bench bench/learner_bench.cpp)
+target_link_libraries(learner_bench uav_dqn_learner)
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor world_tool render_bench
+install(TARGETS sim_node reward_node scripted_actor world_tool render_bench learner_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -77,6 +84,8 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_render uav_dqn_sim)
   uav_dqn_core_test(test_collision uav_dqn_sim)
   uav_dqn_core_test(test_reward uav_dqn_reward)
+  uav_dqn_core_test(test_replay uav_dqn_learner)
+  uav_dqn_core_test(test_learner uav_dqn_learner)
 
   add_rostest_gtest(test_sim_pipeline test/sim_pipeline.test test/test_sim_pipeline.cpp)
   target_link_libraries(test_sim_pipeline ${catkin_LIBRARIES})

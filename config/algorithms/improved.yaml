@@ -1,0 +1,43 @@
+# The paper's improved Double DQN: feature noise early in training, LSTM, prioritised replay,
+# dynamic exploration (Eq. 6). PEDRA's values where the paper is silent. Every key is optional;
+# unknown keys are errors. Ablations: switch one improvement off (recurrent, feature_noise_std,
+# prioritized, schedule).
+name: improved
+seed: 0
+torch_threads: 1
+network:
+  input_size: 103          # the RGB image is resized to input_size x input_size
+  num_actions: 25
+  recurrent: true          # LSTM after the backbone
+  lstm_units: 512
+  fc_units: 1024
+  feature_noise_std: 0.1   # Gaussian noise on the backbone's features; 0 switches it off
+  feature_noise_until: 50000   # env steps of the early phase that has the noise
+  noise_when_acting: false
+replay:
+  capacity: 10000
+  prioritized: true        # Eqs. 7-8
+  alpha: 0.6
+  beta0: 0.4               # annealed to 1 over beta_anneal_updates
+  beta_anneal_updates: 70000
+  priority_floor: 1.0e-6
+  sequence_length: 1       # L: 1 is the paper's literal reading; 8 with burn_in 4 is R2D2-like
+  burn_in: 0
+  stored_state: true       # start sequences from the LSTM state stored when acting
+  eta: 0.9
+exploration:
+  schedule: dynamic        # Eq. 6; probability of the GREEDY action, rising from eps_min to eps_max
+  eps_min: 0.1
+  eps_max: 0.95
+  alpha: 4.6
+  beta: 1.0
+  wait_before_train: 5000  # w: every action is random before it
+  saturation: 100000       # b (PEDRA's epsilon_saturation)
+update:
+  batch_size: 32
+  gamma: 0.99
+  learning_rate: 1.0e-4
+  loss: mse                # mse (Eq. 4) or huber
+  grad_clip_norm: 10.0     # 0 switches clipping off
+  target_update_interval: 4000   # updates (8000 iterations at train_interval 2, PEDRA)
+  train_interval: 2        # iterations per update

@@ -1,0 +1,89 @@
+// Configuration of the learner core: network, replay, exploration and updates. Defaults are the
+// paper's improved Double DQN with PEDRA's values where the paper is silent; config/algorithms/
+// improved.yaml and traditional.yaml are the two presets, and every improvement can be switched on
+// its own (recurrent, feature_noise_std, prioritized, schedule) for ablations.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace uav_dqn::learner {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct NetworkConfig {
+  int input_size = 103;   // square RGB input, pixels
+  int num_actions = 25;
+  bool recurrent = true;  // improved: LSTM after the backbone; traditional: none
+  int lstm_units = 512;
+  int fc_units = 1024;
+  double feature_noise_std = 0.1;       // Gaussian noise on the backbone's features; 0 disables
+  int64_t feature_noise_until = 50000;  // env steps (iterations) during which the noise is on
+  bool noise_when_acting = false;       // also add the noise when acting (during the noise phase)
+
+  // Everything that fixes the shape of the weights, e.g. "in103-a25-lstm512-fc1024".
+  std::string signature() const;
+};
+
+struct ReplayConfig {
+  int capacity = 10000;           // observations (one frame each)
+  bool prioritized = true;        // proportional prioritised replay (Eqs. 7-8); false: uniform
+  double alpha = 0.6;             // priority exponent
+  double beta0 = 0.4;             // IS exponent at the first update, annealed to 1
+  int64_t beta_anneal_updates = 70000;
+  double priority_floor = 1e-6;   // added to |TD| so that nothing has zero probability
+  int sequence_length = 1;        // L transitions per sample (1: the paper's literal reading)
+  int burn_in = 0;                // B frames before the sequence that only warm up the LSTM
+  bool stored_state = true;       // start from the recurrent state stored when acting (else zero)
+  double eta = 0.9;               // sequence priority: eta * max + (1 - eta) * mean of |TD|
+};
+
+struct ExplorationConfig {
+  enum class Schedule { kDynamic, kLinear };
+  Schedule schedule = Schedule::kDynamic;  // Eq. 6, or linear growth
+  double eps_min = 0.1;     // probability of the GREEDY action at the start (paper's convention)
+  double eps_max = 0.95;    // ... and at saturation
+  double alpha = 4.6;       // Eq. 6 rate
+  double beta = 1.0;        // Eq. 6 shape
+  int64_t wait_before_train = 5000;  // w: before it every action is random
+  int64_t saturation = 100000;       // b
+};
+
+struct UpdateConfig {
+  int batch_size = 32;
+  double gamma = 0.99;
+  double learning_rate = 1e-4;  // Adam
+  bool huber = false;           // false: MSE (Eq. 4)
+  double grad_clip_norm = 10.0; // 0 disables
+  int target_update_interval = 4000;  // updates between target copies (8000 iterations at train_interval 2)
+  int train_interval = 2;             // iterations (env steps) per update, used by the learner node
+};
+
+struct LearnerConfig {
+  std::string name = "improved";
+  NetworkConfig network;
+  ReplayConfig replay;
+  ExplorationConfig exploration;
+  UpdateConfig update;
+  uint64_t seed = 0;
+  int torch_threads = 1;
+
+  void validate() const;  // throws ConfigError naming the field
+};
+
+// Strict YAML loading: unknown keys are errors (a typo must not fall back to a default silently).
+LearnerConfig parseLearnerConfig(const std::string& yaml_text, const std::string& source);
+LearnerConfig loadLearnerConfig(const std::string& path);
+std::string toYaml(const LearnerConfig& config);
+
+// Probability of the greedy action after t env steps (0 before wait_before_train).
+double greedyProbability(const ExplorationConfig& config, int64_t t);
+
+// Importance-sampling exponent after `updates` updates: beta0 annealed linearly to 1.
+double importanceBeta(const ReplayConfig& config, int64_t updates);
+
+}  // namespace uav_dqn::learner

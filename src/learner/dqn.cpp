@@ -1,0 +1,314 @@
+#include "learner/dqn.h"
+
+#include <fcntl.h>
+#include <malloc.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace uav_dqn::learner {
+namespace {
+
+constexpr const char* kCheckpointFormat = "uav_dqn-checkpoint-1";
+constexpr const char* kPolicyFormat = "uav_dqn-policy-1";
+
+const bool kTuned = [] {
+  tuneProcess(1);
+  return true;
+}();
+
+void copyWeights(QNetwork& from, QNetwork& to) {
+  torch::NoGradGuard no_grad;
+  auto src = from->parameters();
+  auto dst = to->parameters();
+  for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+}
+
+std::string readString(torch::serialize::InputArchive& a, const std::string& key) {
+  c10::IValue v;
+  a.read(key, v);
+  if (!v.isString()) throw CheckpointError("entry '" + key + "' is not a string");
+  return v.toStringRef();
+}
+
+torch::Tensor bytesTensor(const std::string& s) {
+  return torch::from_blob(const_cast<char*>(s.data()), {static_cast<int64_t>(s.size())}, torch::kUInt8).clone();
+}
+
+std::string tensorBytes(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous();
+  return std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), static_cast<size_t>(c.numel()));
+}
+
+// Reads the network weights of an archive into a fresh network of `config`, checking the format
+// and the signature first.
+QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string& key, const NetworkConfig& config,
+                     const std::string& source) {
+  const std::string signature = readString(archive, "meta/signature");
+  if (signature != config.signature())
+    throw CheckpointError(source + ": architecture mismatch: it holds a network '" + signature +
+                          "', the configuration needs '" + config.signature() + "'");
+  QNetwork net(config);
+  torch::serialize::InputArchive sub;
+  if (!archive.try_read(key, sub)) throw CheckpointError(source + ": no '" + key + "' network in it");
+  net->load(sub);
+  return net;
+}
+
+}  // namespace
+
+void tuneProcess(int threads) {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  at::set_num_threads(threads);
+}
+
+DqnLearner::DqnLearner(const LearnerConfig& config) : config_(config), rng_(config.seed) {
+  config_.validate();
+  tuneProcess(config_.torch_threads);
+  torch::manual_seed(config_.seed);
+  online_ = QNetwork(config_.network);
+  target_ = QNetwork(config_.network);
+  copyWeights(online_, target_);
+  target_->eval();
+  optimizer_ = std::make_unique<torch::optim::Adam>(online_->parameters(),
+                                                    torch::optim::AdamOptions(config_.update.learning_rate));
+  const int frame_bytes = config_.network.input_size * config_.network.input_size * 3;
+  const int state_size = config_.network.recurrent && config_.replay.stored_state ? config_.network.lstm_units : 0;
+  replay_ = std::make_unique<ReplayBuffer>(config_.replay, frame_bytes, state_size);
+}
+
+void DqnLearner::observe(const ObservationRecord& obs) {
+  replay_->add(obs);
+  if (obs.step > 0) ++env_steps_;
+}
+
+bool DqnLearner::ready() const {
+  return replay_->transitions() >= static_cast<size_t>(config_.update.batch_size);
+}
+
+double DqnLearner::beta() const {
+  return config_.replay.prioritized ? importanceBeta(config_.replay, updates_) : 1.0;
+}
+
+UpdateStats DqnLearner::update() {
+  if (!ready()) throw std::logic_error("learner: the replay holds fewer complete transitions than a batch");
+  const NetworkConfig& net = config_.network;
+  const double beta_now = beta();
+  SequenceBatch b = replay_->sample(config_.update.batch_size, beta_now, rng_);
+  const int64_t T = b.time, N = b.n, L = b.length, B = b.burn_in, S = net.input_size;
+
+  const torch::Tensor x = preprocess(torch::from_blob(b.frames.data(), {T, N, S, S, 3}, torch::kUInt8));
+  const torch::Tensor actions = torch::from_blob(b.actions.data(), {L, N}, torch::kInt64);
+  const torch::Tensor rewards = torch::from_blob(b.rewards.data(), {L, N}, torch::kFloat32);
+  const torch::Tensor terminals = torch::from_blob(b.terminals.data(), {L, N}, torch::kFloat32);
+  const torch::Tensor mask = torch::from_blob(b.mask.data(), {L, N}, torch::kFloat32);
+  const torch::Tensor weights = torch::from_blob(b.weights.data(), {N}, torch::kFloat32);
+  torch::Tensor reset;
+  RecurrentState initial;
+  if (net.recurrent) {
+    reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
+    if (b.state_size > 0) {
+      initial.h = torch::from_blob(b.h0.data(), {1, N, b.state_size}, torch::kFloat32);
+      initial.c = torch::from_blob(b.c0.data(), {1, N, b.state_size}, torch::kFloat32);
+    }
+  }
+  const bool noise = net.feature_noise_std > 0 && env_steps_ < net.feature_noise_until;
+
+  RecurrentState s_online, s_target;
+  const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B);  // [T, N, A]
+  torch::Tensor q_sa, targets;
+  {
+    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);  // [L, N]
+    torch::NoGradGuard no_grad;
+    const torch::Tensor qt = target_->forward(x, s_target, false, reset, initial, 0);
+    targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt.slice(0, B + 1, B + L + 1), rewards,
+                               terminals, config_.update.gamma);
+  }
+  const torch::Tensor td = q_sa - targets;
+  const torch::Tensor per_step = config_.update.huber
+                                     ? torch::nn::functional::smooth_l1_loss(
+                                           q_sa, targets, torch::nn::functional::SmoothL1LossFuncOptions().reduction(torch::kNone))
+                                     : td.pow(2);
+  const torch::Tensor steps = mask.sum(0).clamp_min(1.0);
+  const torch::Tensor per_sequence = (per_step * mask).sum(0) / steps;  // [N]
+  const torch::Tensor loss = (weights * per_sequence).mean();
+
+  optimizer_->zero_grad();
+  loss.backward();
+  if (config_.update.grad_clip_norm > 0)
+    torch::nn::utils::clip_grad_norm_(online_->parameters(), config_.update.grad_clip_norm);
+  optimizer_->step();
+
+  // Priorities: eta * max + (1 - eta) * mean of |TD| over each sequence's steps.
+  const torch::Tensor abs_td = td.detach().abs() * mask;
+  const torch::Tensor prio = config_.replay.eta * std::get<0>(abs_td.max(0)) +
+                             (1.0 - config_.replay.eta) * abs_td.sum(0) / steps;
+  const torch::Tensor prio_d = prio.to(torch::kFloat64).contiguous();
+  replay_->updatePriorities(b.starts, std::vector<double>(prio_d.data_ptr<double>(), prio_d.data_ptr<double>() + N));
+
+  ++updates_;
+  if (updates_ % config_.update.target_update_interval == 0) copyWeights(online_, target_);
+
+  UpdateStats s;
+  const torch::Tensor q_valid = q_sa.detach().masked_select(mask > 0);
+  s.loss = loss.item<double>();
+  s.mean_q = q_valid.mean().item<double>();
+  s.max_q = q_valid.max().item<double>();
+  s.mean_abs_td = (abs_td.sum() / mask.sum()).item<double>();
+  s.beta = beta_now;
+  return s;
+}
+
+std::string DqnLearner::exportPolicy() const {
+  torch::serialize::OutputArchive archive;
+  archive.write("meta/format", c10::IValue(std::string(kPolicyFormat)));
+  archive.write("meta/signature", c10::IValue(config_.network.signature()));
+  archive.write("meta/algorithm", c10::IValue(config_.name));
+  torch::serialize::OutputArchive net;
+  online_->save(net);
+  archive.write("online", net);
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const {
+  torch::serialize::OutputArchive archive;
+  archive.write("meta/format", c10::IValue(std::string(kCheckpointFormat)));
+  archive.write("meta/signature", c10::IValue(config_.network.signature()));
+  archive.write("meta/algorithm", c10::IValue(config_.name));
+  archive.write("meta/config", c10::IValue(toYaml(config_)));
+  archive.write("counters", torch::tensor({updates_, env_steps_}, torch::kInt64));
+  std::ostringstream rng;
+  rng << rng_;
+  archive.write("rng", c10::IValue(rng.str()));
+  archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
+  torch::serialize::OutputArchive online, target, optimizer;
+  online_->save(online);
+  target_->save(target);
+  optimizer_->save(optimizer);
+  archive.write("online", online);
+  archive.write("target", target);
+  archive.write("optimizer", optimizer);
+  if (with_replay) archive.write("replay", bytesTensor(replay_->serialize()));
+
+  const std::string tmp = path + ".tmp";
+  try {
+    archive.save_to(tmp);
+    const int fd = ::open(tmp.c_str(), O_RDONLY);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
+  } catch (const c10::Error& e) {
+    std::remove(tmp.c_str());
+    throw CheckpointError(path + ": cannot write the checkpoint: " + e.what_without_backtrace());
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw CheckpointError(path + ": cannot move the written checkpoint into place");
+  }
+}
+
+void DqnLearner::loadCheckpoint(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw CheckpointError(path + ": checkpoint does not exist");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    const std::string format = readString(archive, "meta/format");
+    if (format != kCheckpointFormat)
+      throw CheckpointError(path + ": not a uav_dqn checkpoint (format '" + format + "')");
+    // Everything into fresh objects first: a failure leaves this learner as it was.
+    QNetwork online = readNetwork(archive, "online", config_.network, path);
+    QNetwork target = readNetwork(archive, "target", config_.network, path);
+    target->eval();
+    auto optimizer = std::make_unique<torch::optim::Adam>(online->parameters(),
+                                                          torch::optim::AdamOptions(config_.update.learning_rate));
+    torch::serialize::InputArchive opt;
+    archive.read("optimizer", opt);
+    optimizer->load(opt);
+    torch::Tensor counters, torch_rng;
+    archive.read("counters", counters);
+    archive.read("torch_rng", torch_rng);
+    std::mt19937_64 rng;
+    std::istringstream(readString(archive, "rng")) >> rng;
+    auto replay = std::make_unique<ReplayBuffer>(*replay_);
+    torch::Tensor replay_bytes;
+    if (archive.try_read("replay", replay_bytes)) replay->deserialize(tensorBytes(replay_bytes));
+    if (counters.numel() != 2) throw CheckpointError(path + ": corrupt counters");
+
+    online_ = online;
+    target_ = target;
+    optimizer_ = std::move(optimizer);
+    replay_ = std::move(replay);
+    rng_ = rng;
+    updates_ = counters[0].item<int64_t>();
+    env_steps_ = counters[1].item<int64_t>();
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    generator.set_state(torch_rng);
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (const auto* c10e = dynamic_cast<const c10::Error*>(&e)) what = c10e->what_without_backtrace();
+    throw CheckpointError(path + ": corrupt or incompatible checkpoint: " + what.substr(0, 300));
+  }
+}
+
+Policy::Policy(const NetworkConfig& config, uint64_t seed) : config_(config), rng_(seed) {
+  net_ = QNetwork(config_);
+  net_->eval();
+}
+
+void Policy::loadWeights(const std::string& bytes) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(bytes.data(), bytes.size());
+    const std::string format = readString(archive, "meta/format");
+    if (format != kPolicyFormat && format != kCheckpointFormat)
+      throw CheckpointError("not a uav_dqn policy (format '" + format + "')");
+    QNetwork net = readNetwork(archive, "online", config_, "policy");
+    net->eval();
+    net_ = net;
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (const auto* c10e = dynamic_cast<const c10::Error*>(&e)) what = c10e->what_without_backtrace();
+    throw CheckpointError("corrupt policy weights: " + what.substr(0, 300));
+  }
+}
+
+void Policy::loadCheckpointWeights(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw CheckpointError(path + ": checkpoint does not exist or cannot be read");
+  std::string bytes;
+  char buf[1 << 16];
+  for (size_t n; (n = std::fread(buf, 1, sizeof(buf), f)) > 0;) bytes.append(buf, n);
+  std::fclose(f);
+  try {
+    loadWeights(bytes);
+  } catch (const CheckpointError& e) {
+    throw CheckpointError(path + ": " + e.what());
+  }
+}
+
+ActResult Policy::act(const uint8_t* pixels, RecurrentState& state, double greedy_probability, bool noise) {
+  torch::NoGradGuard no_grad;
+  const int64_t S = config_.input_size;
+  const torch::Tensor x =
+      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8));
+  const torch::Tensor q = net_->forward(x, state, noise).reshape({-1}).contiguous();
+  ActResult r;
+  r.q.assign(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
+  r.greedy = std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < greedy_probability;
+  r.action = r.greedy ? static_cast<int>(std::max_element(r.q.begin(), r.q.end()) - r.q.begin())
+                      : std::uniform_int_distribution<int>(0, config_.num_actions - 1)(rng_);
+  r.q_value = r.q[r.action];
+  return r;
+}
+
+}  // namespace uav_dqn::learner

@@ -1,0 +1,93 @@
+// Double DQN learner (traditional and improved) and the acting policy, free of ROS.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "learner/config.h"
+#include "learner/network.h"
+#include "learner/replay.h"
+
+namespace uav_dqn::learner {
+
+// Every failure to read a checkpoint or a policy (missing, corrupt, another architecture) is a
+// CheckpointError that says which; the learner or policy is unchanged when it is thrown.
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Applies DESIGN.md's performance rules to this process: glibc keeps LibTorch's large buffers
+// (M_MMAP_THRESHOLD, M_TRIM_THRESHOLD at 1 GiB) and torch uses `threads` threads. Done once, at
+// the load of this library, with one thread; call it again to change the thread count.
+void tuneProcess(int threads);
+
+struct UpdateStats {
+  double loss = 0, mean_q = 0, max_q = 0, mean_abs_td = 0, beta = 1;
+};
+
+class DqnLearner {
+ public:
+  explicit DqnLearner(const LearnerConfig& config);  // throws ConfigError
+
+  // One observation from an actor (see ReplayBuffer::add).
+  void observe(const ObservationRecord& obs);
+  bool ready() const;     // the replay holds at least a batch of complete transitions
+  UpdateStats update();   // one gradient step; throws std::logic_error when not ready
+
+  int64_t updates() const { return updates_; }
+  int64_t envSteps() const { return env_steps_; }  // transitions received
+  double greedyProbability() const { return learner::greedyProbability(config_.exploration, env_steps_); }
+  double beta() const;
+  const LearnerConfig& config() const { return config_; }
+  const ReplayBuffer& replay() const { return *replay_; }
+  QNetwork& online() { return online_; }
+  QNetwork& target() { return target_; }
+
+  // The online network for acting alone: a LibTorch archive of its weights and its signature.
+  std::string exportPolicy() const;
+
+  // One file, written atomically (temporary file, fsync, rename). with_replay adds the buffer.
+  void saveCheckpoint(const std::string& path, bool with_replay) const;
+  void loadCheckpoint(const std::string& path);  // throws CheckpointError; all or nothing
+
+ private:
+  LearnerConfig config_;
+  QNetwork online_{nullptr}, target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<ReplayBuffer> replay_;
+  std::mt19937_64 rng_;
+  int64_t updates_ = 0, env_steps_ = 0;
+};
+
+struct ActResult {
+  int action = 0;
+  bool greedy = false;
+  float q_value = 0;          // Q of the chosen action
+  std::vector<float> q;       // all Q-values
+};
+
+class Policy {
+ public:
+  Policy(const NetworkConfig& config, uint64_t seed);
+
+  // Weights exported by DqnLearner::exportPolicy (or a checkpoint's); throws CheckpointError.
+  void loadWeights(const std::string& bytes);
+  void loadCheckpointWeights(const std::string& checkpoint_path);
+
+  // pixels: input_size^2 * 3 rgb8. Greedy with probability greedy_probability, else uniformly
+  // random (the Q-values are computed either way, and the state advances either way).
+  ActResult act(const uint8_t* pixels, RecurrentState& state, double greedy_probability, bool noise);
+
+  const NetworkConfig& config() const { return config_; }
+
+ private:
+  NetworkConfig config_;
+  QNetwork net_{nullptr};
+  std::mt19937_64 rng_;
+};
+
+}  // namespace uav_dqn::learner

@@ -1,0 +1,110 @@
+#include "learner/network.h"
+
+#include <cmath>
+
+namespace uav_dqn::learner {
+
+torch::Tensor preprocess(const torch::Tensor& frames_u8) {
+  const int64_t d = frames_u8.dim();
+  std::vector<int64_t> perm;
+  for (int64_t i = 0; i < d - 3; ++i) perm.push_back(i);
+  perm.insert(perm.end(), {d - 1, d - 3, d - 2});
+  torch::Tensor x = frames_u8.permute(perm).to(torch::kFloat32);
+  const int64_t numel = x.size(d - 1) * x.size(d - 2) * x.size(d - 3);
+  const torch::Tensor flat = x.reshape({-1, numel});
+  const torch::Tensor mean = flat.mean(1, true);
+  const torch::Tensor std = flat.std(1, false, true).clamp_min(1.0 / std::sqrt(static_cast<double>(numel)));
+  return ((flat - mean) / std).reshape(x.sizes());
+}
+
+QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c) {
+  namespace nn = torch::nn;
+  conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 96, 7).stride(4)));
+  conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(96, 64, 5).padding(2)));
+  conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 64, 3).padding(1)));
+  {
+    torch::NoGradGuard no_grad;
+    feature_size_ = features(torch::zeros({1, 3, c.input_size, c.input_size})).size(1);
+  }
+  int64_t head_in = feature_size_;
+  if (c.recurrent) {
+    lstm_ = register_module("lstm", nn::LSTM(nn::LSTMOptions(feature_size_, c.lstm_units)));
+    head_in = c.lstm_units;
+  }
+  fc1_ = register_module("fc1", nn::Linear(head_in, c.fc_units));
+  fc2_ = register_module("fc2", nn::Linear(c.fc_units, c.num_actions));
+}
+
+torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
+  namespace F = torch::nn::functional;
+  torch::Tensor y = F::max_pool2d(torch::relu(conv1_(x)), F::MaxPool2dFuncOptions(3).stride(2));
+  y = F::max_pool2d(torch::relu(conv2_(y)), F::MaxPool2dFuncOptions(2).stride(2));
+  y = torch::relu(conv3_(y));
+  return y.flatten(1);
+}
+
+torch::Tensor QNetworkImpl::head(const torch::Tensor& f) { return fc2_(torch::relu(fc1_(f))); }
+
+torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& state, bool noise,
+                                    const torch::Tensor& reset, const RecurrentState& initial, int64_t grad_from) {
+  const int64_t T = x.size(0), N = x.size(1);
+  auto featuresOf = [&](int64_t t0, int64_t t1) {
+    torch::Tensor f = features(x.slice(0, t0, t1).flatten(0, 1));
+    if (noise && config_.feature_noise_std > 0) f = f + torch::randn_like(f) * config_.feature_noise_std;
+    return f.view({t1 - t0, N, -1});
+  };
+  torch::Tensor f;
+  grad_from = std::clamp<int64_t>(grad_from, 0, T);
+  if (grad_from > 0) {
+    torch::Tensor burn;
+    {
+      torch::NoGradGuard no_grad;
+      burn = featuresOf(0, grad_from);
+    }
+    f = grad_from < T ? torch::cat({burn, featuresOf(grad_from, T)}, 0) : burn;
+  } else {
+    f = featuresOf(0, T);
+  }
+  if (!config_.recurrent) return head(f.flatten(0, 1)).view({T, N, -1});
+
+  const int64_t U = config_.lstm_units;
+  const auto zeros = torch::zeros({1, N, U}, f.options());
+  torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
+  const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
+  std::vector<torch::Tensor> out;
+  if (!reset.defined() && grad_from == 0) {
+    auto [y, hc] = lstm_(f, std::make_tuple(h, c));  // one fused unroll
+    h = std::get<0>(hc), c = std::get<1>(hc);
+    state = {h, c};
+    return head(y.flatten(0, 1)).view({T, N, -1});
+  }
+  for (int64_t t = 0; t < T; ++t) {
+    if (reset.defined()) {
+      const torch::Tensor r = reset[t].view({1, N, 1});
+      h = torch::where(r, h0, h);
+      c = torch::where(r, c0, c);
+    }
+    if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
+    torch::Tensor y;
+    if (t < grad_from) {
+      torch::NoGradGuard no_grad;
+      auto [yt, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
+      y = yt, h = std::get<0>(hc), c = std::get<1>(hc);
+    } else {
+      auto [yt, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
+      y = yt, h = std::get<0>(hc), c = std::get<1>(hc);
+    }
+    out.push_back(y);
+  }
+  state = {h, c};
+  return head(torch::cat(out, 0).flatten(0, 1)).view({T, N, -1});
+}
+
+torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
+                               const torch::Tensor& rewards, const torch::Tensor& terminals, double gamma) {
+  const torch::Tensor best = q_online_next.argmax(-1, true);
+  const torch::Tensor q_next = q_target_next.gather(-1, best).squeeze(-1);
+  return rewards + gamma * (1.0 - terminals) * q_next;
+}
+
+}  // namespace uav_dqn::learner

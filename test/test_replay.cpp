@@ -1,0 +1,269 @@
+// Learner core without networks: sum tree, schedules, configuration files, replay sequences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <random>
+
+#include "learner/config.h"
+#include "learner/replay.h"
+#include "learner/sum_tree.h"
+
+using namespace uav_dqn::learner;
+
+TEST(SumTree, ExactPrefixQueries) {
+  SumTree t(5);
+  const double p[5] = {1, 2, 0, 3, 4};  // leaf 2 is empty and must never be found
+  for (int i = 0; i < 5; ++i) t.set(i, p[i]);
+  EXPECT_DOUBLE_EQ(t.total(), 10);
+  EXPECT_DOUBLE_EQ(t.max(), 4);
+  EXPECT_EQ(t.nonZero(), 4u);
+  EXPECT_EQ(t.find(0.0), 0u);
+  EXPECT_EQ(t.find(0.999), 0u);
+  EXPECT_EQ(t.find(1.0), 1u);
+  EXPECT_EQ(t.find(2.999), 1u);
+  EXPECT_EQ(t.find(3.0), 3u);  // skips the empty leaf 2
+  EXPECT_EQ(t.find(5.999), 3u);
+  EXPECT_EQ(t.find(6.0), 4u);
+  EXPECT_EQ(t.find(9.999), 4u);
+  EXPECT_EQ(t.find(10.0), 4u);  // the upper edge stays on a non-empty leaf
+  EXPECT_THROW(t.set(5, 1.0), std::out_of_range);
+  EXPECT_THROW(t.set(0, -1.0), std::invalid_argument);
+  EXPECT_THROW(t.set(0, NAN), std::invalid_argument);
+}
+
+TEST(SumTree, StaysExactAfterMillionsOfUpdates) {
+  const size_t n = 1000;
+  SumTree t(n);
+  std::vector<double> p(n, 0.0);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 2'000'000; ++k) {
+    const size_t i = rng() % n;
+    p[i] = u(rng) < 0.05 ? 0.0 : std::pow(u(rng), 3) * 1e3;  // wide range, many zeros
+    t.set(i, p[i]);
+  }
+  const double exact = std::accumulate(p.begin(), p.end(), 0.0);
+  EXPECT_NEAR(t.total(), exact, 1e-9 * exact);
+  // find agrees with a linear prefix scan.
+  for (int k = 0; k < 2000; ++k) {
+    const double x = u(rng) * exact;
+    double prefix = 0;
+    size_t want = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (p[i] > 0 && x < prefix + p[i]) { want = i; break; }
+      prefix += p[i];
+    }
+    const size_t got = t.find(x);
+    if (got != want) {  // only at a boundary within rounding
+      double pre = 0;
+      for (size_t i = 0; i < got; ++i) pre += p[i];
+      EXPECT_NEAR(pre, x, 1e-6 * exact) << "find(" << x << ") = " << got << ", want " << want;
+    }
+  }
+}
+
+TEST(Schedules, DynamicEq6AndLinear) {
+  ExplorationConfig c;
+  c.eps_min = 0.1, c.eps_max = 0.9, c.alpha = 4.6, c.beta = 1.0, c.wait_before_train = 100, c.saturation = 1100;
+  EXPECT_EQ(greedyProbability(c, 0), 0.0);   // before w: every action random
+  EXPECT_EQ(greedyProbability(c, 99), 0.0);
+  EXPECT_DOUBLE_EQ(greedyProbability(c, 100), 0.1);  // eps_min at w
+  // Eq. 6 at t = w + (b - w) / 2: eps_min + (eps_max - eps_min)(1 - exp(-alpha * 0.5^beta)).
+  EXPECT_NEAR(greedyProbability(c, 600), 0.1 + 0.8 * (1 - std::exp(-2.3)), 1e-12);
+  double last = 0;
+  for (int64_t t = 100; t < 5000; t += 7) {
+    const double e = greedyProbability(c, t);
+    EXPECT_GE(e, last);
+    EXPECT_LE(e, c.eps_max);
+    last = e;
+  }
+  EXPECT_GT(greedyProbability(c, 1100), 0.1 + 0.8 * 0.98);  // approaching eps_max after b
+  EXPECT_LE(greedyProbability(c, 100000), 0.9);
+  c.beta = 2.0;
+  EXPECT_NEAR(greedyProbability(c, 600), 0.1 + 0.8 * (1 - std::exp(-4.6 * 0.25)), 1e-12);
+  c.schedule = ExplorationConfig::Schedule::kLinear;
+  EXPECT_EQ(greedyProbability(c, 50), 0.0);
+  EXPECT_DOUBLE_EQ(greedyProbability(c, 100), 0.1);
+  EXPECT_NEAR(greedyProbability(c, 600), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(greedyProbability(c, 1100), 0.9);
+  EXPECT_DOUBLE_EQ(greedyProbability(c, 9999), 0.9);
+  ReplayConfig r;
+  r.beta0 = 0.4, r.beta_anneal_updates = 100;
+  EXPECT_DOUBLE_EQ(importanceBeta(r, 0), 0.4);
+  EXPECT_NEAR(importanceBeta(r, 50), 0.7, 1e-12);
+  EXPECT_DOUBLE_EQ(importanceBeta(r, 500), 1.0);
+}
+
+TEST(Config, PresetsLoadAndTyposAreErrors) {
+  const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/";
+  const LearnerConfig improved = loadLearnerConfig(dir + "improved.yaml");
+  const LearnerConfig traditional = loadLearnerConfig(dir + "traditional.yaml");
+  EXPECT_TRUE(improved.network.recurrent);
+  EXPECT_TRUE(improved.replay.prioritized);
+  EXPECT_EQ(improved.exploration.schedule, ExplorationConfig::Schedule::kDynamic);
+  EXPECT_FALSE(traditional.network.recurrent);
+  EXPECT_FALSE(traditional.replay.prioritized);
+  EXPECT_EQ(traditional.exploration.schedule, ExplorationConfig::Schedule::kLinear);
+  EXPECT_EQ(parseLearnerConfig(toYaml(improved), "x").network.signature(), improved.network.signature());
+  auto error = [](const std::string& yaml) {
+    try {
+      parseLearnerConfig(yaml, "a.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error("replay: {capacty: 10}").find("unknown key 'capacty'"), std::string::npos);
+  EXPECT_NE(error("bogus: 1").find("unknown key 'bogus'"), std::string::npos);
+  EXPECT_NE(error("update: {gamma: 1.5}").find("update.gamma"), std::string::npos);
+  EXPECT_NE(error("update: {gamma: abc}").find("wrong type"), std::string::npos);
+  EXPECT_NE(error("exploration: {schedule: cosine}").find("dynamic or linear"), std::string::npos);
+  EXPECT_NE(error("network: {recurrent: false}\nreplay: {sequence_length: 4}").find("need network.recurrent"),
+            std::string::npos);
+  EXPECT_NE(error("[1, 2").find("invalid YAML"), std::string::npos);
+  EXPECT_THROW(loadLearnerConfig("/nonexistent.yaml"), ConfigError);
+}
+
+namespace {
+
+// Frames that say where they come from: pixel 0 = agent, 1 = episode, 2 = step.
+struct Source {
+  std::vector<uint8_t> pixels = std::vector<uint8_t>(12, 0);
+  ObservationRecord record(int agent, uint32_t episode, uint32_t step, int action, float reward, bool terminal,
+                           bool truncated = false) {
+    pixels[0] = static_cast<uint8_t>(agent), pixels[1] = static_cast<uint8_t>(episode), pixels[2] = static_cast<uint8_t>(step);
+    ObservationRecord o;
+    o.agent = agent, o.episode = episode, o.step = step, o.pixels = pixels.data(), o.reward = reward;
+    o.terminal = terminal, o.truncated = truncated, o.action = action;
+    return o;
+  }
+};
+
+}  // namespace
+
+TEST(Replay, SequencesNeverCrossAnEpisodesEnd) {
+  ReplayConfig c;
+  c.capacity = 64, c.sequence_length = 4, c.burn_in = 2, c.prioritized = true, c.stored_state = false;
+  ReplayBuffer r(c, 12, 0);
+  Source s;
+  std::mt19937_64 rng(5);
+  // Two agents, interleaved; episodes of random length ending in a crash or a time limit.
+  uint32_t ep[2] = {1, 1}, step[2] = {0, 0};
+  for (int k = 0; k < 300; ++k) {
+    const int a = static_cast<int>(rng() % 2);
+    const bool end = step[a] > 0 && rng() % 5 == 0;
+    const bool crash = end && rng() % 2 == 0;
+    r.add(s.record(a, ep[a], step[a], end ? -1 : static_cast<int>(rng() % 3), step[a] == 0 ? 0.f : (crash ? -1.f : 0.5f),
+                   crash, end && !crash));
+    if (end) ++ep[a], step[a] = 0;
+    else ++step[a];
+  }
+  ASSERT_GT(r.transitions(), 0u);
+  for (int draw = 0; draw < 200; ++draw) {
+    const SequenceBatch b = r.sample(8, 0.5, rng);
+    for (int i = 0; i < b.n; ++i) {
+      auto frame = [&](int t) { return &b.frames[(static_cast<size_t>(t) * b.n + i) * 12]; };
+      int first = 0;
+      while (!b.reset[static_cast<size_t>(first) * b.n + i]) ++first;
+      ASSERT_LE(first, b.burn_in);
+      const uint8_t* f0 = frame(first);
+      int len = 0;
+      for (int k = 0; k < b.length; ++k) len += b.mask[static_cast<size_t>(k) * b.n + i] > 0;
+      ASSERT_GE(len, 1);
+      // Every frame from the reset to the sequence's end: one agent, one episode, consecutive steps.
+      for (int t = first; t <= b.burn_in + len; ++t) {
+        EXPECT_EQ(frame(t)[0], f0[0]);
+        EXPECT_EQ(frame(t)[1], f0[1]) << "crossed an episode";
+        EXPECT_EQ(frame(t)[2], f0[2] + (t - first));
+      }
+      for (int k = 0; k < len; ++k) {
+        const size_t idx = static_cast<size_t>(k) * b.n + i;
+        // Only the last transition may end the episode; a truncation never counts as terminal.
+        if (k < len - 1) {
+          EXPECT_EQ(b.terminals[idx], 0.f);
+        }
+        EXPECT_EQ(b.terminals[idx] > 0, b.rewards[idx] < 0);
+      }
+    }
+  }
+}
+
+TEST(Replay, PriorityProportionalSamplingAndIsWeights) {
+  ReplayConfig c;
+  c.capacity = 32, c.alpha = 0.7, c.prioritized = true, c.priority_floor = 1e-6;
+  ReplayBuffer r(c, 12, 0);
+  Source s;
+  const int K = 10;  // ten one-step episodes -> ten transitions
+  for (int e = 0; e < K; ++e) {
+    r.add(s.record(0, e, 0, 1, 0.f, false));
+    r.add(s.record(0, e, 1, -1, 1.f, true));
+  }
+  ASSERT_EQ(r.transitions(), static_cast<size_t>(K));
+  // Give the transitions |TD| 1..10.
+  std::mt19937_64 rng(11);
+  SequenceBatch first = r.sample(K, 1.0, rng);
+  std::vector<size_t> starts;
+  std::vector<double> td;
+  std::map<size_t, double> expected;
+  double norm = 0;
+  for (size_t slot = 0; slot < 2 * K; slot += 2) {
+    starts.push_back(slot);
+    td.push_back(1.0 + slot / 2);
+    expected[slot] = std::pow(td.back() + 1e-6, 0.7);
+    norm += expected[slot];
+  }
+  r.updatePriorities(starts, td);
+  for (auto& [slot, p] : expected) p /= norm;
+  // Chi-square of 50 000 draws against P(i) = p_i^alpha / sum p^alpha (Eq. 7), 9 degrees of
+  // freedom: the 0.1 % critical value is 27.88.
+  std::map<size_t, int> counts;
+  const int batches = 2500, n = 20;
+  for (int k = 0; k < batches; ++k) {
+    const SequenceBatch b = r.sample(n, 0.5, rng);
+    for (int i = 0; i < n; ++i) {
+      ++counts[b.starts[i]];
+      EXPECT_NEAR(b.probabilities[i], expected[b.starts[i]], 1e-9);
+    }
+    // Eq. 8 weights, normalised by the batch maximum.
+    double wmax = 0;
+    for (int i = 0; i < n; ++i) wmax = std::max(wmax, std::pow(K * b.probabilities[i], -0.5));
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(b.weights[i], std::pow(K * b.probabilities[i], -0.5) / wmax, 1e-5);
+  }
+  double chi2 = 0;
+  for (const auto& [slot, p] : expected) {
+    const double e = p * batches * n;
+    chi2 += std::pow(counts[slot] - e, 2) / e;
+  }
+  EXPECT_LT(chi2, 27.88);
+  (void)first;
+}
+
+TEST(Replay, OverwriteCutsLinksAndUniformWeightsAreOne) {
+  ReplayConfig c;
+  c.capacity = 8, c.prioritized = false, c.sequence_length = 1;
+  ReplayBuffer r(c, 12, 0);
+  Source s;
+  for (uint32_t step = 0; step < 30; ++step) r.add(s.record(0, 1, step, 0, 0.1f, false));
+  EXPECT_EQ(r.size(), 8u);
+  EXPECT_EQ(r.transitions(), 7u);  // the newest frame has no successor yet
+  std::mt19937_64 rng(2);
+  for (int k = 0; k < 50; ++k) {
+    const SequenceBatch b = r.sample(4, 0.4, rng);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(b.weights[i], 1.0f);
+      EXPECT_EQ(b.frames[(static_cast<size_t>(1) * 4 + i) * 12 + 2], b.frames[static_cast<size_t>(i) * 12 + 2] + 1);
+      EXPECT_GE(b.frames[static_cast<size_t>(i) * 12 + 2], 22);  // only the frames still stored
+    }
+  }
+  // Round trip through serialize.
+  ReplayBuffer copy(c, 12, 0);
+  copy.deserialize(r.serialize());
+  EXPECT_EQ(copy.transitions(), r.transitions());
+  ReplayConfig other = c;
+  other.capacity = 9;
+  ReplayBuffer wrong(other, 12, 0);
+  EXPECT_THROW(wrong.deserialize(r.serialize()), std::runtime_error);
+  EXPECT_THROW(wrong.deserialize("garbage"), std::runtime_error);
+}
