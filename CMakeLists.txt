@@ -9,8 +9,9 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp roslib std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
+  roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
   tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Bullet REQUIRED)
@@ -25,11 +26,11 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 
 # The cores are libraries of this package only (their headers live beside their sources in src/).
 catkin_package(
-  CATKIN_DEPENDS roscpp roslib std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
+  CATKIN_DEPENDS roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
     tf2_ros image_transport message_filters message_runtime)
 
 add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-include_directories(src ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
@@ -43,16 +44,23 @@ add_library(uav_dqn_learner
   src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp)
 target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 
+add_library(uav_dqn_actor src/actor/episode.cpp)
+target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
+
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
-add_library(uav_dqn_ros src/common/params.cpp src/sim/sim_ros.cpp src/reward/reward_ros.cpp)
-target_link_libraries(uav_dqn_ros uav_dqn_sim uav_dqn_reward ${catkin_LIBRARIES})
+add_library(uav_dqn_ros src/common/params.cpp src/sim/sim_ros.cpp src/reward/reward_ros.cpp src/actor/actor_ros.cpp
+  src/learner/learner_ros.cpp)
+target_link_libraries(uav_dqn_ros uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor ${catkin_LIBRARIES})
 add_dependencies(uav_dqn_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 add_executable(sim_node src/sim/sim_node.cpp)
 add_executable(reward_node src/reward/reward_node.cpp)
 add_executable(scripted_actor src/tools/scripted_actor.cpp)
 add_executable(world_tool src/tools/world_tool.cpp)
-foreach(node sim_node reward_node scripted_actor)
+add_executable(actor_node src/actor/actor_node.cpp)
+add_executable(learner_node src/learner/learner_node.cpp)
+add_executable(run_recorder src/tools/run_recorder.cpp)
+foreach(node sim_node reward_node scripted_actor actor_node learner_node run_recorder)
   target_link_libraries(${node} uav_dqn_ros ${catkin_LIBRARIES})
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
@@ -65,10 +73,11 @@ add_executable(learner_bench bench/learner_bench.cpp)
 target_link_libraries(learner_bench uav_dqn_learner)
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor world_tool render_bench learner_bench
+install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool render_bench
+  learner_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -16,6 +16,8 @@
 
   <depend>roscpp</depend>
   <depend>roslib</depend>
+  <depend>rosbag</depend>
+  <depend>std_srvs</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
@@ -33,7 +35,6 @@
   <depend>yaml-cpp</depend>
 
   <exec_depend>rviz</exec_depend>
-  <exec_depend>rosbag</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -5,6 +5,7 @@
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <random>
 #include <string>
@@ -44,19 +45,36 @@ int main(int argc, char** argv) {
   const int threads = argc > 2 ? std::stoi(argv[2]) : 1;
   const std::string dir = std::string(UAV_DQN_SOURCE_DIR);
   tuneProcess(threads);
+  // Which BLAS LibTorch runs on (DESIGN.md: OpenBLAS, not the reference BLAS).
+  if (FILE* maps = std::fopen("/proc/self/maps", "r")) {
+    char line[512];
+    std::string blas = "(none found)";
+    while (std::fgets(line, sizeof(line), maps))
+      if (std::strstr(line, "libblas") || std::strstr(line, "openblas")) blas = std::strchr(line, '/');
+    std::fclose(maps);
+    std::printf("BLAS: %s", blas.back() == '\n' ? blas.c_str() : (blas + "\n").c_str());
+  }
   const double peak = matmulGflops(2.0);
   std::printf("matmul 1024x1024 on %d thread(s): %.1f GFLOP/s\n", threads, peak);
 
-  std::map<std::string, double> python;
-  const std::string cmd = "/usr/bin/python3 " + dir + "/bench/learner_bench.py " + std::to_string(seconds) + " " +
-                          std::to_string(threads);
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char line[256], name[64];
-    double ups;
-    while (std::fgets(line, sizeof(line), p))
-      if (std::sscanf(line, "config=%63s updates_per_s=%lf", name, &ups) == 2) python[name] = ups;
-    pclose(p);
-  }
+  // The baseline: Python as it runs by default; for reference also with glibc's malloc tuned by
+  // environment variables (the same thresholds this process sets with mallopt).
+  auto runPython = [&](const std::string& env) {
+    std::map<std::string, double> ups;
+    const std::string cmd = env + "/usr/bin/python3 " + dir + "/bench/learner_bench.py " + std::to_string(seconds) +
+                            " " + std::to_string(threads);
+    if (FILE* p = popen(cmd.c_str(), "r")) {
+      char line[256], name[64];
+      double v;
+      while (std::fgets(line, sizeof(line), p))
+        if (std::sscanf(line, "config=%63s updates_per_s=%lf", name, &v) == 2) ups[name] = v;
+      pclose(p);
+    }
+    return ups;
+  };
+  std::map<std::string, double> python = runPython("");
+  std::map<std::string, double> python_tuned =
+      runPython("MALLOC_MMAP_THRESHOLD_=1073741824 MALLOC_TRIM_THRESHOLD_=1073741824 ");
 
   struct Case {
     std::string name, file;
@@ -87,9 +105,11 @@ int main(int argc, char** argv) {
     const double t0 = now();
     while (now() - t0 < seconds) learner.update(), ++n;
     const double ups = n / (now() - t0);
-    // Online: forward and backward (~3x a forward) over all T frames; target: a forward.
-    const double frames = 32.0 * (k.seq + 1);
-    const double gflops = ups * frames * forwardFlops(c.network) * 4 / 1e9;
+    // Work per update, in forward passes of one frame: the online forward over the L + 1 frames,
+    // its backward (~2 forwards) over the L frames with gradient, the target forward (all L + 1
+    // frames when recurrent, else the L next-state frames).
+    const double passes = 32.0 * ((k.seq + 1) + 2.0 * k.seq + (c.network.recurrent ? k.seq + 1 : k.seq));
+    const double gflops = ups * passes * forwardFlops(c.network) / 1e9;
     Policy policy(c.network, 0);
     RecurrentState s;
     for (int i = 0; i < 5; ++i) policy.act(px.data(), s, 1.0, false);
@@ -98,9 +118,10 @@ int main(int argc, char** argv) {
     const double act_ms = (now() - a0) * 10.0;
     const double py = python.count(k.name) ? python[k.name] : 0.0;
     const double ratio = py > 0 ? ups / py : 0.0;
-    std::printf("%-12s C++ %7.2f updates/s  python %7.2f  ratio %.2f  %6.1f GFLOP/s (%.0f %% of matmul)  "
-                "act %.2f ms\n",
-                k.name.c_str(), ups, py, ratio, gflops, 100 * gflops / peak, act_ms);
+    std::printf("%-12s C++ %6.2f updates/s  python %6.2f (ratio %.2f), python with tuned malloc %6.2f (ratio %.2f)  "
+                "%5.1f GFLOP/s (%.0f %% of matmul)  act %.2f ms\n",
+                k.name.c_str(), ups, py, ratio, python_tuned[k.name],
+                python_tuned[k.name] > 0 ? ups / python_tuned[k.name] : 0.0, gflops, 100 * gflops / peak, act_ms);
     min_ratio = std::min(min_ratio, ratio);
     min_fraction = std::min(min_fraction, gflops / peak);
     if (k.name == "improved_L1") improved_ups = ups;

@@ -29,9 +29,13 @@ class QNet(nn.Module):
         y = F.max_pool2d(F.relu(self.conv2(y)), 2, 2)
         return F.relu(self.conv3(y)).flatten(1)
 
-    def forward(self, x, noise_std=0.0):  # x [T, N, 3, S, S]
+    def forward(self, x, noise_std=0.0, grad_until=None):  # x [T, N, 3, S, S]
         T, N = x.shape[:2]
-        f = self.features(x.flatten(0, 1))
+        grad_until = T if grad_until is None else grad_until
+        f = self.features(x[:grad_until].flatten(0, 1))
+        if grad_until < T:  # the last next-state frames only feed the argmax: no gradient
+            with torch.no_grad():
+                f = torch.cat([f, self.features(x[grad_until:].flatten(0, 1))])
         if noise_std > 0:
             f = f + torch.randn_like(f) * noise_std
         f = f.view(T, N, -1)
@@ -63,12 +67,12 @@ def bench(name, recurrent, seq_len, noise, seconds, size=103, actions=25, batch=
 
     def update():
         x = preprocess(frames)
-        q = online(x, noise)
+        q = online(x, noise, T - 1)
         q_sa = q[:T - 1].gather(2, acts.unsqueeze(2)).squeeze(2)
         with torch.no_grad():
-            qt = target(x)
+            qt = target(x)[1:] if recurrent else target(x[1:])
             best = q[1:].argmax(-1, keepdim=True)
-            y = rewards + 0.99 * (1 - terms) * qt[1:].gather(-1, best).squeeze(-1)
+            y = rewards + 0.99 * (1 - terms) * qt.gather(-1, best).squeeze(-1)
         td = q_sa - y
         loss = (weights * ((td.pow(2) * mask).sum(0) / mask.sum(0))).mean()
         opt.zero_grad()

@@ -118,14 +118,16 @@ UpdateStats DqnLearner::update() {
   const bool noise = net.feature_noise_std > 0 && env_steps_ < net.feature_noise_until;
 
   RecurrentState s_online, s_target;
-  const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B);  // [T, N, A]
+  // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only feeds
+  // the argmax. Target: a non-recurrent network needs only the next-state frames.
+  const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
   torch::Tensor q_sa, targets;
   {
     q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);  // [L, N]
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt = target_->forward(x, s_target, false, reset, initial, 0);
-    targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt.slice(0, B + 1, B + L + 1), rewards,
-                               terminals, config_.update.gamma);
+    const torch::Tensor qt = net.recurrent ? target_->forward(x, s_target, false, reset, initial).slice(0, B + 1)
+                                           : target_->forward(x.slice(0, B + 1), s_target, false);
+    targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, config_.update.gamma);
   }
   const torch::Tensor td = q_sa - targets;
   const torch::Tensor per_step = config_.update.huber

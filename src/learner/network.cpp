@@ -46,38 +46,36 @@ torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
 torch::Tensor QNetworkImpl::head(const torch::Tensor& f) { return fc2_(torch::relu(fc1_(f))); }
 
 torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& state, bool noise,
-                                    const torch::Tensor& reset, const RecurrentState& initial, int64_t grad_from) {
+                                    const torch::Tensor& reset, const RecurrentState& initial, int64_t grad_from,
+                                    int64_t grad_until) {
   const int64_t T = x.size(0), N = x.size(1);
-  auto featuresOf = [&](int64_t t0, int64_t t1) {
+  grad_from = std::clamp<int64_t>(grad_from, 0, T);
+  grad_until = grad_until < 0 ? T : std::clamp<int64_t>(grad_until, grad_from, T);
+  const bool all_grad = grad_from == 0 && grad_until == T;
+  auto featuresOf = [&](int64_t t0, int64_t t1, bool grad) {
+    torch::AutoGradMode mode(grad && torch::GradMode::is_enabled());
     torch::Tensor f = features(x.slice(0, t0, t1).flatten(0, 1));
     if (noise && config_.feature_noise_std > 0) f = f + torch::randn_like(f) * config_.feature_noise_std;
     return f.view({t1 - t0, N, -1});
   };
-  torch::Tensor f;
-  grad_from = std::clamp<int64_t>(grad_from, 0, T);
-  if (grad_from > 0) {
-    torch::Tensor burn;
-    {
-      torch::NoGradGuard no_grad;
-      burn = featuresOf(0, grad_from);
-    }
-    f = grad_from < T ? torch::cat({burn, featuresOf(grad_from, T)}, 0) : burn;
-  } else {
-    f = featuresOf(0, T);
-  }
+  // Features of [0, grad_from) and [grad_until, T) without gradient, of the rest with.
+  std::vector<torch::Tensor> parts;
+  if (grad_from > 0) parts.push_back(featuresOf(0, grad_from, false));
+  if (grad_until > grad_from) parts.push_back(featuresOf(grad_from, grad_until, true));
+  if (T > grad_until) parts.push_back(featuresOf(grad_until, T, false));
+  const torch::Tensor f = parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
   if (!config_.recurrent) return head(f.flatten(0, 1)).view({T, N, -1});
 
   const int64_t U = config_.lstm_units;
   const auto zeros = torch::zeros({1, N, U}, f.options());
   torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
-  const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
-  std::vector<torch::Tensor> out;
-  if (!reset.defined() && grad_from == 0) {
+  if (!reset.defined() && all_grad) {
     auto [y, hc] = lstm_(f, std::make_tuple(h, c));  // one fused unroll
-    h = std::get<0>(hc), c = std::get<1>(hc);
-    state = {h, c};
+    state = {std::get<0>(hc), std::get<1>(hc)};
     return head(y.flatten(0, 1)).view({T, N, -1});
   }
+  const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
+  std::vector<torch::Tensor> out;
   for (int64_t t = 0; t < T; ++t) {
     if (reset.defined()) {
       const torch::Tensor r = reset[t].view({1, N, 1});
@@ -85,15 +83,9 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
       c = torch::where(r, c0, c);
     }
     if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
-    torch::Tensor y;
-    if (t < grad_from) {
-      torch::NoGradGuard no_grad;
-      auto [yt, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
-      y = yt, h = std::get<0>(hc), c = std::get<1>(hc);
-    } else {
-      auto [yt, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
-      y = yt, h = std::get<0>(hc), c = std::get<1>(hc);
-    }
+    torch::AutoGradMode mode(t >= grad_from && t < grad_until && torch::GradMode::is_enabled());
+    auto [y, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
+    h = std::get<0>(hc), c = std::get<1>(hc);
     out.push_back(y);
   }
   state = {h, c};

@@ -25,10 +25,11 @@ class QNetworkImpl : public torch::nn::Module {
 
   // x: [T, N, 3, S, S] preprocessed; returns Q [T, N, A]. For the recurrent network the state is
   // carried over time from `state`, and where reset[t][i] (a [T, N] bool tensor, optional) is set
-  // it restarts from (h0, c0) before frame t. `grad_from`: frames before it are computed without
-  // gradient (burn-in). `noise`: add the feature noise.
+  // it restarts from (h0, c0) before frame t. Only frames in [grad_from, grad_until) are computed
+  // with gradient (the burn-in before, the last next-state frames after; -1: to the end).
+  // `noise`: add the feature noise.
   torch::Tensor forward(const torch::Tensor& x, RecurrentState& state, bool noise, const torch::Tensor& reset = {},
-                        const RecurrentState& initial = {}, int64_t grad_from = 0);
+                        const RecurrentState& initial = {}, int64_t grad_from = 0, int64_t grad_until = -1);
 
   torch::Tensor features(const torch::Tensor& x);  // [M, 3, S, S] -> [M, F]
   int64_t featureSize() const { return feature_size_; }

@@ -1,0 +1,39 @@
+<!-- Agents index .. count-1: sim + reward + actor, each in namespace uav<index> (included
+     recursively by train.launch and evaluate-style launches). -->
+<launch>
+  <arg name="index" default="0"/>
+  <arg name="count" default="1"/>
+  <arg name="world"/>
+  <arg name="camera"/>
+  <arg name="seed"/>
+  <arg name="algorithm_file"/>
+  <arg name="max_episode_steps"/>
+  <arg name="camera_topic" default="camera/rgb/image_raw"/>
+  <arg name="ns" value="uav$(arg index)"/>
+
+  <include file="$(find uav_dqn)/launch/sim.launch">
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
+    <arg name="publish_clock" value="$(eval arg('index') == 0)"/>
+  </include>
+  <group ns="$(arg ns)">
+    <node pkg="uav_dqn" type="actor_node" name="actor" output="screen" required="true">
+      <param name="algorithm" value="$(arg algorithm_file)"/>
+      <param name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
+      <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
+      <remap from="camera/rgb/image_raw" to="$(arg camera_topic)"/>
+    </node>
+  </group>
+
+  <include if="$(eval arg('index') + 1 &lt; arg('count'))" file="$(find uav_dqn)/launch/agent.launch">
+    <arg name="index" value="$(eval arg('index') + 1)"/>
+    <arg name="count" value="$(arg count)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="algorithm_file" value="$(arg algorithm_file)"/>
+    <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>
+  </include>
+</launch>

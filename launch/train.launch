@@ -1,0 +1,60 @@
+<!-- Trains a drone to avoid obstacles, end to end over ROS topics, and records the run.
+     roslaunch uav_dqn train.launch world:=long_corridor algorithm:=improved agents:=1
+     Ends by itself at max_iterations: final checkpoint, bag closed, all nodes exit. -->
+<launch>
+  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="algorithm" default="improved" doc="improved | traditional | a YAML path"/>
+  <arg name="agents" default="1" doc="sim + reward + actor groups (uav0 .. uavN-1), all feeding one learner"/>
+  <arg name="seed" default="0"/>
+  <arg name="max_iterations" default="150000" doc="env steps over all agents; 0: no limit"/>
+  <arg name="max_episode_steps" default="1000" doc="time limit of an episode (a truncation)"/>
+  <arg name="camera" default="small" doc="camera preset: small (103x103) or pedra (320x180)"/>
+  <arg name="record" default="true"/>
+  <arg name="images_in_bag" default="false" doc="also record uav0's camera, throttled to 1 Hz of sim time"/>
+  <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
+  <arg name="run_dir" default="" doc="where the bag, checkpoint and config go; empty: RUNS_ROOT/TIMESTAMP"/>
+  <arg name="resume" default="false" doc="continue from the newest checkpoint (of run_dir, or under runs_root)"/>
+  <arg name="torch_threads" default="1"/>
+  <arg name="rviz" default="false"/>
+  <arg name="algorithm_file" default="$(eval arg('algorithm') if '/' in arg('algorithm') else find('uav_dqn') + '/config/algorithms/' + arg('algorithm') + '.yaml')"/>
+  <arg name="run_token" default="$(anon run)"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find uav_dqn)/launch/agent.launch">
+    <arg name="count" value="$(arg agents)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="algorithm_file" value="$(arg algorithm_file)"/>
+    <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>
+  </include>
+
+  <node pkg="uav_dqn" type="learner_node" name="learner" output="screen" required="true">
+    <param name="algorithm" value="$(arg algorithm_file)"/>
+    <param name="agents" value="$(arg agents)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="max_iterations" value="$(arg max_iterations)"/>
+    <param name="runs_root" value="$(arg runs_root)"/>
+    <param name="run_dir" value="$(arg run_dir)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="torch_threads" value="$(arg torch_threads)"/>
+    <param name="run_token" value="$(arg run_token)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="uav_dqn" type="run_recorder" name="run_recorder" output="screen">
+    <param name="run_token" value="$(arg run_token)"/>
+    <param name="run_dir" value="$(arg run_dir)" if="$(eval arg('run_dir') != '' and not arg('resume'))"/>
+    <rosparam param="topics" subst_value="true">
+      - /uav[0-9]+/(action|reward|experience|episode_stats|odom|step_info)
+      - /tf
+      - /tf_static
+      - /learner/train_stats
+      - /uav0/camera/rgb/image_throttled
+    </rosparam>
+  </node>
+  <node if="$(eval arg('record') and arg('images_in_bag'))" pkg="topic_tools" type="throttle" name="image_throttle"
+        args="messages /uav0/camera/rgb/image_raw 1.0 /uav0/camera/rgb/image_throttled"/>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav_dqn)/rviz/uav_dqn.rviz"/>
+</launch>

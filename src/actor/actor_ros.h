@@ -1,0 +1,85 @@
+// The actor node: joins the RGB image, the StepReward and the odometry of each step exactly, runs
+// the policy (with its recurrent state, reset at every episode start), chooses the action by the
+// configured exploration, publishes Action and Experience, ends episodes (crash, collision, time
+// limit, distance cap) with EpisodeStats and a reset. Takes new weights from the learner whenever
+// they arrive and keeps acting on the last ones when the learner is gone.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <message_filters/pass_through.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/time_synchronizer.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include "actor/episode.h"
+#include "learner/dqn.h"
+#include "uav_dqn/PolicyWeights.h"
+#include "uav_dqn/StepReward.h"
+#include "uav_dqn/TrainStats.h"
+
+namespace uav_dqn {
+
+class ActorRos {
+ public:
+  ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh);  // throws ParamError / ConfigError / CheckpointError
+  bool start();                                       // waits for the sim's reset service, starts episode 1
+
+  // What is wrong with an image for the policy, or an empty string.
+  static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
+
+ private:
+  using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry>;
+  void onImage(const sensor_msgs::Image::ConstPtr& image);
+  void onStep(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
+              const nav_msgs::Odometry::ConstPtr& odom);
+  void process();
+  void onWeights(const PolicyWeights::ConstPtr& msg);
+  void onTrainStats(const TrainStats::ConstPtr& msg);
+  void onTimer();
+  bool reset();
+  bool throttled() const;
+  double greedyProbability() const;
+
+  ros::NodeHandle nh_;
+  std::string agent_;
+  learner::LearnerConfig algorithm_;
+  std::unique_ptr<learner::Policy> policy_;
+  learner::RecurrentState state_;
+  actor::EpisodeTracker tracker_;
+  actor::EpisodeLimits limits_;
+  bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
+  int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
+  int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
+  uint32_t episodes_done_ = 0;
+
+  uint64_t iteration_ = 0;        // actions taken by this agent
+  uint32_t policy_version_ = 0;   // 0: this actor's own initial weights
+  uint64_t weights_env_steps_ = 0, iteration_at_weights_ = 0;
+  bool have_weights_ = false, have_stats_ = false, learner_gone_ = false;
+  TrainStats last_stats_;
+  uint64_t iteration_at_stats_ = 0;
+
+  // The step that waits for the learner (lock-step with the replay ratio).
+  sensor_msgs::Image::ConstPtr pending_image_;
+  StepReward::ConstPtr pending_reward_;
+  nav_msgs::Odometry::ConstPtr pending_odom_;
+  ros::WallTime last_progress_;
+  bool in_episode_ = false;
+
+  ros::Publisher action_pub_, experience_pub_, stats_pub_;
+  ros::Subscriber weights_sub_, train_stats_sub_;
+  ros::ServiceClient reset_;
+  ros::WallTimer timer_;
+  message_filters::Subscriber<sensor_msgs::Image> image_sub_;
+  message_filters::PassThrough<sensor_msgs::Image> valid_images_;
+  message_filters::Subscriber<StepReward> reward_sub_;
+  message_filters::Subscriber<nav_msgs::Odometry> odom_sub_;
+  std::unique_ptr<Sync> sync_;
+  std::vector<uint8_t> pixels_;
+};
+
+}  // namespace uav_dqn

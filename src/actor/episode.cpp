@@ -1,0 +1,43 @@
+#include "actor/episode.h"
+
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace uav_dqn::actor {
+
+void EpisodeTracker::start(uint32_t episode, const Eigen::Vector3d& position, double wall_time_s) {
+  episode_ = episode;
+  steps_ = 0;
+  reward_ = 0;
+  distance_ = 0;
+  t0_ = wall_time_s;
+  last_ = position;
+}
+
+EndReason EpisodeTracker::observe(double reward, bool crash, bool collision, const Eigen::Vector3d& position,
+                                  const EpisodeLimits& limits) {
+  ++steps_;
+  reward_ += reward;
+  distance_ += (position - last_).norm();
+  last_ = position;
+  if (collision) return EndReason::kCollision;
+  if (crash) return EndReason::kCrash;
+  if (limits.distance_cap_m > 0 && distance_ >= limits.distance_cap_m) return EndReason::kDistance;
+  if (static_cast<int>(steps_) >= limits.max_steps) return EndReason::kTimeout;
+  return EndReason::kNone;
+}
+
+void resizeRgb(const uint8_t* data, size_t bytes, int width, int height, int step, int size, std::vector<uint8_t>& out) {
+  if (width <= 0 || height <= 0 || step < width * 3 || bytes < static_cast<size_t>(step) * height)
+    throw std::invalid_argument("image buffer of " + std::to_string(bytes) + " bytes does not hold " +
+                                std::to_string(width) + "x" + std::to_string(height) + " rgb8 pixels with step " +
+                                std::to_string(step));
+  out.resize(static_cast<size_t>(size) * size * 3);
+  const cv::Mat in(height, width, CV_8UC3, const_cast<uint8_t*>(data), static_cast<size_t>(step));
+  cv::Mat dst(size, size, CV_8UC3, out.data());
+  if (width == size && height == size) in.copyTo(dst);
+  else cv::resize(in, dst, dst.size(), 0, 0, width > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+}
+
+}  // namespace uav_dqn::actor

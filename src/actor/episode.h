@@ -1,0 +1,50 @@
+// The actor's bookkeeping of one episode, free of ROS: return, safe flight distance from the
+// odometry, steps, wall time, and how it ended.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace uav_dqn::actor {
+
+enum class EndReason { kNone, kCrash, kCollision, kTimeout, kDistance };
+
+struct EpisodeLimits {
+  int max_steps = 1000;       // a truncation, not a terminal
+  double distance_cap_m = 0;  // 0: none (validation flights end at it)
+};
+
+class EpisodeTracker {
+ public:
+  void start(uint32_t episode, const Eigen::Vector3d& position, double wall_time_s);
+  // One observation after an action: its reward, flags and the drone's position. Returns how the
+  // episode ends here (kNone: it goes on).
+  EndReason observe(double reward, bool crash, bool collision, const Eigen::Vector3d& position,
+                    const EpisodeLimits& limits);
+
+  uint32_t episode() const { return episode_; }
+  uint32_t steps() const { return steps_; }
+  double cumulativeReward() const { return reward_; }
+  double distance() const { return distance_; }
+  double wallTime(double now_s) const { return now_s - t0_; }
+  // Processing time per metre flown; NaN before any distance.
+  double timePerMetre(double now_s) const {
+    return distance_ > 0 ? wallTime(now_s) / distance_ : std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  uint32_t episode_ = 0, steps_ = 0;
+  double reward_ = 0, distance_ = 0, t0_ = 0;
+  Eigen::Vector3d last_ = Eigen::Vector3d::Zero();
+};
+
+// Resizes an rgb8 image (row stride `step` bytes) to size x size into out (size*size*3), by area
+// averaging when shrinking. Throws std::invalid_argument when the buffer does not hold the image.
+void resizeRgb(const uint8_t* data, size_t bytes, int width, int height, int step, int size, std::vector<uint8_t>& out);
+
+}  // namespace uav_dqn::actor

@@ -1,0 +1,332 @@
+#include "learner/learner_ros.h"
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+
+#include <ros/package.h>
+#include <sensor_msgs/image_encodings.h>
+
+#include "common/params.h"
+#include "common/process.h"
+#include "uav_dqn/PolicyWeights.h"
+#include "uav_dqn/TrainStats.h"
+
+namespace uav_dqn {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+std::string newestRunWithCheckpoint(const std::string& root) {
+  std::string best;
+  fs::file_time_type best_time;
+  if (!fs::is_directory(root)) return best;
+  for (const auto& e : fs::directory_iterator(root)) {
+    const fs::path ck = e.path() / "checkpoint.pt";
+    if (fs::exists(ck) && (best.empty() || fs::last_write_time(ck) > best_time))
+      best = e.path().string(), best_time = fs::last_write_time(ck);
+  }
+  return best;
+}
+
+std::string hms(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--:--";
+  const long t = static_cast<long>(s);
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+}  // namespace
+
+std::string LearnerRos::checkExperience(const Experience& e, const learner::NetworkConfig& net) {
+  const auto& img = e.observation;
+  if (img.encoding != sensor_msgs::image_encodings::RGB8) return "observation encoding '" + img.encoding + "' is not rgb8";
+  if (static_cast<int>(img.width) != net.input_size || static_cast<int>(img.height) != net.input_size)
+    return "observation is " + std::to_string(img.width) + "x" + std::to_string(img.height) + ", the network takes " +
+           std::to_string(net.input_size) + "x" + std::to_string(net.input_size);
+  if (img.step != img.width * 3 || img.data.size() != static_cast<size_t>(img.step) * img.height)
+    return "observation data size does not match its width, height and step";
+  if (e.action != Experience::NO_ACTION && e.action >= net.num_actions)
+    return "action " + std::to_string(e.action) + " is out of range [0, " + std::to_string(net.num_actions) + ")";
+  if (!std::isfinite(e.reward)) return "reward is not finite";
+  const size_t units = net.recurrent ? static_cast<size_t>(net.lstm_units) : 0;
+  if (!e.recurrent_h.empty() && (e.recurrent_h.size() != units || e.recurrent_c.size() != units))
+    return "recurrent state of " + std::to_string(e.recurrent_h.size()) + " units, the network has " +
+           std::to_string(units);
+  return {};
+}
+
+LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
+  const Params p(pnh);
+  learner::LearnerConfig cfg = learner::loadLearnerConfig(
+      p.text("algorithm", ros::package::getPath("uav_dqn") + "/config/algorithms/improved.yaml"));
+  cfg.seed = static_cast<uint64_t>(p.integer("seed", static_cast<int>(cfg.seed), 0, std::numeric_limits<int>::max()));
+  cfg.torch_threads = p.integer("torch_threads", cfg.torch_threads, 1, 64);
+  max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 150000, 0, 1e12));
+  weights_every_ = p.integer("weights_every_updates", 50, 1, 1 << 30);
+  checkpoint_every_ = p.integer("checkpoint_every_updates", 1000, 1, 1 << 30);
+  stats_period_s_ = p.number("stats_period_s", 0.5, 0.01, 3600);
+  progress_period_s_ = p.number("progress_period_s", 5.0, 0.1, 3600);
+  save_replay_ = p.flag("save_replay", false);
+  const bool resume = p.flag("resume", false);
+  const std::string runs_root = p.text("runs_root", std::string(std::getenv("HOME") ? std::getenv("HOME") : ".") +
+                                                        "/uav_dqn_runs");
+  run_dir_ = p.text("run_dir", "");
+  if (run_dir_.empty() && resume) {
+    run_dir_ = newestRunWithCheckpoint(runs_root);
+    if (run_dir_.empty()) throw ParamError("resume: no run with a checkpoint.pt under " + runs_root);
+  }
+  if (run_dir_.empty()) run_dir_ = runs_root + "/" + timestamp();
+  fs::create_directories(run_dir_);
+  checkpoint_path_ = run_dir_ + "/checkpoint.pt";
+
+  learner_ = std::make_unique<learner::DqnLearner>(cfg);
+  if (resume) {
+    if (!fs::exists(checkpoint_path_)) throw ParamError("resume: " + checkpoint_path_ + " does not exist");
+    learner_->loadCheckpoint(checkpoint_path_);
+    ROS_INFO("learner: resumed %s at %ld updates, %ld env steps", checkpoint_path_.c_str(),
+             static_cast<long>(learner_->updates()), static_cast<long>(learner_->envSteps()));
+  }
+  std::ofstream(run_dir_ + "/algorithm.yaml") << learner::toYaml(cfg);
+
+  // Agents: a count (uav0 .. uavN-1) or a list of namespaces.
+  std::vector<std::string> names;
+  int count = 0;
+  if (pnh.getParam("agents", count)) {
+    if (count < 1) throw ParamError("parameter " + p.fullName("agents") + " must be >= 1");
+    for (int i = 0; i < count; ++i) names.push_back("uav" + std::to_string(i));
+  } else if (!pnh.getParam("agents", names)) {
+    names = {"uav0"};
+  }
+  weights_pub_ = nh_.advertise<PolicyWeights>("policy_weights", 1, true);
+  stats_pub_ = nh_.advertise<TrainStats>("train_stats", 10);
+  save_srv_ = nh_.advertiseService("save_checkpoint", &LearnerRos::onSave, this);
+  for (const std::string& name : names) {
+    auto a = std::make_unique<Agent>();
+    a->name = name;
+    a->id = static_cast<int>(agents_.size());
+    const int id = a->id;
+    a->experience_sub = ros::NodeHandle().subscribe<Experience>(
+        "/" + name + "/experience", 200, [this, id](const Experience::ConstPtr& m) { onExperience(id, m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    a->stats_sub = ros::NodeHandle().subscribe("/" + name + "/episode_stats", 50, &LearnerRos::onEpisodeStats, this);
+    agents_.push_back(std::move(a));
+  }
+  // For the run's recorder: where this run lives, tagged with the launch's run token.
+  pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + run_dir_);
+  publishWeights();
+  ROS_INFO("learner: %s (%s), %zu agent(s), run directory %s, %s", cfg.name.c_str(), cfg.network.signature().c_str(),
+           agents_.size(), run_dir_.c_str(),
+           max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");
+  updates_at_report_ = updates_at_progress_ = learner_->updates();
+  env_at_report_ = env_at_progress_ = learner_->envSteps();
+  thread_ = std::thread(&LearnerRos::trainLoop, this);
+}
+
+LearnerRos::~LearnerRos() {
+  stop_ = true;
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void LearnerRos::onExperience(int agent, const Experience::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_.emplace_back(agent, msg);
+  wake_.notify_one();
+}
+
+void LearnerRos::onEpisodeStats(const EpisodeStats::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  episodes_.push_back(*msg);
+  if (episodes_.size() > 20) episodes_.pop_front();
+  ++episodes_total_;
+}
+
+bool LearnerRos::onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  save_requested_ = true, save_done_ = false;
+  wake_.notify_one();
+  if (!saved_.wait_for(lock, std::chrono::seconds(120), [this] { return save_done_; })) {
+    res.success = false;
+    res.message = "the training thread did not save within 120 s";
+    return true;
+  }
+  res.success = save_message_.rfind("saved", 0) == 0;
+  res.message = save_message_;
+  return true;
+}
+
+void LearnerRos::publishWeights() {
+  PolicyWeights w;
+  w.header.stamp = ros::Time::now();
+  w.version = ++version_;
+  w.updates = static_cast<uint64_t>(learner_->updates());
+  w.env_steps = static_cast<uint64_t>(learner_->envSteps());
+  w.greedy_probability = static_cast<float>(learner_->greedyProbability());
+  w.algorithm = learner_->config().name;
+  w.architecture = learner_->config().network.signature();
+  w.format = PolicyWeights::FORMAT_TORCH_ARCHIVE;
+  const std::string bytes = learner_->exportPolicy();
+  w.data.assign(bytes.begin(), bytes.end());
+  weights_pub_.publish(w);
+}
+
+void LearnerRos::publishStats(double dt) {
+  TrainStats s;
+  s.header.stamp = ros::Time::now();
+  s.updates = static_cast<uint64_t>(learner_->updates());
+  s.env_steps = static_cast<uint64_t>(learner_->envSteps());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s.episodes = episodes_total_;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.loss = static_cast<float>(n_stats_ ? loss_sum_ / n_stats_ : nan);
+  s.mean_q = static_cast<float>(n_stats_ ? q_sum_ / n_stats_ : nan);
+  s.max_q = static_cast<float>(n_stats_ ? q_max_ : nan);
+  s.mean_abs_td_error = static_cast<float>(n_stats_ ? td_sum_ / n_stats_ : nan);
+  s.beta = static_cast<float>(learner_->beta());
+  s.greedy_probability = static_cast<float>(learner_->greedyProbability());
+  s.buffer_size = static_cast<uint32_t>(learner_->replay().size());
+  s.buffer_capacity = static_cast<uint32_t>(learner_->replay().capacity());
+  s.updates_per_s = static_cast<float>((learner_->updates() - updates_at_report_) / dt);
+  s.env_steps_per_s = static_cast<float>((learner_->envSteps() - env_at_report_) / dt);
+  s.policy_version = version_;
+  s.memory_rss_bytes = residentBytes();
+  stats_pub_.publish(s);
+  updates_at_report_ = learner_->updates();
+  env_at_report_ = learner_->envSteps();
+  loss_sum_ = q_sum_ = td_sum_ = 0;
+  q_max_ = -1e30;
+  n_stats_ = 0;
+}
+
+void LearnerRos::progress(double dt) {
+  double last = std::numeric_limits<double>::quiet_NaN(), mean = 0, dist = 0;
+  size_t n;
+  uint64_t total;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    n = episodes_.size();
+    total = episodes_total_;
+    if (n) last = episodes_.back().cumulative_reward;
+    for (const auto& e : episodes_) mean += e.cumulative_reward, dist += e.safe_flight_distance_m;
+  }
+  if (n) mean /= n, dist /= n;
+  const double steps_s = (learner_->envSteps() - env_at_progress_) / dt;
+  const double upd_s = (learner_->updates() - updates_at_progress_) / dt;
+  env_at_progress_ = learner_->envSteps();
+  updates_at_progress_ = learner_->updates();
+  const double eta = max_iterations_ > 0 && steps_s > 0 ? (max_iterations_ - learner_->envSteps()) / steps_s : -1;
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "it %ld/%ld | episodes %lu | return last %.2f mean%zu %.2f | distance mean %.1f m | greedy p %.2f | "
+                "loss %.4f | %.1f steps/s | %.2f updates/s | ETA %s",
+                static_cast<long>(learner_->envSteps()), static_cast<long>(max_iterations_),
+                static_cast<unsigned long>(total), last, n, mean, dist, learner_->greedyProbability(),
+                n_stats_ ? loss_sum_ / n_stats_ : std::numeric_limits<double>::quiet_NaN(), steps_s, upd_s,
+                hms(eta).c_str());
+  ROS_INFO("learner: %s", line);
+  if (steps_s == 0 && !stop_) ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
+  for (const auto& a : agents_)
+    if (a->gaps > 0) {
+      ROS_WARN("learner: %lu experience messages of %s were lost (gaps in its steps)",
+               static_cast<unsigned long>(a->gaps), a->name.c_str());
+      a->gaps = 0;
+    }
+}
+
+void LearnerRos::checkpoint(const char* why) {
+  try {
+    learner_->saveCheckpoint(checkpoint_path_, save_replay_);
+    save_message_ = "saved " + checkpoint_path_ + " at " + std::to_string(learner_->updates()) + " updates (" + why + ")";
+    ROS_INFO("learner: %s", save_message_.c_str());
+  } catch (const std::exception& e) {
+    save_message_ = std::string("checkpoint failed: ") + e.what();
+    ROS_ERROR("learner: %s", save_message_.c_str());
+  }
+}
+
+void LearnerRos::trainLoop() {
+  const learner::LearnerConfig& cfg = learner_->config();
+  auto last_stats = std::chrono::steady_clock::now(), last_progress = last_stats;
+  std::deque<std::pair<int, Experience::ConstPtr>> batch;
+  while (!stop_) {
+    bool save = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      const int64_t due = (learner_->envSteps() - cfg.exploration.wait_before_train) / cfg.update.train_interval;
+      const bool can_update = learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train &&
+                              learner_->updates() < due;
+      if (queue_.empty() && !can_update && !save_requested_)
+        wake_.wait_for(lock, std::chrono::milliseconds(50));
+      batch.swap(queue_);
+      save = save_requested_;
+    }
+    for (const auto& [id, msg] : batch) {  // intake: into the replay, in arrival order
+      Agent& a = *agents_[id];
+      const std::string problem = checkExperience(*msg, cfg.network);
+      if (!problem.empty()) {
+        ROS_ERROR_THROTTLE(1.0, "learner: skipping experience of %s (episode %u step %u): %s", a.name.c_str(),
+                           msg->episode, msg->step, problem.c_str());
+        continue;
+      }
+      if (a.seen && msg->episode == a.last_episode && msg->step != a.last_step + 1) ++a.gaps;
+      a.seen = true, a.last_episode = msg->episode, a.last_step = msg->step, ++a.received;
+      learner::ObservationRecord o;
+      o.agent = id;
+      o.episode = msg->episode;
+      o.step = msg->step;
+      o.pixels = msg->observation.data.data();
+      o.reward = msg->reward;
+      o.terminal = msg->terminal;
+      o.truncated = msg->truncated;
+      o.action = msg->action == Experience::NO_ACTION ? -1 : msg->action;
+      if (!msg->recurrent_h.empty()) o.h = msg->recurrent_h.data(), o.c = msg->recurrent_c.data();
+      learner_->observe(o);
+    }
+    batch.clear();
+
+    const int64_t due = (learner_->envSteps() - cfg.exploration.wait_before_train) / cfg.update.train_interval;
+    if (learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train && learner_->updates() < due) {
+      const learner::UpdateStats s = learner_->update();
+      loss_sum_ += s.loss, q_sum_ += s.mean_q, td_sum_ += s.mean_abs_td, q_max_ = std::max(q_max_, s.max_q);
+      ++n_stats_;
+      if (learner_->updates() % weights_every_ == 0) publishWeights();
+      if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic");
+    }
+    if (save) {
+      checkpoint("requested");
+      std::lock_guard<std::mutex> lock(mutex_);
+      save_requested_ = false, save_done_ = true;
+      saved_.notify_all();
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double since_stats = std::chrono::duration<double>(now - last_stats).count();
+    if (since_stats >= stats_period_s_) publishStats(since_stats), last_stats = now;
+    const double since_progress = std::chrono::duration<double>(now - last_progress).count();
+    if (since_progress >= progress_period_s_) progress(since_progress), last_progress = now;
+    // The end: max_iterations reached and the updates they are due (the replay ratio holds).
+    const bool caught_up = !learner_->ready() || learner_->updates() >= due;
+    if (max_iterations_ > 0 && learner_->envSteps() >= max_iterations_ && caught_up && !done_) {
+      ROS_INFO("learner: %ld iterations and %ld updates: done", static_cast<long>(learner_->envSteps()),
+               static_cast<long>(learner_->updates()));
+      publishWeights();
+      publishStats(std::max(since_stats, 1e-3));
+      done_ = true;
+      break;
+    }
+  }
+  checkpoint(done_ ? "final" : "shutdown");
+}
+
+}  // namespace uav_dqn

@@ -1,0 +1,87 @@
+// The learner node: Experience from any number of agents in, transitions rebuilt per agent, Double
+// DQN updates on a thread of their own at the configured replay ratio (wait_before_train,
+// train_interval), PolicyWeights (latched) every K updates, TrainStats every few seconds,
+// checkpoints every M updates, on the save_checkpoint service and on shutdown; resume from the
+// newest checkpoint.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+
+#include "learner/dqn.h"
+#include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/Experience.h"
+
+namespace uav_dqn {
+
+class LearnerRos {
+ public:
+  LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh);  // throws on bad configuration or checkpoint
+  ~LearnerRos();                                        // stops the thread; final checkpoint
+  bool done() const { return done_; }                   // max_iterations reached
+  const std::string& runDir() const { return run_dir_; }
+
+  // What is wrong with an Experience for this learner, or an empty string.
+  static std::string checkExperience(const Experience& e, const learner::NetworkConfig& net);
+
+ private:
+  struct Agent {
+    std::string name;
+    int id = 0;
+    ros::Subscriber experience_sub, stats_sub;
+    uint32_t last_episode = 0, last_step = 0;
+    bool seen = false;
+    uint64_t received = 0, gaps = 0;
+  };
+
+  void onExperience(int agent, const Experience::ConstPtr& msg);
+  void onEpisodeStats(const EpisodeStats::ConstPtr& msg);
+  bool onSave(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  void trainLoop();
+  void publishWeights();
+  void publishStats(double dt);
+  void progress(double dt);
+  void checkpoint(const char* why);
+
+  ros::NodeHandle nh_;
+  std::unique_ptr<learner::DqnLearner> learner_;
+  std::string run_dir_, checkpoint_path_;
+  int64_t max_iterations_ = 0;
+  int weights_every_ = 50, checkpoint_every_ = 1000;
+  double stats_period_s_ = 0.5, progress_period_s_ = 5.0;
+  bool save_replay_ = false;
+
+  std::vector<std::unique_ptr<Agent>> agents_;
+  ros::Publisher weights_pub_, stats_pub_;
+  ros::ServiceServer save_srv_;
+
+  std::mutex mutex_;  // guards queue_, episodes_, save requests
+  std::condition_variable wake_;
+  std::deque<std::pair<int, Experience::ConstPtr>> queue_;
+  std::deque<EpisodeStats> episodes_;  // recent, for the progress line
+  uint64_t episodes_total_ = 0;
+  bool save_requested_ = false, save_done_ = false;
+  std::string save_message_;
+  std::condition_variable saved_;
+
+  std::atomic<bool> stop_{false}, done_{false};
+  std::thread thread_;
+  uint32_t version_ = 0;
+
+  // Accumulated between reports (training thread only).
+  double loss_sum_ = 0, q_sum_ = 0, q_max_ = -1e30, td_sum_ = 0;
+  int n_stats_ = 0;
+  int64_t updates_at_report_ = 0, env_at_report_ = 0, updates_at_progress_ = 0, env_at_progress_ = 0;
+};
+
+}  // namespace uav_dqn
