@@ -96,6 +96,11 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_replay uav_dqn_learner)
   uav_dqn_core_test(test_learner uav_dqn_learner)
 
+  catkin_add_gtest(test_training test/test_training.cpp)
+  target_link_libraries(test_training ${catkin_LIBRARIES} gtest_main)
+  add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder
+    ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_sim_pipeline test/sim_pipeline.test test/test_sim_pipeline.cpp)
   target_link_libraries(test_sim_pipeline ${catkin_LIBRARIES})
   add_dependencies(test_sim_pipeline sim_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

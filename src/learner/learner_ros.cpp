@@ -264,7 +264,9 @@ void LearnerRos::trainLoop() {
     bool save = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      const int64_t due = (learner_->envSteps() - cfg.exploration.wait_before_train) / cfg.update.train_interval;
+      const int64_t counted =
+          max_iterations_ > 0 ? std::min(learner_->envSteps(), max_iterations_) : learner_->envSteps();
+      const int64_t due = (counted - cfg.exploration.wait_before_train) / cfg.update.train_interval;
       const bool can_update = learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train &&
                               learner_->updates() < due;
       if (queue_.empty() && !can_update && !save_requested_)
@@ -273,6 +275,7 @@ void LearnerRos::trainLoop() {
       save = save_requested_;
     }
     for (const auto& [id, msg] : batch) {  // intake: into the replay, in arrival order
+      if (max_iterations_ > 0 && learner_->envSteps() >= max_iterations_) break;  // the run is complete
       Agent& a = *agents_[id];
       const std::string problem = checkExperience(*msg, cfg.network);
       if (!problem.empty()) {
@@ -296,7 +299,9 @@ void LearnerRos::trainLoop() {
     }
     batch.clear();
 
-    const int64_t due = (learner_->envSteps() - cfg.exploration.wait_before_train) / cfg.update.train_interval;
+    // Updates due for the steps so far (those past max_iterations do not count: the run ends).
+    const int64_t counted = max_iterations_ > 0 ? std::min(learner_->envSteps(), max_iterations_) : learner_->envSteps();
+    const int64_t due = (counted - cfg.exploration.wait_before_train) / cfg.update.train_interval;
     if (learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train && learner_->updates() < due) {
       const learner::UpdateStats s = learner_->update();
       loss_sum_ += s.loss, q_sum_ += s.mean_q, td_sum_ += s.mean_abs_td, q_max_ = std::max(q_max_, s.max_q);

@@ -1,0 +1,102 @@
+// Whole training runs, each in its own roslaunch on a free port: a short run with two agents ends
+// by itself with a final checkpoint and a closed bag that holds every recorded topic; a resumed run
+// continues its counters.
+#include <gtest/gtest.h>
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/Experience.h"
+#include "uav_dqn/TrainStats.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int freePort() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  socklen_t len = sizeof(a);
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+  const int port = ntohs(a.sin_port);
+  close(s);
+  return port;
+}
+
+// Runs train.launch to its end on its own master; returns roslaunch's exit status.
+int train(const std::string& args, int timeout_s) {
+  const int port = freePort();
+  const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
+                          std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) +
+                          " uav_dqn train.launch algorithm:=" + UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml " + args +
+                          " > " + fs::temp_directory_path().string() + "/uav_dqn_train_" + std::to_string(port) +
+                          ".log 2>&1";
+  return WEXITSTATUS(std::system(cmd.c_str()));
+}
+
+struct BagSummary {
+  std::map<std::string, size_t> counts;
+  uint64_t first_env_steps = 0, last_updates = 0, last_env_steps = 0;
+  uint32_t max_policy_version = 0;
+  std::set<std::string> agents_with_episodes;
+};
+
+BagSummary readBag(const std::string& path) {
+  BagSummary s;
+  rosbag::Bag bag(path, rosbag::bagmode::Read);  // throws when not closed and indexed
+  bool first = true;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    ++s.counts[m.getTopic()];
+    if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
+      if (first) s.first_env_steps = t->env_steps, first = false;
+      s.last_updates = t->updates, s.last_env_steps = t->env_steps;
+    }
+    if (auto e = m.instantiate<uav_dqn::Experience>()) s.max_policy_version = std::max(s.max_policy_version, e->policy_version);
+    if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) s.agents_with_episodes.insert(e->agent);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(TrainingRun, EndsByItselfThenResumes) {
+  const fs::path run = fs::temp_directory_path() / ("uav_dqn_run_" + std::to_string(::getpid()));
+  fs::remove_all(run);
+  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 run_dir:=" + run.string(), 240), 0)
+      << "the run did not end by itself in time";
+  EXPECT_TRUE(fs::exists(run / "checkpoint.pt"));
+  EXPECT_TRUE(fs::exists(run / "algorithm.yaml"));
+  ASSERT_TRUE(fs::exists(run / "train_0.bag"));
+  EXPECT_FALSE(fs::exists(run / "train_0.bag.active"));
+  BagSummary a = readBag((run / "train_0.bag").string());
+  for (const std::string topic :
+       {"/uav0/action", "/uav0/reward", "/uav0/experience", "/uav0/episode_stats", "/uav0/odom", "/uav0/step_info",
+        "/uav1/action", "/uav1/experience", "/uav1/episode_stats", "/tf", "/tf_static", "/learner/train_stats"})
+    EXPECT_GT(a.counts[topic], 0u) << topic << " is missing from the bag";
+  EXPECT_EQ(a.agents_with_episodes, (std::set<std::string>{"uav0", "uav1"}));  // both agents fed the learner
+  EXPECT_GT(a.last_updates, 0u);
+  EXPECT_GT(a.max_policy_version, 1u) << "no new policy reached the actors";
+  EXPECT_EQ(a.last_env_steps, 500u);
+
+  ASSERT_EQ(train("agents:=1 max_iterations:=800 max_episode_steps:=60 resume:=true run_dir:=" + run.string(), 240), 0);
+  ASSERT_TRUE(fs::exists(run / "train_1.bag"));
+  const BagSummary b = readBag((run / "train_1.bag").string());
+  EXPECT_GE(b.first_env_steps, a.last_env_steps) << "the resumed run did not continue the counters";
+  EXPECT_GT(b.last_updates, a.last_updates);
+  EXPECT_EQ(b.last_env_steps, 800u);
+  fs::remove_all(run);
+}
