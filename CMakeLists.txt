@@ -101,6 +101,10 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
+  target_link_libraries(test_train_live ${catkin_LIBRARIES})
+  add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_sim_pipeline test/sim_pipeline.test test/test_sim_pipeline.cpp)
   target_link_libraries(test_sim_pipeline ${catkin_LIBRARIES})
   add_dependencies(test_sim_pipeline sim_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -16,6 +16,7 @@
   <arg name="resume" default="false" doc="continue from the newest checkpoint (of run_dir, or under runs_root)"/>
   <arg name="torch_threads" default="1"/>
   <arg name="rviz" default="false"/>
+  <arg name="end_with_learner" default="true" doc="the whole launch ends when the learner does"/>
   <arg name="algorithm_file" default="$(eval arg('algorithm') if '/' in arg('algorithm') else find('uav_dqn') + '/config/algorithms/' + arg('algorithm') + '.yaml')"/>
   <arg name="run_token" default="$(anon run)"/>
 
@@ -30,7 +31,7 @@
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>
   </include>
 
-  <node pkg="uav_dqn" type="learner_node" name="learner" output="screen" required="true">
+  <node pkg="uav_dqn" type="learner_node" name="learner" output="screen" required="$(arg end_with_learner)">
     <param name="algorithm" value="$(arg algorithm_file)"/>
     <param name="agents" value="$(arg agents)"/>
     <param name="seed" value="$(arg seed)"/>
