@@ -71,13 +71,16 @@ add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench uav_dqn_sim)
 add_executable(learner_bench bench/learner_bench.cpp)
 target_link_libraries(learner_bench uav_dqn_learner)
+add_executable(pipeline_bench bench/pipeline_bench.cpp)
+target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_learner ${catkin_LIBRARIES})
+add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
 install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool render_bench
-  learner_bench
+  learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -35,7 +35,8 @@ class QNet(nn.Module):
         f = self.features(x[:grad_until].flatten(0, 1))
         if grad_until < T:  # the last next-state frames only feed the argmax: no gradient
             with torch.no_grad():
-                f = torch.cat([f, self.features(x[grad_until:].flatten(0, 1))])
+                rest = self.features(x[grad_until:].flatten(0, 1))
+            f = torch.cat([f, rest])
         if noise_std > 0:
             f = f + torch.randn_like(f) * noise_std
         f = f.view(T, N, -1)

@@ -14,7 +14,7 @@
   <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
   <arg name="run_dir" default="" doc="where the bag, checkpoint and config go; empty: RUNS_ROOT/TIMESTAMP"/>
   <arg name="resume" default="false" doc="continue from the newest checkpoint (of run_dir, or under runs_root)"/>
-  <arg name="torch_threads" default="1"/>
+  <arg name="torch_threads" default="2" doc="LibTorch threads of the learner"/>
   <arg name="rviz" default="false"/>
   <arg name="end_with_learner" default="true" doc="the whole launch ends when the learner does"/>
   <arg name="algorithm_file" default="$(eval arg('algorithm') if '/' in arg('algorithm') else find('uav_dqn') + '/config/algorithms/' + arg('algorithm') + '.yaml')"/>
