@@ -8,6 +8,7 @@
   <arg name="seed"/>
   <arg name="algorithm_file"/>
   <arg name="max_episode_steps"/>
+  <arg name="max_iterations" default="0"/>
   <arg name="camera_topic" default="camera/rgb/image_raw"/>
   <arg name="ns" value="uav$(arg index)"/>
 
@@ -23,6 +24,7 @@
       <param name="algorithm" value="$(arg algorithm_file)"/>
       <param name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
+      <param name="max_iterations" value="$(arg max_iterations)"/>
       <remap from="camera/rgb/image_raw" to="$(arg camera_topic)"/>
     </node>
   </group>
@@ -35,5 +37,6 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>
+    <arg name="max_iterations" value="$(arg max_iterations)"/>
   </include>
 </launch>

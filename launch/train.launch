@@ -29,6 +29,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>
+    <arg name="max_iterations" value="$(arg max_iterations)"/>
   </include>
 
   <node pkg="uav_dqn" type="learner_node" name="learner" output="screen" required="$(arg end_with_learner)">

@@ -39,7 +39,8 @@ PKG="$ROOT/catkin_ws/src/uav_dqn"
 mkdir -p "$PKG"
 for entry in "$ROOT"/*; do
   name="$(basename "$entry")"
-  [ -e "$entry" ] && [ "$name" != catkin_ws ] && [ ! -e "$PKG/$name" ] && ln -s "../../../$name" "$PKG/$name"
+  case "$name" in catkin_ws | runs) continue ;; esac  # the workspace itself; run outputs
+  [ -e "$entry" ] && [ ! -e "$PKG/$name" ] && ln -s "../../../$name" "$PKG/$name"
 done
 for link in "$PKG"/*; do [ -e "$link" ] || rm -f "$link"; done  # entries that are gone
 

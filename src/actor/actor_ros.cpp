@@ -26,6 +26,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   sync_with_learner_ = p.flag("sync_with_learner", !greedy_);
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
+  max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
@@ -132,6 +133,7 @@ void ActorRos::onTimer() {
 
 bool ActorRos::throttled() const {
   if (!sync_with_learner_ || !have_stats_ || learner_gone_) return false;
+  if (max_iterations_ > 0 && static_cast<int64_t>(last_stats_.env_steps) >= max_iterations_) return true;  // done
   const auto& u = algorithm_.update;
   const int64_t env = static_cast<int64_t>(last_stats_.env_steps + (iteration_ - iteration_at_stats_));
   const int64_t allowed = algorithm_.exploration.wait_before_train +

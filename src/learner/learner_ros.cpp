@@ -233,10 +233,12 @@ void LearnerRos::progress(double dt) {
                 "loss %.4f | %.1f steps/s | %.2f updates/s | ETA %s",
                 static_cast<long>(learner_->envSteps()), static_cast<long>(max_iterations_),
                 static_cast<unsigned long>(total), last, n, mean, dist, learner_->greedyProbability(),
-                n_stats_ ? loss_sum_ / n_stats_ : std::numeric_limits<double>::quiet_NaN(), steps_s, upd_s,
-                hms(eta).c_str());
+                progress_n_ ? progress_loss_sum_ / progress_n_ : std::numeric_limits<double>::quiet_NaN(), steps_s,
+                upd_s, hms(eta).c_str());
+  progress_loss_sum_ = 0, progress_n_ = 0;
   ROS_INFO("learner: %s", line);
-  if (steps_s == 0 && !stop_) ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
+  if (steps_s == 0 && !stop_ && (max_iterations_ == 0 || learner_->envSteps() < max_iterations_))
+    ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
   for (const auto& a : agents_)
     if (a->gaps > 0) {
       ROS_WARN("learner: %lu experience messages of %s were lost (gaps in its steps)",
@@ -306,6 +308,7 @@ void LearnerRos::trainLoop() {
       const learner::UpdateStats s = learner_->update();
       loss_sum_ += s.loss, q_sum_ += s.mean_q, td_sum_ += s.mean_abs_td, q_max_ = std::max(q_max_, s.max_q);
       ++n_stats_;
+      progress_loss_sum_ += s.loss, ++progress_n_;
       if (learner_->updates() % weights_every_ == 0) publishWeights();
       if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic");
     }

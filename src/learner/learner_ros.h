@@ -81,6 +81,8 @@ class LearnerRos {
   // Accumulated between reports (training thread only).
   double loss_sum_ = 0, q_sum_ = 0, q_max_ = -1e30, td_sum_ = 0;
   int n_stats_ = 0;
+  double progress_loss_sum_ = 0;  // between progress lines
+  int progress_n_ = 0;
   int64_t updates_at_report_ = 0, env_at_report_ = 0, updates_at_progress_ = 0, env_at_progress_ = 0;
 };
 
