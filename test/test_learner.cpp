@@ -50,6 +50,18 @@ std::vector<uint8_t> image(int k, int size, std::mt19937_64& rng) {
   return px;
 }
 
+// One-step episodes: colour k, action k % 3 (or k % 2), reward `reward`, then the terminal frame.
+void fillOneStepEpisodes(DqnLearner& l, uint32_t episodes, int actions, float reward, std::mt19937_64& rng) {
+  for (uint32_t e = 0; e < episodes; ++e) {
+    const auto px = image(static_cast<int>(e % 3), 32, rng), end = image(3, 32, rng);
+    ObservationRecord o;
+    o.episode = e, o.pixels = px.data(), o.action = static_cast<int>(e % actions);
+    l.observe(o);
+    o.step = 1, o.pixels = end.data(), o.action = -1, o.reward = reward, o.terminal = true;
+    l.observe(o);
+  }
+}
+
 std::string tmpFile(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("uav_dqn_test_learner_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -180,14 +192,7 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   LearnerConfig c = small(true);
   DqnLearner a(c);
   std::mt19937_64 rng(1);
-  for (uint32_t e = 0; e < 100; ++e) {
-    const auto px = image(static_cast<int>(e % 3), 32, rng), end = image(3, 32, rng);
-    ObservationRecord o;
-    o.episode = e, o.pixels = px.data(), o.action = static_cast<int>(e % 3);
-    a.observe(o);
-    o.step = 1, o.pixels = end.data(), o.action = -1, o.reward = 1, o.terminal = true;
-    a.observe(o);
-  }
+  fillOneStepEpisodes(a, 100, 3, 1.0f, rng);
   for (int u = 0; u < 20; ++u) a.update();
   const std::string path = tmpFile("a.ckpt");
   a.saveCheckpoint(path, true);
@@ -252,14 +257,7 @@ TEST(Determinism, SameSeedSameWeights) {
   auto run = [] {
     DqnLearner l(small(true));
     std::mt19937_64 rng(4);
-    for (uint32_t e = 0; e < 80; ++e) {
-      const auto px = image(static_cast<int>(e % 3), 32, rng), end = image(3, 32, rng);
-      ObservationRecord o;
-      o.episode = e, o.pixels = px.data(), o.action = static_cast<int>(e % 2);
-      l.observe(o);
-      o.step = 1, o.pixels = end.data(), o.action = -1, o.reward = 0.5, o.terminal = true;
-      l.observe(o);
-    }
+    fillOneStepEpisodes(l, 80, 2, 0.5f, rng);
     for (int u = 0; u < 10; ++u) l.update();
     std::vector<float> w;
     for (const auto& p : l.online()->parameters()) {

@@ -8,19 +8,11 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 
+#include "wait_for.h"
 #include "uav_dqn/StepInfo.h"
 #include "uav_dqn/StepReward.h"
 
 namespace {
-
-bool waitFor(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (done()) return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return done();
-}
 
 sensor_msgs::Image depthImage(const std::vector<float>& values, int w, int h, double stamp) {
   sensor_msgs::Image img;

@@ -13,21 +13,13 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "wait_for.h"
 #include "uav_dqn/Action.h"
 #include "uav_dqn/ResetEpisode.h"
 #include "uav_dqn/StepInfo.h"
 #include "uav_dqn/StepReward.h"
 
 namespace {
-
-bool waitFor(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (done()) return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return done();
-}
 
 class SimPipeline : public ::testing::Test {
  protected:

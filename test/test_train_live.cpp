@@ -13,19 +13,11 @@
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
 
+#include "wait_for.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/TrainStats.h"
 
 namespace {
-
-bool waitFor(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (done()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return done();
-}
 
 TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   ros::NodeHandle nh;
