@@ -15,7 +15,7 @@ struct RecurrentState {
   bool defined() const { return h.defined() && c.defined(); }
 };
 
-// uint8 HWC rgb frames [..., S, S, 3] -> float [..., 3, S, S], each image standardised
+// uint8 HWC rgb frames [..., S, S, 3] -> float [..., 3, S, S] (a channels-last view), each image standardised
 // (x - mean) / max(std, 1/sqrt(numel)).
 torch::Tensor preprocess(const torch::Tensor& frames_u8);
 
