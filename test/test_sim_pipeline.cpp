@@ -53,6 +53,19 @@ class SimPipeline : public ::testing::Test {
     return srv.response;
   }
 
+  // The first reset: a subscriber the master has announced may still be connecting when the first
+  // observation goes out (the sim and the reward node then see nobody), so reset again until an
+  // observation arrives, as the actors do.
+  uav_dqn::ResetEpisode::Response firstReset(int start) {
+    uav_dqn::ResetEpisode::Response r;
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      r = reset(start);
+      if (r.success && waitObservation(r.episode, 0, 2.0)) return r;
+    }
+    ADD_FAILURE() << "no observation after 10 resets";
+    return r;
+  }
+
   void act(uint16_t index) {
     uav_dqn::Action a;
     a.header = reward_->header;
@@ -81,7 +94,7 @@ class SimPipeline : public ::testing::Test {
 
 TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   // Reset: a new episode, its first observation with one stamp on every message.
-  const auto r = reset(0);
+  const auto r = firstReset(0);
   ASSERT_TRUE(r.success) << r.message;
   ASSERT_TRUE(waitObservation(r.episode, 0)) << "no first observation";
   EXPECT_EQ(reward_->header.stamp, r.header.stamp);
@@ -143,7 +156,7 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
 }
 
 TEST_F(SimPipeline, FlyingIntoAWallEndsWithACollisionReward) {
-  const auto r = reset(0);  // living room, facing +x towards the wall at x = 4.9
+  const auto r = firstReset(0);  // living room, facing +x towards the wall at x = 4.9
   ASSERT_TRUE(r.success) << r.message;
   ASSERT_TRUE(waitObservation(r.episode, 0));
   bool ended = false;
