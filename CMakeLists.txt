@@ -48,20 +48,36 @@ add_library(uav_dqn_actor src/actor/episode.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
-add_library(uav_dqn_ros src/common/params.cpp src/sim/sim_ros.cpp src/reward/reward_ros.cpp src/actor/actor_ros.cpp
-  src/learner/learner_ros.cpp)
-target_link_libraries(uav_dqn_ros uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor ${catkin_LIBRARIES})
-add_dependencies(uav_dqn_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+# One wrapper library per part, so that only the actor and the learner load LibTorch.
+add_library(uav_dqn_params src/common/params.cpp)
+target_link_libraries(uav_dqn_params ${catkin_LIBRARIES})
+add_library(uav_dqn_sim_ros src/sim/sim_ros.cpp)
+target_link_libraries(uav_dqn_sim_ros uav_dqn_sim uav_dqn_params ${catkin_LIBRARIES})
+add_library(uav_dqn_reward_ros src/reward/reward_ros.cpp)
+target_link_libraries(uav_dqn_reward_ros uav_dqn_reward uav_dqn_params ${catkin_LIBRARIES})
+add_library(uav_dqn_actor_ros src/actor/actor_ros.cpp)
+target_link_libraries(uav_dqn_actor_ros uav_dqn_actor uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
+add_library(uav_dqn_learner_ros src/learner/learner_ros.cpp)
+target_link_libraries(uav_dqn_learner_ros uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
+foreach(lib uav_dqn_params uav_dqn_sim_ros uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros)
+  add_dependencies(${lib} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+endforeach()
 
 add_executable(sim_node src/sim/sim_node.cpp)
 add_executable(reward_node src/reward/reward_node.cpp)
-add_executable(scripted_actor src/tools/scripted_actor.cpp)
-add_executable(world_tool src/tools/world_tool.cpp)
 add_executable(actor_node src/actor/actor_node.cpp)
 add_executable(learner_node src/learner/learner_node.cpp)
+add_executable(scripted_actor src/tools/scripted_actor.cpp)
 add_executable(run_recorder src/tools/run_recorder.cpp)
-foreach(node sim_node reward_node scripted_actor actor_node learner_node run_recorder)
-  target_link_libraries(${node} uav_dqn_ros ${catkin_LIBRARIES})
+add_executable(world_tool src/tools/world_tool.cpp)
+target_link_libraries(sim_node uav_dqn_sim_ros)
+target_link_libraries(reward_node uav_dqn_reward_ros)
+target_link_libraries(actor_node uav_dqn_actor_ros)
+target_link_libraries(learner_node uav_dqn_learner_ros)
+target_link_libraries(scripted_actor uav_dqn_params)
+target_link_libraries(run_recorder uav_dqn_params)
+foreach(node sim_node reward_node actor_node learner_node scripted_actor run_recorder)
+  target_link_libraries(${node} ${catkin_LIBRARIES})
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
 target_link_libraries(world_tool uav_dqn_sim)
@@ -76,7 +92,8 @@ target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_learner 
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_params uav_dqn_sim_ros
+  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool render_bench
