@@ -44,6 +44,8 @@ add_library(uav_dqn_learner
   src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp)
 target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 
+add_library(uav_dqn_evaluation src/evaluation/metrics.cpp)
+
 add_library(uav_dqn_actor src/actor/episode.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
 
@@ -70,6 +72,9 @@ add_executable(learner_node src/learner/learner_node.cpp)
 add_executable(scripted_actor src/tools/scripted_actor.cpp)
 add_executable(run_recorder src/tools/run_recorder.cpp)
 add_executable(world_tool src/tools/world_tool.cpp)
+add_executable(bag_eval src/evaluation/bag_eval.cpp)
+target_link_libraries(bag_eval uav_dqn_evaluation ${catkin_LIBRARIES})
+add_dependencies(bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
 target_link_libraries(sim_node uav_dqn_sim_ros)
 target_link_libraries(reward_node uav_dqn_reward_ros)
 target_link_libraries(actor_node uav_dqn_actor_ros)
@@ -92,11 +97,11 @@ target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_learner 
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_params uav_dqn_sim_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_evaluation uav_dqn_params uav_dqn_sim_ros
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool render_bench
+install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool bag_eval render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -115,6 +120,10 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)
   uav_dqn_core_test(test_learner uav_dqn_learner)
+  uav_dqn_core_test(test_bag_eval uav_dqn_evaluation)
+  target_link_libraries(test_bag_eval ${catkin_LIBRARIES})
+  add_dependencies(test_bag_eval bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>")
 
   catkin_add_gtest(test_training test/test_training.cpp)
   target_link_libraries(test_training ${catkin_LIBRARIES} gtest_main)

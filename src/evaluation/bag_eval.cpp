@@ -1,0 +1,136 @@
+// bag_eval: the paper's training metrics (Eqs. 14-17) from recorded runs.
+//   rosrun uav_dqn bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N]
+// Per run: episodes, the stable phase, R_ave, D_ave (top and bottom 5 % dropped), R_max, D_max, peak
+// memory; with two runs a table in the shape of the paper's Tables 2-3 with the improvement in
+// percent; with --out, a CSV of the per-episode series of each run. The stable phase starts at
+// episode index N (--stable-from) or, by default, at the first episode that ends after the
+// learner's first update (the first /learner/train_stats with updates > 0).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include "evaluation/metrics.h"
+#include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/TrainStats.h"
+
+using namespace uav_dqn::evaluation;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  std::string path, label;  // label: the run directory and the bag, e.g. 20261212-093126_train_0
+  std::vector<EpisodeRecord> episodes;
+  double first_update_time_s = -1;
+  RunMetrics metrics;
+};
+
+Run readRun(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error(path + ": no such bag");
+  Run run;
+  run.path = path;
+  const fs::path p = fs::absolute(path);
+  run.label = p.parent_path().filename().string() + "_" + p.stem().string();
+  rosbag::Bag bag;
+  try {
+    bag.open(path, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(path + ": cannot read the bag (truncated, still recording, or not a bag): " + e.what());
+  }
+  bool any_stats_topic = false;
+  for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
+    any_stats_topic |= c->datatype == "uav_dqn/EpisodeStats";
+  if (!any_stats_topic) throw std::runtime_error(path + ": the bag has no uav_dqn/EpisodeStats topic (*/episode_stats)");
+  try {
+    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+      if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) {
+        EpisodeRecord r;
+        r.agent = s->agent, r.episode = s->episode, r.iteration = s->iteration, r.end_time_s = s->header.stamp.toSec();
+        r.steps = s->steps, r.cumulative_reward = s->cumulative_reward, r.distance_m = s->safe_flight_distance_m;
+        r.end_reason = s->end_reason, r.time_per_metre_s = s->time_per_metre_s, r.memory_bytes = s->memory_rss_bytes;
+        run.episodes.push_back(r);
+      } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
+        if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
+      }
+    }
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(path + ": the bag is damaged: " + e.what());
+  }
+  if (run.episodes.empty()) throw std::runtime_error(path + ": the bag holds no finished episode");
+  return run;
+}
+
+void writeCsv(const Run& run, const fs::path& out) {
+  const fs::path file = out / (run.label + "_episodes.csv");
+  const std::string tmp = file.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << "index,agent,episode,iteration,end_time_s,steps,cumulative_reward,safe_flight_distance_m,end_reason,"
+         "time_per_metre_s,memory_bytes\n";
+    for (size_t i = 0; i < run.episodes.size(); ++i) {
+      const EpisodeRecord& e = run.episodes[i];
+      f << i << ',' << e.agent << ',' << e.episode << ',' << e.iteration << ',' << e.end_time_s << ',' << e.steps << ','
+        << e.cumulative_reward << ',' << e.distance_m << ',' << e.end_reason << ',' << e.time_per_metre_s << ','
+        << e.memory_bytes << '\n';
+    }
+    if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  }
+  fs::rename(tmp, file);
+  std::printf("wrote %s\n", file.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> bags;
+  std::string out;
+  long stable_from = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--stable-from" && i + 1 < argc) stable_from = std::stol(argv[++i]);
+    else if (!a.empty() && a[0] != '-') bags.push_back(a);
+    else bags.clear(), i = argc;
+  }
+  if (bags.empty() || bags.size() > 2) {
+    std::fprintf(stderr, "usage: bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N]\n");
+    return 2;
+  }
+  try {
+    std::vector<Run> runs;
+    for (const auto& b : bags) {
+      Run r = readRun(b);
+      const size_t start = stable_from >= 0 ? static_cast<size_t>(stable_from) : stablePhaseStart(r.episodes, r.first_update_time_s);
+      r.metrics = computeMetrics(r.episodes, start);
+      std::printf("%s: %zu episodes, stable phase from episode index %zu%s\n", b.c_str(), r.metrics.episodes,
+                  r.metrics.stable_from, stable_from >= 0 ? " (given)" : " (first episode after the first update)");
+      std::printf("  R_ave %.4f  D_ave %.3f m  R_max %.4f  D_max %.3f m  peak memory %.1f MiB\n", r.metrics.r_ave,
+                  r.metrics.d_ave, r.metrics.r_max, r.metrics.d_max, r.metrics.peak_memory_bytes / 1048576.0);
+      runs.push_back(std::move(r));
+    }
+    if (runs.size() == 2) {
+      const RunMetrics &a = runs[0].metrics, &b = runs[1].metrics;
+      std::printf("\n| metric | %s | %s | improvement |\n|---|---|---|---|\n", runs[0].label.c_str(),
+                  runs[1].label.c_str());
+      const std::pair<const char*, std::pair<double, double>> rows[] = {
+          {"R_ave", {a.r_ave, b.r_ave}}, {"D_ave (m)", {a.d_ave, b.d_ave}},
+          {"R_max", {a.r_max, b.r_max}}, {"D_max (m)", {a.d_max, b.d_max}}};
+      for (const auto& [name, v] : rows)
+        std::printf("| %s | %.4f | %.4f | %+.1f %% |\n", name, v.first, v.second, improvementPercent(v.first, v.second));
+    }
+    if (!out.empty()) {
+      fs::create_directories(out);
+      for (const Run& r : runs) writeCsv(r, out);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bag_eval: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

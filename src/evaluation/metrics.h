@@ -1,0 +1,45 @@
+// The paper's training metrics (Eqs. 14-17), free of ROS: per-episode cumulative reward R_i and
+// safe flight distance D_i; over the stable phase (from the episode where learning starts to the
+// last) the top and bottom 5 % dropped and the rest averaged (R_ave, D_ave); R_max and D_max over
+// all episodes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace uav_dqn::evaluation {
+
+struct EpisodeRecord {
+  std::string agent;
+  uint32_t episode = 0;
+  uint64_t iteration = 0;  // the agent's actions at the episode's end
+  double end_time_s = 0;   // stamp of the episode's last observation (sim time)
+  uint32_t steps = 0;
+  double cumulative_reward = 0;
+  double distance_m = 0;
+  int end_reason = 0;
+  double time_per_metre_s = 0;
+  uint64_t memory_bytes = 0;
+};
+
+struct RunMetrics {
+  size_t episodes = 0, stable_from = 0;  // index of the first episode of the stable phase
+  double r_ave = 0, d_ave = 0, r_max = 0, d_max = 0;
+  uint64_t peak_memory_bytes = 0;
+};
+
+// Mean after dropping floor(fraction * n) values at each end of the sorted values.
+double trimmedMean(std::vector<double> values, double fraction);
+
+// Throws std::invalid_argument when there are no episodes or stable_from is past the last one.
+RunMetrics computeMetrics(const std::vector<EpisodeRecord>& episodes, size_t stable_from, double trim = 0.05);
+
+// The documented automatic rule: learning starts at the first update, so the stable phase starts at
+// the first episode that ends at or after it (first_update_time_s < 0: no update, from episode 0).
+size_t stablePhaseStart(const std::vector<EpisodeRecord>& episodes, double first_update_time_s);
+
+// Improvement of b over a in percent: (b - a) / |a| * 100 (NaN when a is 0).
+double improvementPercent(double a, double b);
+
+}  // namespace uav_dqn::evaluation

@@ -1,0 +1,124 @@
+// Eqs. 14-17 by hand, and bag_eval on bags written here with known episodes; its errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <rosbag/bag.h>
+
+#include "evaluation/metrics.h"
+#include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/TrainStats.h"
+
+using namespace uav_dqn::evaluation;
+namespace fs = std::filesystem;
+
+TEST(Metrics, TrimmedMeanAndEqs14To17) {
+  // 20 values 1..20: 5 % of 20 is one value at each end -> mean of 2..19 = 10.5.
+  std::vector<double> v;
+  for (int i = 1; i <= 20; ++i) v.push_back(i);
+  EXPECT_DOUBLE_EQ(trimmedMean(v, 0.05), 10.5);
+  EXPECT_DOUBLE_EQ(trimmedMean({4, 1, 7}, 0.05), 4.0);  // floor(0.15) = 0 dropped
+  std::vector<EpisodeRecord> e(25);
+  for (int i = 0; i < 25; ++i) {
+    e[i].cumulative_reward = i < 5 ? -1.0 : i - 4;  // stable phase from index 5: 1..20
+    e[i].distance_m = i < 5 ? 50.0 : 2.0 * (i - 4);
+    e[i].end_time_s = i;
+  }
+  const RunMetrics m = computeMetrics(e, 5);
+  EXPECT_DOUBLE_EQ(m.r_ave, 10.5);
+  EXPECT_DOUBLE_EQ(m.d_ave, 21.0);
+  EXPECT_DOUBLE_EQ(m.r_max, 20.0);
+  EXPECT_DOUBLE_EQ(m.d_max, 50.0);  // over all episodes
+  EXPECT_EQ(stablePhaseStart(e, 4.5), 5u);
+  EXPECT_EQ(stablePhaseStart(e, -1), 0u);
+  EXPECT_THROW(computeMetrics(e, 25), std::invalid_argument);
+  EXPECT_THROW(computeMetrics({}, 0), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(improvementPercent(10.0, 12.5), 25.0);
+  EXPECT_DOUBLE_EQ(improvementPercent(-2.0, -1.0), 50.0);
+}
+
+namespace {
+
+const std::string kBagEval = UAV_DQN_BAG_EVAL;
+
+fs::path dir() {
+  const fs::path d = fs::temp_directory_path() / ("uav_dqn_bag_eval_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// A run of 20 episodes with returns base+1 .. base+20 and distances twice that, learning from the
+// start (a TrainStats with updates before the first episode).
+void writeRun(const std::string& path, double base) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  uav_dqn::TrainStats t;
+  t.updates = 1;
+  bag.write("/learner/train_stats", ros::Time(1.0), t);
+  for (int i = 1; i <= 20; ++i) {
+    uav_dqn::EpisodeStats s;
+    s.header.stamp = ros::Time(1.0 + i);
+    s.agent = "uav0";
+    s.episode = i;
+    s.cumulative_reward = base + i;
+    s.safe_flight_distance_m = 2 * (base + i);
+    s.memory_rss_bytes = 1048576u * (100 + i);
+    bag.write("/uav0/episode_stats", s.header.stamp, s);
+  }
+  bag.close();
+}
+
+std::pair<int, std::string> run(const std::string& args) {
+  std::string out;
+  FILE* p = popen((kBagEval + " " + args + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (std::fgets(buf, sizeof(buf), p)) out += buf;
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), out};
+}
+
+}  // namespace
+
+TEST(BagEval, KnownEpisodesGiveExactValuesAndPercentages) {
+  const fs::path d = dir();
+  writeRun((d / "a.bag").string(), 0.0);   // returns 1..20: R_ave 10.5, R_max 20, D_ave 21, D_max 40
+  writeRun((d / "b.bag").string(), 10.0);  // returns 11..30: R_ave 20.5, R_max 30, D_ave 41, D_max 60
+  const auto [status, out] = run((d / "a.bag").string() + " " + (d / "b.bag").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("R_ave 10.5000  D_ave 21.000 m  R_max 20.0000  D_max 40.000 m  peak memory 120.0 MiB"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("| R_ave | 10.5000 | 20.5000 | +95.2 % |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| D_max (m) | 40.0000 | 60.0000 | +50.0 % |"), std::string::npos) << out;
+  std::ifstream csv(d / "out" / (d.filename().string() + "_a_episodes.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 20);
+  EXPECT_NE(header.find("cumulative_reward"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(BagEval, BadBagsAreClearErrors) {
+  const fs::path d = dir();
+  EXPECT_NE(run((d / "missing.bag").string()).second.find("no such bag"), std::string::npos);
+  {  // a bag without episode stats
+    rosbag::Bag bag((d / "empty.bag").string(), rosbag::bagmode::Write);
+    uav_dqn::TrainStats t;
+    bag.write("/learner/train_stats", ros::Time(1.0), t);
+  }
+  EXPECT_NE(run((d / "empty.bag").string()).second.find("no uav_dqn/EpisodeStats topic"), std::string::npos);
+  writeRun((d / "full.bag").string(), 0.0);
+  {  // truncated: the first half of a bag
+    std::ifstream in(d / "full.bag", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(d / "cut.bag", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  const auto [status, out] = run((d / "cut.bag").string());
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("bag_eval: "), std::string::npos) << out;
+  EXPECT_NE(out.find("cut.bag"), std::string::npos) << out;
+  fs::remove_all(d);
+}
