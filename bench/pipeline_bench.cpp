@@ -3,8 +3,6 @@
 // in ROS transport. The share compares the random phase (before wait_before_train, no updates) of
 // the pipeline with the same work in one process without ROS: render, reward, policy, replay.
 // Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads]
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,6 +12,8 @@
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+
+#include "common/free_port.h"
 
 #include "learner/dqn.h"
 #include "reward/reward.h"
@@ -26,18 +26,6 @@ using namespace uav_dqn;
 namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-int freePort() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  socklen_t len = sizeof(a);
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  close(s);
-  return ntohs(a.sin_port);
-}
 
 // The actor's and the learner's per-step work of the random phase, in one process.
 double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
@@ -77,7 +65,7 @@ int main(int argc, char** argv) {
   std::printf("in one process (render + reward + policy + replay): %.1f steps/s\n", inproc);
 
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_pipeline_bench_" + std::to_string(::getpid()));
-  const int port = freePort();
+  const int port = uav_dqn::freePort();
   const int64_t max_it = cfg.exploration.wait_before_train + training;
   const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " roslaunch -p " +
                           std::to_string(port) + " uav_dqn train.launch torch_threads:=" + std::to_string(threads) +

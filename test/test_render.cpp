@@ -55,14 +55,7 @@ Agreement compareWithCastRay(const World& world, int frames) {
             continue;
           }
           if (!h.hit) continue;
-          const bool same = tree.coordToKey(end) == sim.mesh().grid.key(h.voxel);
-          a.same_voxel += same;
-          if (!same && getenv("DEBUG_RENDER")) {
-            const Eigen::Vector3d mine = sim.mesh().voxelCenter(h.voxel);
-            std::printf("px %d %d o %.4f %.4f %.4f  castray %.3f %.3f %.3f (%.4f)  mine %.3f %.3f %.3f (%.4f)\n", x, y,
-                        o.x(), o.y(), o.z(), end.x(), end.y(), end.z(),
-                        (Eigen::Vector3d(end.x(), end.y(), end.z()) - o).norm(), mine.x(), mine.y(), mine.z(), h.range_m);
-          }
+          a.same_voxel += tree.coordToKey(end) == sim.mesh().grid.key(h.voxel);
           const double range_castray = (Eigen::Vector3d(end.x(), end.y(), end.z()) - o).norm();
           a.depth_ok += std::abs(range_castray - h.range_m) <= tree.getResolution();
         }

@@ -3,8 +3,6 @@
 // continues its counters.
 #include <gtest/gtest.h>
 
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -15,6 +13,8 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "common/free_port.h"
+
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/TrainStats.h"
@@ -23,23 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-int freePort() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  socklen_t len = sizeof(a);
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  const int port = ntohs(a.sin_port);
-  close(s);
-  return port;
-}
-
 // Runs train.launch to its end on its own master; returns roslaunch's exit status.
 int train(const std::string& args, int timeout_s) {
-  const int port = freePort();
+  const int port = uav_dqn::freePort();
   const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
                           std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) +
                           " uav_dqn train.launch algorithm:=" + UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml " + args +

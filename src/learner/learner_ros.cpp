@@ -258,53 +258,56 @@ void LearnerRos::checkpoint(const char* why) {
   }
 }
 
-void LearnerRos::trainLoop() {
+int64_t LearnerRos::updatesDue() const {
+  // Steps past max_iterations do not count: the run ends there.
   const learner::LearnerConfig& cfg = learner_->config();
+  const int64_t steps = max_iterations_ > 0 ? std::min(learner_->envSteps(), max_iterations_) : learner_->envSteps();
+  if (steps < cfg.exploration.wait_before_train) return 0;
+  return (steps - cfg.exploration.wait_before_train) / cfg.update.train_interval;
+}
+
+void LearnerRos::intake(int id, const Experience& msg) {
+  Agent& a = *agents_[id];
+  const std::string problem = checkExperience(msg, learner_->config().network);
+  if (!problem.empty()) {
+    ROS_ERROR_THROTTLE(1.0, "learner: skipping experience of %s (episode %u step %u): %s", a.name.c_str(),
+                       msg.episode, msg.step, problem.c_str());
+    return;
+  }
+  if (a.seen && msg.episode == a.last_episode && msg.step != a.last_step + 1) ++a.gaps;
+  a.seen = true, a.last_episode = msg.episode, a.last_step = msg.step;
+  learner::ObservationRecord o;
+  o.agent = id;
+  o.episode = msg.episode;
+  o.step = msg.step;
+  o.pixels = msg.observation.data.data();
+  o.reward = msg.reward;
+  o.terminal = msg.terminal;
+  o.truncated = msg.truncated;
+  o.action = msg.action == Experience::NO_ACTION ? -1 : msg.action;
+  if (!msg.recurrent_h.empty()) o.h = msg.recurrent_h.data(), o.c = msg.recurrent_c.data();
+  learner_->observe(o);
+}
+
+void LearnerRos::trainLoop() {
   auto last_stats = std::chrono::steady_clock::now(), last_progress = last_stats;
   std::deque<std::pair<int, Experience::ConstPtr>> batch;
   while (!stop_) {
     bool save = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      const int64_t counted =
-          max_iterations_ > 0 ? std::min(learner_->envSteps(), max_iterations_) : learner_->envSteps();
-      const int64_t due = (counted - cfg.exploration.wait_before_train) / cfg.update.train_interval;
-      const bool can_update = learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train &&
-                              learner_->updates() < due;
-      if (queue_.empty() && !can_update && !save_requested_)
+      if (queue_.empty() && !updateDue() && !save_requested_)
         wake_.wait_for(lock, std::chrono::milliseconds(50));
       batch.swap(queue_);
       save = save_requested_;
     }
     for (const auto& [id, msg] : batch) {  // intake: into the replay, in arrival order
       if (max_iterations_ > 0 && learner_->envSteps() >= max_iterations_) break;  // the run is complete
-      Agent& a = *agents_[id];
-      const std::string problem = checkExperience(*msg, cfg.network);
-      if (!problem.empty()) {
-        ROS_ERROR_THROTTLE(1.0, "learner: skipping experience of %s (episode %u step %u): %s", a.name.c_str(),
-                           msg->episode, msg->step, problem.c_str());
-        continue;
-      }
-      if (a.seen && msg->episode == a.last_episode && msg->step != a.last_step + 1) ++a.gaps;
-      a.seen = true, a.last_episode = msg->episode, a.last_step = msg->step, ++a.received;
-      learner::ObservationRecord o;
-      o.agent = id;
-      o.episode = msg->episode;
-      o.step = msg->step;
-      o.pixels = msg->observation.data.data();
-      o.reward = msg->reward;
-      o.terminal = msg->terminal;
-      o.truncated = msg->truncated;
-      o.action = msg->action == Experience::NO_ACTION ? -1 : msg->action;
-      if (!msg->recurrent_h.empty()) o.h = msg->recurrent_h.data(), o.c = msg->recurrent_c.data();
-      learner_->observe(o);
+      intake(id, *msg);
     }
     batch.clear();
 
-    // Updates due for the steps so far (those past max_iterations do not count: the run ends).
-    const int64_t counted = max_iterations_ > 0 ? std::min(learner_->envSteps(), max_iterations_) : learner_->envSteps();
-    const int64_t due = (counted - cfg.exploration.wait_before_train) / cfg.update.train_interval;
-    if (learner_->ready() && learner_->envSteps() >= cfg.exploration.wait_before_train && learner_->updates() < due) {
+    if (updateDue()) {
       const learner::UpdateStats s = learner_->update();
       loss_sum_ += s.loss, q_sum_ += s.mean_q, td_sum_ += s.mean_abs_td, q_max_ = std::max(q_max_, s.max_q);
       ++n_stats_;
@@ -324,8 +327,7 @@ void LearnerRos::trainLoop() {
     const double since_progress = std::chrono::duration<double>(now - last_progress).count();
     if (since_progress >= progress_period_s_) progress(since_progress), last_progress = now;
     // The end: max_iterations reached and the updates they are due (the replay ratio holds).
-    const bool caught_up = !learner_->ready() || learner_->updates() >= due;
-    if (max_iterations_ > 0 && learner_->envSteps() >= max_iterations_ && caught_up && !done_) {
+    if (max_iterations_ > 0 && learner_->envSteps() >= max_iterations_ && !updateDue() && !done_) {
       ROS_INFO("learner: %ld iterations and %ld updates: done", static_cast<long>(learner_->envSteps()),
                static_cast<long>(learner_->updates()));
       publishWeights();

@@ -41,13 +41,16 @@ class LearnerRos {
     ros::Subscriber experience_sub, stats_sub;
     uint32_t last_episode = 0, last_step = 0;
     bool seen = false;
-    uint64_t received = 0, gaps = 0;
+    uint64_t gaps = 0;
   };
 
   void onExperience(int agent, const Experience::ConstPtr& msg);
   void onEpisodeStats(const EpisodeStats::ConstPtr& msg);
   bool onSave(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void trainLoop();
+  void intake(int agent, const Experience& msg);  // one Experience into the replay (training thread)
+  int64_t updatesDue() const;  // updates the replay ratio asks for, given the steps received
+  bool updateDue() const { return learner_->ready() && learner_->updates() < updatesDue(); }
   void publishWeights();
   void publishStats(double dt);
   void progress(double dt);

@@ -113,7 +113,7 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
   const double total = tree_.total();
   const double segment = total / n;
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  std::vector<size_t> chain;
+  std::vector<size_t> chain, burn;
   double max_weight = 0.0;
   auto frameAt = [&](int t, int i) { return &b.frames[(static_cast<size_t>(t) * n + i) * frame_bytes_]; };
   for (int i = 0; i < n; ++i) {
@@ -122,7 +122,7 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
     b.probabilities[i] = tree_.get(start) / total;
     const size_t len = sequenceFrom(start, chain);
     // Burn-in: up to B frames before the start, in the same episode.
-    std::vector<size_t> burn;
+    burn.clear();
     for (int64_t p = prev_[start]; p >= 0 && static_cast<int>(burn.size()) < B; p = prev_[p])
       burn.push_back(static_cast<size_t>(p));
     std::reverse(burn.begin(), burn.end());

@@ -97,8 +97,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     ROS_INFO("sim: world saved as %s", save.c_str());
   }
 
-  rgb_info_ = cameraInfo(cfg.camera, optical_frame_);
-  depth_info_ = rgb_info_;
+  camera_info_ = cameraInfo(cfg.camera, optical_frame_);
   rgb_pub_ = it_.advertiseCamera("camera/rgb/image_raw", 2);
   depth_pub_ = it_.advertiseCamera("camera/depth/image_raw", 2);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
@@ -294,15 +293,14 @@ void SimRos::publishObservation() {
     }
     sim_->render(depth ? reinterpret_cast<float*>(depth->data.data()) : nullptr, rgb ? rgb->data.data() : nullptr);
     // The depth image first: the reward node answers it while the RGB image travels.
+    camera_info_.header.stamp = stamp;
     if (depth) {
       depth->header.stamp = stamp, depth->header.frame_id = optical_frame_, depth->header.seq = s.step;
-      depth_info_.header.stamp = stamp;
-      depth_pub_.publish(*depth, depth_info_);
+      depth_pub_.publish(*depth, camera_info_);
     }
     if (rgb) {
       rgb->header.stamp = stamp, rgb->header.frame_id = optical_frame_, rgb->header.seq = s.step;
-      rgb_info_.header.stamp = stamp;
-      rgb_pub_.publish(*rgb, rgb_info_);
+      rgb_pub_.publish(*rgb, camera_info_);
     }
   }
 

@@ -43,7 +43,7 @@ class SimRos {
   ros::ServiceServer reset_srv_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
-  sensor_msgs::CameraInfo rgb_info_, depth_info_;
+  sensor_msgs::CameraInfo camera_info_;  // both images: one ray per pixel, one optical frame
   Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();  // of the last step, world frame
   double last_yaw_change_ = 0.0;                                  // of the last step, radians
 };
