@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
   tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Bullet REQUIRED)
@@ -44,7 +44,8 @@ add_library(uav_dqn_learner
   src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp)
 target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 
-add_library(uav_dqn_evaluation src/evaluation/metrics.cpp)
+add_library(uav_dqn_evaluation src/evaluation/metrics.cpp src/evaluation/plot.cpp)
+target_link_libraries(uav_dqn_evaluation ${OpenCV_LIBRARIES})
 
 add_library(uav_dqn_actor src/actor/episode.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})

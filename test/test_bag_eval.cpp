@@ -8,7 +8,10 @@
 
 #include <rosbag/bag.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "evaluation/metrics.h"
+#include "evaluation/plot.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -38,6 +41,45 @@ TEST(Metrics, TrimmedMeanAndEqs14To17) {
   EXPECT_THROW(computeMetrics({}, 0), std::invalid_argument);
   EXPECT_DOUBLE_EQ(improvementPercent(10.0, 12.5), 25.0);
   EXPECT_DOUBLE_EQ(improvementPercent(-2.0, -1.0), 50.0);
+}
+
+namespace {
+
+// Mean row of the pixels of exactly this colour (-1 when there are none).
+double meanRowOf(const cv::Mat& img, const cv::Scalar& c) {
+  double sum = 0;
+  int n = 0;
+  for (int v = 0; v < img.rows; ++v)
+    for (int u = 0; u < img.cols; ++u) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(v, u);
+      if (p[0] == c[0] && p[1] == c[1] && p[2] == c[2]) sum += v, ++n;
+    }
+  return n ? sum / n : -1;
+}
+
+}  // namespace
+
+TEST(Plot, CurvesPassThroughTheirPoints) {
+  LinePlot plot("t", "x", "y", 640, 400);
+  Series s{"rising", {}, {}, cv::Scalar(200, 0, 0), 3};
+  for (int i = 0; i <= 10; ++i) s.x.push_back(i), s.y.push_back(2.0 * i);
+  plot.add(s);
+  const cv::Mat img = plot.render();
+  ASSERT_EQ(img.cols, 640);
+  ASSERT_EQ(img.rows, 400);
+  for (int i = 0; i <= 10; ++i) {
+    const cv::Point p = plot.toPixel(i, 2.0 * i);
+    const cv::Vec3b px = img.at<cv::Vec3b>(p);
+    EXPECT_GT(px[0], 150) << "no curve at point " << i;
+    EXPECT_LT(px[2], 100) << "no curve at point " << i;
+  }
+  EXPECT_LT(plot.toPixel(10, 20).y, plot.toPixel(0, 0).y);  // rising: up the image
+  EXPECT_LT(plot.toPixel(0, 0).x, plot.toPixel(10, 20).x);
+  LinePlot empty("t", "x", "y");
+  empty.add({"nan", {1.0}, {std::nan("")}, cv::Scalar(0, 0, 0), 1});
+  EXPECT_THROW(empty.render(), std::invalid_argument);
+  EXPECT_THROW(empty.add({"bad", {1.0, 2.0}, {1.0}, cv::Scalar(0, 0, 0), 1}), std::invalid_argument);
+  EXPECT_EQ(movingAverage({1, 3, 5, 7}, 2), (std::vector<double>{1, 2, 4, 6}));
 }
 
 namespace {
@@ -98,6 +140,23 @@ TEST(BagEval, KnownEpisodesGiveExactValuesAndPercentages) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 20);
   EXPECT_NE(header.find("cumulative_reward"), std::string::npos);
+  std::ifstream metrics(d / "out" / (d.filename().string() + "_b_metrics.csv"));
+  std::getline(metrics, header), std::getline(metrics, line);
+  EXPECT_NE(line.find(",20,0,20.5,41,30,60,"), std::string::npos) << line;
+  // The plots: valid PNGs with both runs' smoothed curves, b's above a's (higher returns).
+  const std::string prefix = (d / "out" / (d.filename().string() + "_a_vs_" + d.filename().string() + "_b_")).string();
+  for (const std::string name : {"reward", "distance", "memory"}) {
+    const cv::Mat img = cv::imread(prefix + name + ".png");
+    ASSERT_FALSE(img.empty()) << prefix + name + ".png is not a readable PNG";
+    EXPECT_EQ(img.cols, 960);
+    EXPECT_EQ(img.rows, 540);
+    const double row_a = meanRowOf(img, paletteColour(0)), row_b = meanRowOf(img, paletteColour(1));
+    EXPECT_GT(row_a, 0) << name << ": no curve of run a";
+    EXPECT_GT(row_b, 0) << name << ": no curve of run b";
+    if (name != "memory") {
+      EXPECT_LT(row_b, row_a) << name << ": run b's curve is not above run a's";
+    }
+  }
   fs::remove_all(d);
 }
 

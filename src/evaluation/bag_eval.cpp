@@ -2,7 +2,11 @@
 //   rosrun uav_dqn bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N]
 // Per run: episodes, the stable phase, R_ave, D_ave (top and bottom 5 % dropped), R_max, D_max, peak
 // memory; with two runs a table in the shape of the paper's Tables 2-3 with the improvement in
-// percent; with --out, a CSV of the per-episode series of each run. The stable phase starts at
+// percent; with --out DIR, a CSV of the per-episode series and of the metrics of each run, and PNG
+// plots as the paper's figures (runs overlaid): cumulative reward and safe flight distance per
+// episode (raw, light, and a trailing moving average over 5 % of the episodes, at least 1), and
+// resident memory over iterations (the learner's from TrainStats, the first agent's actor from
+// EpisodeStats). The stable phase starts at
 // episode index N (--stable-from) or, by default, at the first episode that ends after the
 // learner's first update (the first /learner/train_stats with updates > 0).
 #include <cmath>
@@ -16,6 +20,7 @@
 #include <rosbag/view.h>
 
 #include "evaluation/metrics.h"
+#include "evaluation/plot.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -28,6 +33,7 @@ struct Run {
   std::string path, label;  // label: the run directory and the bag, e.g. 20261212-093126_train_0
   std::vector<EpisodeRecord> episodes;
   double first_update_time_s = -1;
+  std::vector<double> learner_steps, learner_memory_mib;  // TrainStats: env_steps, resident memory
   RunMetrics metrics;
 };
 
@@ -57,6 +63,8 @@ Run readRun(const std::string& path) {
         run.episodes.push_back(r);
       } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
         if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
+        run.learner_steps.push_back(static_cast<double>(t->env_steps));
+        run.learner_memory_mib.push_back(t->memory_rss_bytes / 1048576.0);
       }
     }
   } catch (const rosbag::BagException& e) {
@@ -83,6 +91,57 @@ void writeCsv(const Run& run, const fs::path& out) {
   }
   fs::rename(tmp, file);
   std::printf("wrote %s\n", file.c_str());
+}
+
+void writeMetricsCsv(const Run& run, const fs::path& out) {
+  const fs::path file = out / (run.label + "_metrics.csv");
+  const std::string tmp = file.string() + ".tmp";
+  {
+    const RunMetrics& m = run.metrics;
+    std::ofstream f(tmp);
+    f << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes\n"
+      << run.path << ',' << m.episodes << ',' << m.stable_from << ',' << m.r_ave << ',' << m.d_ave << ',' << m.r_max
+      << ',' << m.d_max << ',' << m.peak_memory_bytes << '\n';
+    if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  }
+  fs::rename(tmp, file);
+  std::printf("wrote %s\n", file.c_str());
+}
+
+// The per-episode curves (raw and smoothed) and memory over iterations, all runs overlaid.
+void writePlots(const std::vector<Run>& runs, const fs::path& out) {
+  std::string prefix = runs[0].label;
+  for (size_t i = 1; i < runs.size(); ++i) prefix += "_vs_" + runs[i].label;
+  LinePlot reward("Cumulative reward per episode", "episode", "cumulative reward");
+  LinePlot distance("Safe flight distance per episode", "episode", "safe flight distance (m)");
+  LinePlot memory("Memory usage", "iterations", "resident memory (MiB)");
+  bool any_memory = false;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    const cv::Scalar c = paletteColour(i);
+    std::vector<double> idx, ret, dist, actor_it, actor_mem;
+    for (size_t k = 0; k < r.episodes.size(); ++k) {
+      const EpisodeRecord& e = r.episodes[k];
+      idx.push_back(static_cast<double>(k)), ret.push_back(e.cumulative_reward), dist.push_back(e.distance_m);
+      if (e.agent == r.episodes[0].agent && e.memory_bytes > 0)
+        actor_it.push_back(static_cast<double>(e.iteration)), actor_mem.push_back(e.memory_bytes / 1048576.0);
+    }
+    const size_t window = std::max<size_t>(1, r.episodes.size() / 20);
+    reward.add({"", idx, ret, lightColour(c), 1});
+    distance.add({"", idx, dist, lightColour(c), 1});
+    reward.add({r.label, idx, movingAverage(ret, window), c, 2});
+    distance.add({r.label, idx, movingAverage(dist, window), c, 2});
+    if (!r.learner_steps.empty()) memory.add({r.label + " learner", r.learner_steps, r.learner_memory_mib, c, 2});
+    if (!actor_it.empty()) memory.add({r.label + " actor " + r.episodes[0].agent, actor_it, actor_mem, lightColour(c), 2});
+    any_memory |= !r.learner_steps.empty() || !actor_it.empty();
+  }
+  std::vector<std::pair<std::string, LinePlot*>> plots{{"reward", &reward}, {"distance", &distance}};
+  if (any_memory) plots.emplace_back("memory", &memory);
+  for (auto& [name, plot] : plots) {
+    const fs::path file = out / (prefix + "_" + name + ".png");
+    writePng(plot->render(), file.string());
+    std::printf("wrote %s\n", file.c_str());
+  }
 }
 
 }  // namespace
@@ -126,7 +185,8 @@ int main(int argc, char** argv) {
     }
     if (!out.empty()) {
       fs::create_directories(out);
-      for (const Run& r : runs) writeCsv(r, out);
+      for (const Run& r : runs) writeCsv(r, out), writeMetricsCsv(r, out);
+      writePlots(runs, out);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bag_eval: %s\n", e.what());

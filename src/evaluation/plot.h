@@ -1,0 +1,48 @@
+// Line plots as PNG files (OpenCV drawing, no ROS): the paper's per-episode curves and memory over
+// iterations, several series overlaid, with axes, ticks, labels and a legend.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace uav_dqn::evaluation {
+
+struct Series {
+  std::string label;  // legend text; empty: not in the legend (e.g. the raw curve under a smoothed one)
+  std::vector<double> x, y;
+  cv::Scalar colour;  // BGR
+  int thickness = 2;
+};
+
+class LinePlot {
+ public:
+  LinePlot(std::string title, std::string x_label, std::string y_label, int width = 960, int height = 540);
+  void add(Series s);  // throws std::invalid_argument when x and y differ in length
+
+  // Draws every series. The axis ranges span all finite points (padded by 5 %); non-finite points
+  // are skipped. Throws std::invalid_argument when no series has a finite point.
+  cv::Mat render();
+  // The pixel of data point (x, y) in the last render (column, row).
+  cv::Point toPixel(double x, double y) const;
+
+ private:
+  std::string title_, x_label_, y_label_;
+  int width_, height_;
+  std::vector<Series> series_;
+  cv::Rect area_;  // the plotting area inside the axes
+  double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
+};
+
+// Trailing moving average over `window` values (fewer at the start).
+std::vector<double> movingAverage(const std::vector<double>& v, size_t window);
+
+// Writes image as a PNG atomically (temporary file, rename); throws std::runtime_error.
+void writePng(const cv::Mat& image, const std::string& path);
+
+// Colour of series i of a plot (a fixed, colour-blind-safe palette), and its light version.
+cv::Scalar paletteColour(size_t i);
+cv::Scalar lightColour(const cv::Scalar& c);
+
+}  // namespace uav_dqn::evaluation
