@@ -47,7 +47,7 @@ target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 add_library(uav_dqn_evaluation src/evaluation/metrics.cpp src/evaluation/plot.cpp)
 target_link_libraries(uav_dqn_evaluation ${OpenCV_LIBRARIES})
 
-add_library(uav_dqn_actor src/actor/episode.cpp)
+add_library(uav_dqn_actor src/actor/episode.cpp src/actor/reference_policy.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
@@ -74,6 +74,8 @@ add_executable(scripted_actor src/tools/scripted_actor.cpp)
 add_executable(run_recorder src/tools/run_recorder.cpp)
 add_executable(world_tool src/tools/world_tool.cpp)
 add_executable(bag_eval src/evaluation/bag_eval.cpp)
+add_executable(flight_report src/evaluation/flight_report.cpp)
+target_link_libraries(flight_report uav_dqn_evaluation uav_dqn_params)
 target_link_libraries(bag_eval uav_dqn_evaluation ${catkin_LIBRARIES})
 add_dependencies(bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
 target_link_libraries(sim_node uav_dqn_sim_ros)
@@ -82,7 +84,7 @@ target_link_libraries(actor_node uav_dqn_actor_ros)
 target_link_libraries(learner_node uav_dqn_learner_ros)
 target_link_libraries(scripted_actor uav_dqn_params)
 target_link_libraries(run_recorder uav_dqn_params)
-foreach(node sim_node reward_node actor_node learner_node scripted_actor run_recorder)
+foreach(node sim_node reward_node actor_node learner_node scripted_actor run_recorder flight_report)
   target_link_libraries(${node} ${catkin_LIBRARIES})
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
@@ -102,7 +104,8 @@ install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool bag_eval render_bench
+install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool bag_eval flight_report
+  render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -121,6 +124,7 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)
   uav_dqn_core_test(test_learner uav_dqn_learner)
+  uav_dqn_core_test(test_actor uav_dqn_actor)
   uav_dqn_core_test(test_bag_eval uav_dqn_evaluation)
   target_link_libraries(test_bag_eval ${catkin_LIBRARIES})
   add_dependencies(test_bag_eval bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -3,6 +3,7 @@
 #include <ros/package.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include "actor/reference_policy.h"
 #include "common/params.h"
 #include "common/process.h"
 #include "uav_dqn/Action.h"
@@ -26,15 +27,39 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   sync_with_learner_ = p.flag("sync_with_learner", !greedy_);
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
+  wait_for_subscribers_ = p.integer("wait_for_subscribers", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
+  rng_.seed(static_cast<uint64_t>(seed) * 104729 + 3);
+  const std::string kind = p.text("policy", "network");
+  if (kind == "random") kind_ = PolicyKind::kRandom;
+  else if (kind == "reactive") kind_ = PolicyKind::kReactive;
+  else if (kind != "network")
+    throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
+  const std::string checkpoint = p.text("checkpoint", "");
+  if (kind_ != PolicyKind::kNetwork) {
+    if (!checkpoint.empty())
+      throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
+    greedy_ = true;  // a fixed rule: no exploration schedule, no learner
+    publish_experience_ = p.flag("publish_experience", false);
+    sync_with_learner_ = false;
+    const Params sim(ros::NodeHandle(nh, "sim"));
+    climb_deg_ = sim.numbers("actions/climb_angles_deg", {});
+    yaw_deg_ = sim.numbers("actions/yaw_angles_deg", {});
+    if (climb_deg_.size() * yaw_deg_.size() != static_cast<size_t>(algorithm_.network.num_actions))
+      throw ParamError("the sim's action grid (" + sim.fullName("actions/climb_angles_deg") + " x " +
+                       sim.fullName("actions/yaw_angles_deg") + ": " + std::to_string(climb_deg_.size()) + " x " +
+                       std::to_string(yaw_deg_.size()) + ") does not give the algorithm's " +
+                       std::to_string(algorithm_.network.num_actions) + " actions");
+    reactive_max_depth_m_ = static_cast<float>(p.number("reactive_max_depth_m", 10.0, 0.1, 1000.0));
+  }
   learner::tuneProcess(1);
 
-  policy_ = std::make_unique<learner::Policy>(algorithm_.network, static_cast<uint64_t>(seed) * 7919 + 17);
-  const std::string checkpoint = p.text("checkpoint", "");
+  if (kind_ == PolicyKind::kNetwork)
+    policy_ = std::make_unique<learner::Policy>(algorithm_.network, static_cast<uint64_t>(seed) * 7919 + 17);
   if (!checkpoint.empty()) {
     policy_->loadCheckpointWeights(checkpoint);
     have_weights_ = true;
@@ -44,7 +69,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   action_pub_ = nh_.advertise<Action>("action", 10);
   if (publish_experience_) experience_pub_ = nh_.advertise<Experience>("experience", 100);
   stats_pub_ = nh_.advertise<EpisodeStats>("episode_stats", 10);
-  if (!greedy_ || checkpoint.empty())
+  if (kind_ == PolicyKind::kNetwork && (!greedy_ || checkpoint.empty()))
     weights_sub_ = nh_.subscribe(p.text("weights_topic", "/learner/policy_weights"), 1, &ActorRos::onWeights, this);
   if (sync_with_learner_)
     train_stats_sub_ = nh_.subscribe(p.text("train_stats_topic", "/learner/train_stats"), 10, &ActorRos::onTrainStats,
@@ -55,10 +80,20 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   image_sub_.registerCallback(&ActorRos::onImage, this);
   reward_sub_.subscribe(nh_, "reward", 5, hints);
   odom_sub_.subscribe(nh_, "odom", 5, hints);
-  sync_ = std::make_unique<Sync>(valid_images_, reward_sub_, odom_sub_, 10);
-  sync_->registerCallback(&ActorRos::onStep, this);
-  ROS_INFO("actor %s: %s policy (%s), %s, episodes of at most %d steps", agent_.c_str(), algorithm_.name.c_str(),
-           algorithm_.network.signature().c_str(), greedy_ ? "greedy" : "exploring", limits_.max_steps);
+  if (kind_ == PolicyKind::kReactive) {
+    depth_sub_.subscribe(nh_, "camera/depth/image_raw", 5, hints);
+    sync_depth_ = std::make_unique<SyncDepth>(valid_images_, reward_sub_, odom_sub_, depth_sub_, 10);
+    sync_depth_->registerCallback(&ActorRos::onStep, this);
+  } else {
+    sync_ = std::make_unique<Sync>(valid_images_, reward_sub_, odom_sub_, 10);
+    sync_->registerCallback(&ActorRos::onStepWithoutDepth, this);
+  }
+  if (kind_ == PolicyKind::kNetwork)
+    ROS_INFO("actor %s: %s policy (%s), %s, episodes of at most %d steps", agent_.c_str(), algorithm_.name.c_str(),
+             algorithm_.network.signature().c_str(), greedy_ ? "greedy" : "exploring", limits_.max_steps);
+  else
+    ROS_INFO("actor %s: %s reference policy, episodes of at most %d steps", agent_.c_str(), kind.c_str(),
+             limits_.max_steps);
 }
 
 std::string ActorRos::checkImage(const sensor_msgs::Image& img, int expected_width, int expected_height) {
@@ -88,6 +123,16 @@ bool ActorRos::start() {
   if (!ros::service::waitForService(service, ros::Duration(60.0))) {
     ROS_FATAL("actor %s: no reset service at %s after 60 s", agent_.c_str(), service.c_str());
     return false;
+  }
+  // An evaluation waits for its report and recorder, so that they see the first flight whole.
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
+  while (stats_pub_.getNumSubscribers() < static_cast<uint32_t>(wait_for_subscribers_) && ros::ok()) {
+    if (ros::WallTime::now() > deadline) {
+      ROS_FATAL("actor %s: %u of the %d expected subscribers of %s after 30 s", agent_.c_str(),
+                stats_pub_.getNumSubscribers(), wait_for_subscribers_, stats_pub_.getTopic().c_str());
+      return false;
+    }
+    ros::WallDuration(0.02).sleep();
   }
   reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) { onTimer(); });
@@ -173,11 +218,17 @@ void ActorRos::onTrainStats(const TrainStats::ConstPtr& msg) {
   if (pending_image_ && !throttled()) process();
 }
 
+void ActorRos::onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
+                                  const nav_msgs::Odometry::ConstPtr& odom) {
+  onStep(image, reward, odom, nullptr);
+}
+
 void ActorRos::onStep(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
-                      const nav_msgs::Odometry::ConstPtr& odom) {
+                      const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth) {
   pending_image_ = image;
   pending_reward_ = reward;
   pending_odom_ = odom;
+  pending_depth_ = depth;
   last_progress_ = ros::WallTime::now();
   if (!throttled()) process();
 }
@@ -186,7 +237,8 @@ void ActorRos::process() {
   const sensor_msgs::Image::ConstPtr image = pending_image_;
   const StepReward::ConstPtr r = pending_reward_;
   const nav_msgs::Odometry::ConstPtr odom = pending_odom_;
-  pending_image_.reset(), pending_reward_.reset(), pending_odom_.reset();
+  const sensor_msgs::Image::ConstPtr depth = pending_depth_;
+  pending_image_.reset(), pending_reward_.reset(), pending_odom_.reset(), pending_depth_.reset();
   last_progress_ = ros::WallTime::now();
   const auto& pos = odom->pose.pose.position;
   const Eigen::Vector3d position(pos.x, pos.y, pos.z);
@@ -204,7 +256,7 @@ void ActorRos::process() {
   actor::resizeRgb(image->data.data(), image->data.size(), image->width, image->height, image->step,
                    algorithm_.network.input_size, pixels_);
   Experience exp;
-  const bool recurrent = algorithm_.network.recurrent;
+  const bool recurrent = policy_ && algorithm_.network.recurrent;
   if (publish_experience_) {
     exp.header = r->header;
     exp.agent = agent_;
@@ -264,16 +316,28 @@ void ActorRos::process() {
   }
 
   const double p_greedy = greedyProbability();
-  const bool noise = algorithm_.network.noise_when_acting && !greedy_ &&
-                     static_cast<int64_t>(weights_env_steps_) < algorithm_.network.feature_noise_until;
-  const learner::ActResult act = policy_->act(pixels_.data(), state_, p_greedy, noise);
   Action a;
   a.header = r->header;
   a.episode = r->episode;
   a.step = r->step;
-  a.index = static_cast<uint16_t>(act.action);
-  a.source = act.greedy ? Action::SOURCE_GREEDY : Action::SOURCE_RANDOM;
-  a.q_value = act.q_value;
+  if (policy_) {
+    const bool noise = algorithm_.network.noise_when_acting && !greedy_ &&
+                       static_cast<int64_t>(weights_env_steps_) < algorithm_.network.feature_noise_until;
+    const learner::ActResult act = policy_->act(pixels_.data(), state_, p_greedy, noise);
+    a.index = static_cast<uint16_t>(act.action);
+    a.source = act.greedy ? Action::SOURCE_GREEDY : Action::SOURCE_RANDOM;
+    a.q_value = act.q_value;
+  } else {
+    try {
+      a.index = static_cast<uint16_t>(referenceAction(depth.get()));
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
+      reset();
+      return;
+    }
+    a.source = kind_ == PolicyKind::kRandom ? Action::SOURCE_RANDOM : Action::SOURCE_SCRIPTED;
+    a.q_value = std::numeric_limits<float>::quiet_NaN();
+  }
   action_pub_.publish(a);
   ++iteration_;
   if (publish_experience_) {
@@ -282,6 +346,18 @@ void ActorRos::process() {
     exp.greedy_probability = static_cast<float>(p_greedy);
     experience_pub_.publish(exp);
   }
+}
+
+int ActorRos::referenceAction(const sensor_msgs::Image* depth_image) {
+  if (kind_ == PolicyKind::kRandom)
+    return std::uniform_int_distribution<int>(0, algorithm_.network.num_actions - 1)(rng_);
+  const sensor_msgs::Image& depth = *depth_image;  // kReactive joins the depth image to every step
+  if (depth.encoding != sensor_msgs::image_encodings::TYPE_32FC1)
+    throw std::invalid_argument("the depth image's encoding '" + depth.encoding + "' is not 32FC1");
+  if (depth.step < depth.width * 4 || depth.data.size() < static_cast<size_t>(depth.step) * depth.height)
+    throw std::invalid_argument("the depth image holds fewer bytes than step x height");
+  return actor::reactiveAction(reinterpret_cast<const float*>(depth.data.data()), depth.width, depth.height,
+                               depth.step, climb_deg_, yaw_deg_, reactive_max_depth_m_);
 }
 
 }  // namespace uav_dqn

@@ -3,9 +3,13 @@
 // configured exploration, publishes Action and Experience, ends episodes (crash, collision, time
 // limit, distance cap) with EpisodeStats and a reset. Takes new weights from the learner whenever
 // they arrive and keeps acting on the last ones when the learner is gone.
+// ~policy selects what acts: "network" (the Q-network), or a reference policy of the validation:
+// "random" (uniform actions) or "reactive" (the deepest cell of the depth image, see
+// actor/reference_policy.h; it also joins camera/depth/image_raw and reads the sim's action grid).
 #pragma once
 
 #include <memory>
+#include <random>
 #include <string>
 
 #include <message_filters/pass_through.h>
@@ -32,10 +36,17 @@ class ActorRos {
   static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
 
  private:
+  enum class PolicyKind { kNetwork, kRandom, kReactive };
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry>;
+  using SyncDepth =
+      message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry, sensor_msgs::Image>;
   void onImage(const sensor_msgs::Image::ConstPtr& image);
   void onStep(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
-              const nav_msgs::Odometry::ConstPtr& odom);
+              const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth);
+  void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
+                          const nav_msgs::Odometry::ConstPtr& odom);
+  // The action of a reference policy for this step's observation.
+  int referenceAction(const sensor_msgs::Image* depth);
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
   void onTrainStats(const TrainStats::ConstPtr& msg);
@@ -47,13 +58,18 @@ class ActorRos {
   ros::NodeHandle nh_;
   std::string agent_;
   learner::LearnerConfig algorithm_;
-  std::unique_ptr<learner::Policy> policy_;
+  PolicyKind kind_ = PolicyKind::kNetwork;
+  std::unique_ptr<learner::Policy> policy_;  // only for kNetwork
+  std::vector<double> climb_deg_, yaw_deg_;  // the sim's action grid (kReactive)
+  float reactive_max_depth_m_ = 10.0f;
+  std::mt19937_64 rng_;
   learner::RecurrentState state_;
   actor::EpisodeTracker tracker_;
   actor::EpisodeLimits limits_;
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
+  int wait_for_subscribers_ = 0;  // start once episode_stats has this many subscribers
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
   uint32_t episodes_done_ = 0;
 
@@ -68,6 +84,7 @@ class ActorRos {
   sensor_msgs::Image::ConstPtr pending_image_;
   StepReward::ConstPtr pending_reward_;
   nav_msgs::Odometry::ConstPtr pending_odom_;
+  sensor_msgs::Image::ConstPtr pending_depth_;
   ros::WallTime last_progress_;
   bool in_episode_ = false;
 
@@ -79,7 +96,9 @@ class ActorRos {
   message_filters::PassThrough<sensor_msgs::Image> valid_images_;
   message_filters::Subscriber<StepReward> reward_sub_;
   message_filters::Subscriber<nav_msgs::Odometry> odom_sub_;
+  message_filters::Subscriber<sensor_msgs::Image> depth_sub_;
   std::unique_ptr<Sync> sync_;
+  std::unique_ptr<SyncDepth> sync_depth_;
   std::vector<uint8_t> pixels_;
 };
 

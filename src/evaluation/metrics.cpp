@@ -45,6 +45,44 @@ size_t stablePhaseStart(const std::vector<EpisodeRecord>& e, double first_update
   return e.empty() ? 0 : e.size() - 1;
 }
 
+Spread spreadOf(const std::vector<double>& values) {
+  Spread s;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.mean = s.stddev = s.min = s.max = nan;
+  double sum = 0;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    s.min = s.n ? std::min(s.min, v) : v;
+    s.max = s.n ? std::max(s.max, v) : v;
+    sum += v, ++s.n;
+  }
+  if (s.n == 0) return s;
+  s.mean = sum / static_cast<double>(s.n);
+  if (s.n > 1) {
+    double sq = 0;
+    for (double v : values)
+      if (std::isfinite(v)) sq += (v - s.mean) * (v - s.mean);
+    s.stddev = std::sqrt(sq / static_cast<double>(s.n - 1));
+  }
+  return s;
+}
+
+FlightSummary summarizeFlights(const std::vector<EpisodeRecord>& flights) {
+  FlightSummary f;
+  f.flights = flights.size();
+  std::vector<double> d, t;
+  for (const EpisodeRecord& e : flights) {
+    d.push_back(e.distance_m);
+    t.push_back(e.distance_m > 0 ? e.time_per_metre_s : std::numeric_limits<double>::quiet_NaN());
+    // EpisodeStats.END_*: 0 crash, 1 collision, 2 timeout, 3 distance cap.
+    f.crashes += e.end_reason == 0, f.collisions += e.end_reason == 1;
+    f.timeouts += e.end_reason == 2, f.capped += e.end_reason == 3;
+  }
+  f.distance_m = spreadOf(d);
+  f.time_per_metre_s = spreadOf(t);
+  return f;
+}
+
 double improvementPercent(double a, double b) {
   return a == 0 ? std::numeric_limits<double>::quiet_NaN() : (b - a) / std::abs(a) * 100.0;
 }

@@ -39,6 +39,22 @@ RunMetrics computeMetrics(const std::vector<EpisodeRecord>& episodes, size_t sta
 // the first episode that ends at or after it (first_update_time_s < 0: no update, from episode 0).
 size_t stablePhaseStart(const std::vector<EpisodeRecord>& episodes, double first_update_time_s);
 
+// The validation flights of one policy (the paper's Tables 4-5): safe flight distance and processing
+// time per metre, each as mean, sample standard deviation, min and max over the flights (time per
+// metre over the flights that flew some distance).
+struct Spread {
+  size_t n = 0;
+  double mean = 0, stddev = 0, min = 0, max = 0;  // NaN when n is 0 (stddev: when n < 2)
+};
+Spread spreadOf(const std::vector<double>& values);  // non-finite values are left out
+
+struct FlightSummary {
+  size_t flights = 0;
+  Spread distance_m, time_per_metre_s;
+  size_t crashes = 0, collisions = 0, timeouts = 0, capped = 0;  // by EpisodeStats end reason
+};
+FlightSummary summarizeFlights(const std::vector<EpisodeRecord>& flights);
+
 // Improvement of b over a in percent: (b - a) / |a| * 100 (NaN when a is 0).
 double improvementPercent(double a, double b);
 

@@ -9,6 +9,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "common/params.h"
+#include "common/run_dir.h"
 #include "common/process.h"
 #include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/TrainStats.h"
@@ -17,13 +18,6 @@ namespace uav_dqn {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string timestamp() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", std::localtime(&t));
-  return buf;
-}
 
 std::string newestRunWithCheckpoint(const std::string& root) {
   std::string best;

@@ -111,11 +111,14 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   markers_max_z_m_ = p.number("markers_max_z_m", sim_->world().bounds.max().z() - 0.35, -1e4, 1e4);
   publishStatic();
   publishMarkers();
-  if (publish_clock_) {
-    rosgraph_msgs::Clock clock;
-    clock.clock = ros::Time(sim_->simTime());
-    clock_pub_.publish(clock);
-  }
+  // Lock-step time stands still between steps; it is republished at 10 Hz of wall time (as a
+  // paused Gazebo does) so that nodes that wait for a valid time (rosbag record) can start.
+  if (publish_clock_)
+    clock_timer_ = nh_.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) {
+      rosgraph_msgs::Clock clock;
+      clock.clock = ros::Time(sim_->simTime());
+      clock_pub_.publish(clock);
+    });
 }
 
 void SimRos::publishStatic() {

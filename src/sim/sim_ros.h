@@ -39,6 +39,7 @@ class SimRos {
   image_transport::ImageTransport it_;
   image_transport::CameraPublisher rgb_pub_, depth_pub_;
   ros::Publisher odom_pub_, step_pub_, marker_pub_, clock_pub_;
+  ros::WallTimer clock_timer_;  // republishes the standing sim time
   ros::Subscriber action_sub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::TransformBroadcaster tf_;

@@ -1,7 +1,8 @@
 // run_recorder: records a training run into its run directory with rosbag's own recorder. The run
 // directory is the learner's (parameter /learner/active_run_dir, tagged with this launch's
 // ~run_token so that a value left by an earlier run is never used), or ~run_dir when given.
-// Each start writes the next free train_N.bag there; the bag is closed and indexed at shutdown.
+// Each start writes the next free NAME_N.bag there (~bag_name, "train"); the bag is closed and
+// indexed at shutdown.
 #include <filesystem>
 
 #include <ros/ros.h>
@@ -25,15 +26,16 @@ int main(int argc, char** argv) {
       ros::WallDuration(0.05).sleep();
     }
     std::filesystem::create_directories(dir);
+    const std::string name = dir + "/" + p.text("bag_name", "train") + "_";
     int n = 0;
-    while (std::filesystem::exists(dir + "/train_" + std::to_string(n) + ".bag") ||
-           std::filesystem::exists(dir + "/train_" + std::to_string(n) + ".bag.active"))
+    while (std::filesystem::exists(name + std::to_string(n) + ".bag") ||
+           std::filesystem::exists(name + std::to_string(n) + ".bag.active"))
       ++n;
     rosbag::RecorderOptions opts;
     opts.regex = true;
     opts.quiet = true;
     opts.append_date = false;
-    opts.prefix = dir + "/train_" + std::to_string(n) + ".bag";
+    opts.prefix = name + std::to_string(n) + ".bag";
     opts.transport_hints = ros::TransportHints().tcpNoDelay();
     std::vector<std::string> topics;
     if (!pnh.getParam("topics", topics) || topics.empty())

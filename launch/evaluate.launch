@@ -1,0 +1,65 @@
+<!-- Validation flights (the paper's Tables 4-5): a trained policy flies greedy episodes from the
+     world's seeded start poses up to a distance cap; the flights are recorded and reported.
+     roslaunch uav_dqn evaluate.launch checkpoint:=RUN/checkpoint.pt flights:=10
+     roslaunch uav_dqn evaluate.launch policy:=reactive world:=compact_living_room
+     Flight i starts at the same pose for every policy of the same world and seed. Ends by itself
+     after the last flight: RUN_DIR/flights.csv, flights.md and flights_0.bag. -->
+<launch>
+  <arg name="checkpoint" default="" doc="checkpoint.pt of a training run (policy network)"/>
+  <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive (reference policies)"/>
+  <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
+  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="camera" default="small"/>
+  <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
+  <arg name="flights" default="5"/>
+  <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far ends as a success"/>
+  <arg name="max_episode_steps" default="2000" doc="a flight that lasts this many steps ends (a timeout)"/>
+  <arg name="record" default="true"/>
+  <arg name="record_observations" default="true" doc="Experience (observations, actions) in the bag, for replay.launch"/>
+  <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
+  <arg name="run_dir" default="" doc="empty: a new flights_TIMESTAMP_POLICY beside the checkpoint (or under runs_root)"/>
+  <arg name="rviz" default="false"/>
+  <arg name="algorithm_file" default="$(eval arg('algorithm') if arg('algorithm') != '' else (arg('checkpoint').rpartition('/')[0] + '/algorithm.yaml' if arg('checkpoint') != '' else find('uav_dqn') + '/config/algorithms/improved.yaml'))"/>
+  <arg name="label" default="$(eval arg('policy') if arg('policy') != 'network' else 'network')"/>
+  <arg name="run_token" default="$(anon evaluation)"/>
+
+  <include file="$(find uav_dqn)/launch/sim.launch">
+    <arg name="ns" value="uav0"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+  </include>
+  <group ns="uav0">
+    <node pkg="uav_dqn" type="actor_node" name="actor" output="screen">
+      <param name="policy" value="$(arg policy)"/>
+      <param name="checkpoint" value="$(arg checkpoint)"/>
+      <param name="algorithm" value="$(arg algorithm_file)"/>
+      <param name="greedy" value="true"/>
+      <param name="publish_experience" value="$(arg record_observations)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="max_episodes" value="$(arg flights)"/>
+      <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
+      <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
+      <param name="wait_for_subscribers" value="$(eval 2 if arg('record') else 1)"/>
+    </node>
+    <node pkg="uav_dqn" type="flight_report" name="flight_report" output="screen" required="true">
+      <param name="flights" value="$(arg flights)"/>
+      <param name="label" value="$(arg label)"/>
+      <param name="run_dir" value="$(arg run_dir)"/>
+      <param name="runs_root" value="$(eval arg('checkpoint').rpartition('/')[0] if arg('checkpoint') != '' else arg('runs_root'))"/>
+      <param name="run_token" value="$(arg run_token)"/>
+    </node>
+  </group>
+
+  <node if="$(arg record)" pkg="uav_dqn" type="run_recorder" name="run_recorder" output="screen">
+    <param name="run_token" value="$(arg run_token)"/>
+    <param name="run_dir_param" value="/uav0/flight_report/active_run_dir"/>
+    <param name="bag_name" value="flights"/>
+    <rosparam param="topics">
+      - /uav0/(action|reward|experience|episode_stats|odom|step_info)
+      - /tf
+      - /tf_static
+    </rosparam>
+  </node>
+</launch>

@@ -1,0 +1,126 @@
+// flight_report: the report of validation flights (the paper's Tables 4-5), live. Listens to one
+// agent's episode_stats, prints each flight as it ends (safe flight distance, processing time per
+// metre, how it ended) and, after ~flights of them, the mean, spread, min and max, writes
+// flights.csv and flights.md into the evaluation's directory and exits (evaluate.launch ends with it).
+//
+// The directory is ~run_dir, or a new RUNS_ROOT/flights_TIMESTAMP_LABEL; it is published as
+// ~active_run_dir ("RUN_TOKEN|DIR") for run_recorder.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <ros/ros.h>
+
+#include "common/params.h"
+#include "common/run_dir.h"
+#include "evaluation/metrics.h"
+#include "uav_dqn/EpisodeStats.h"
+
+namespace fs = std::filesystem;
+using uav_dqn::evaluation::EpisodeRecord;
+
+namespace {
+
+const char* endName(int reason) {
+  static const char* names[] = {"crash", "collision", "timeout", "distance cap", "aborted"};
+  return reason >= 0 && reason < 5 ? names[reason] : "unknown";
+}
+
+void writeAtomically(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << text;
+    if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  }
+  fs::rename(tmp, file);
+}
+
+std::string spreadText(const uav_dqn::evaluation::Spread& s, const char* unit) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.3f %s +- %.3f (min %.3f, max %.3f)", s.mean, unit, s.stddev, s.min, s.max);
+  return buf;
+}
+
+class FlightReport {
+ public:
+  FlightReport(ros::NodeHandle nh, ros::NodeHandle pnh) {
+    const uav_dqn::Params p(pnh);
+    flights_ = p.integer("flights", 5, 1, 1'000'000);
+    label_ = p.text("label", "policy");
+    dir_ = p.text("run_dir", "");
+    if (dir_.empty())
+      dir_ = uav_dqn::freshDirectory(p.text("runs_root", std::string(std::getenv("HOME") ? std::getenv("HOME") : ".") +
+                                                            "/uav_dqn_runs"),
+                                     "flights_" + uav_dqn::timestamp() + "_" + label_);
+    fs::create_directories(dir_);
+    pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + dir_);
+    sub_ = nh.subscribe("episode_stats", 100, &FlightReport::onEpisode, this);
+    ROS_INFO("flight_report: %d validation flights of %s into %s", flights_, label_.c_str(), dir_.c_str());
+  }
+
+ private:
+  void onEpisode(const uav_dqn::EpisodeStats::ConstPtr& s) {
+    if (static_cast<int>(flights_seen_.size()) >= flights_) return;
+    EpisodeRecord r;
+    r.agent = s->agent, r.episode = s->episode, r.iteration = s->iteration, r.end_time_s = s->header.stamp.toSec();
+    r.steps = s->steps, r.cumulative_reward = s->cumulative_reward, r.distance_m = s->safe_flight_distance_m;
+    r.end_reason = s->end_reason, r.time_per_metre_s = s->time_per_metre_s, r.memory_bytes = s->memory_rss_bytes;
+    flights_seen_.push_back(r);
+    ROS_INFO("flight %zu/%d: %.2f m in %u steps, %.4f s per metre, ended by %s", flights_seen_.size(), flights_,
+             r.distance_m, r.steps, r.time_per_metre_s, endName(r.end_reason));
+    if (static_cast<int>(flights_seen_.size()) == flights_) finish();
+  }
+
+  void finish() {
+    const auto f = uav_dqn::evaluation::summarizeFlights(flights_seen_);
+    std::ostringstream csv, md;
+    csv << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n";
+    md << "# Validation flights: " << label_ << "\n\n| flight | distance (m) | time per metre (s) | steps | ended by |\n"
+       << "|---|---|---|---|---|\n";
+    for (size_t i = 0; i < flights_seen_.size(); ++i) {
+      const EpisodeRecord& e = flights_seen_[i];
+      csv << i << ',' << e.agent << ',' << e.episode << ',' << e.steps << ',' << e.distance_m << ','
+          << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endName(e.end_reason) << '\n';
+      char row[200];
+      std::snprintf(row, sizeof row, "| %zu | %.2f | %.4f | %u | %s |\n", i, e.distance_m, e.time_per_metre_s, e.steps,
+                    endName(e.end_reason));
+      md << row;
+    }
+    const std::string distance = spreadText(f.distance_m, "m"), time = spreadText(f.time_per_metre_s, "s");
+    md << "\nFlight distance: " << distance << "  \nProcessing time per metre: " << time << "  \nEnded by: "
+       << f.crashes << " crash, " << f.collisions << " collision, " << f.timeouts << " timeout, " << f.capped
+       << " distance cap\n";
+    writeAtomically(fs::path(dir_) / "flights.csv", csv.str());
+    writeAtomically(fs::path(dir_) / "flights.md", md.str());
+    ROS_INFO("flight_report: %s over %zu flights\n  flight distance: %s\n  processing time per metre: %s\n"
+             "  ended by: %zu crash, %zu collision, %zu timeout, %zu distance cap\n  wrote %s/flights.{csv,md}",
+             label_.c_str(), f.flights, distance.c_str(), time.c_str(), f.crashes, f.collisions, f.timeouts, f.capped,
+             dir_.c_str());
+    // The recorder got the last EpisodeStats with this node; give it a moment to write it.
+    ros::WallDuration(1.0).sleep();
+    ros::shutdown();
+  }
+
+  int flights_ = 5;
+  std::string label_, dir_;
+  std::vector<EpisodeRecord> flights_seen_;
+  ros::Subscriber sub_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "flight_report");
+  ros::NodeHandle nh, pnh("~");  // outlive the try block (see actor_node.cpp)
+  try {
+    FlightReport report(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("flight_report: %s", e.what());
+    return 1;
+  }
+  return 0;
+}
