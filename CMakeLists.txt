@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
-  tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
+  tf2 tf2_ros tf2_msgs image_transport message_filters topic_tools message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -20,14 +20,14 @@ find_package(yaml-cpp REQUIRED)
 find_package(Torch REQUIRED)
 
 add_message_files(FILES
-  Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg)
+  Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg ReplayStep.msg)
 add_service_files(FILES ResetEpisode.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 
 # The cores are libraries of this package only (their headers live beside their sources in src/).
 catkin_package(
   CATKIN_DEPENDS roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
-    tf2_ros image_transport message_filters message_runtime)
+    tf2_ros image_transport message_filters topic_tools message_runtime)
 
 add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
@@ -46,6 +46,9 @@ target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 
 add_library(uav_dqn_evaluation src/evaluation/metrics.cpp src/evaluation/plot.cpp)
 target_link_libraries(uav_dqn_evaluation ${OpenCV_LIBRARIES})
+
+add_library(uav_dqn_policy_replay src/evaluation/policy_replay.cpp)
+target_link_libraries(uav_dqn_policy_replay uav_dqn_learner)
 
 add_library(uav_dqn_actor src/actor/episode.cpp src/actor/reference_policy.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
@@ -76,6 +79,8 @@ add_executable(world_tool src/tools/world_tool.cpp)
 add_executable(bag_eval src/evaluation/bag_eval.cpp)
 add_executable(flight_report src/evaluation/flight_report.cpp)
 target_link_libraries(flight_report uav_dqn_evaluation uav_dqn_params)
+add_executable(replay_node src/evaluation/replay_node.cpp)
+target_link_libraries(replay_node uav_dqn_policy_replay uav_dqn_params)
 target_link_libraries(bag_eval uav_dqn_evaluation ${catkin_LIBRARIES})
 add_dependencies(bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
 target_link_libraries(sim_node uav_dqn_sim_ros)
@@ -84,7 +89,7 @@ target_link_libraries(actor_node uav_dqn_actor_ros)
 target_link_libraries(learner_node uav_dqn_learner_ros)
 target_link_libraries(scripted_actor uav_dqn_params)
 target_link_libraries(run_recorder uav_dqn_params)
-foreach(node sim_node reward_node actor_node learner_node scripted_actor run_recorder flight_report)
+foreach(node sim_node reward_node actor_node learner_node scripted_actor run_recorder flight_report replay_node)
   target_link_libraries(${node} ${catkin_LIBRARIES})
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
@@ -100,12 +105,12 @@ target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_learner 
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_evaluation uav_dqn_params uav_dqn_sim_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool bag_eval flight_report
-  render_bench
+  replay_node render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -1,0 +1,26 @@
+<!-- Offline replay: a recorded bag played into a policy loaded from a checkpoint, evaluated on
+     exactly the recorded observations (per step: its action and Q-values, agreement with the
+     recorded action, TD error against the recorded rewards).
+     roslaunch uav_dqn replay.launch bag:=RUN/train_0.bag checkpoint:=RUN/checkpoint.pt
+     The recorded topics are played under /recorded (e.g. /recorded/uav0/experience) so that they
+     never meet live ones; the outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
+     Ends by itself when every recorded observation has been replayed. -->
+<launch>
+  <arg name="bag" doc="a recorded run (train_N.bag, flights_N.bag) with */experience"/>
+  <arg name="checkpoint" doc="checkpoint.pt of the policy to replay"/>
+  <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
+  <arg name="rate" default="1.0" doc="playback speed (rosbag play -r); the replay holds up to a million queued messages"/>
+  <arg name="prefix" default="/recorded" doc="namespace of the played topics"/>
+  <arg name="out" default="" doc="per-step CSV; empty: BAG_replay.csv beside the bag"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="rosbag" type="play" name="player" output="log"
+        args="--clock --wait-for-subscribers --quiet --prefix $(arg prefix) --queue 1000000 -r $(arg rate) $(arg bag)"/>
+  <node pkg="uav_dqn" type="replay_node" name="replay" output="screen" required="true">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="checkpoint" value="$(arg checkpoint)"/>
+    <param name="algorithm" value="$(arg algorithm)"/>
+    <param name="prefix" value="$(arg prefix)"/>
+    <param name="out" value="$(arg out)"/>
+  </node>
+</launch>
