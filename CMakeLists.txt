@@ -140,6 +140,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  catkin_add_gtest(test_evaluation test/test_evaluation.cpp)
+  target_link_libraries(test_evaluation uav_dqn_learner ${catkin_LIBRARIES} gtest_main)
+  add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder
+    ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})
   add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -31,7 +31,8 @@
     <arg name="rviz" value="$(arg rviz)"/>
   </include>
   <group ns="uav0">
-    <node pkg="uav_dqn" type="actor_node" name="actor" output="screen">
+    <!-- Required: a bad checkpoint ends the launch; after its flights it idles until the report is written. -->
+    <node pkg="uav_dqn" type="actor_node" name="actor" output="screen" required="true">
       <param name="policy" value="$(arg policy)"/>
       <param name="checkpoint" value="$(arg checkpoint)"/>
       <param name="algorithm" value="$(arg algorithm_file)"/>
@@ -39,6 +40,7 @@
       <param name="publish_experience" value="$(arg record_observations)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="max_episodes" value="$(arg flights)"/>
+      <param name="exit_when_done" value="false"/>
       <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
       <param name="wait_for_subscribers" value="$(eval 2 if arg('record') else 1)"/>
@@ -56,10 +58,9 @@
     <param name="run_token" value="$(arg run_token)"/>
     <param name="run_dir_param" value="/uav0/flight_report/active_run_dir"/>
     <param name="bag_name" value="flights"/>
+    <param name="regex" value="false"/>
     <rosparam param="topics">
-      - /uav0/(action|reward|experience|episode_stats|odom|step_info)
-      - /tf
-      - /tf_static
+      [/uav0/action, /uav0/reward, /uav0/experience, /uav0/episode_stats, /uav0/odom, /uav0/step_info, /tf, /tf_static]
     </rosparam>
   </node>
 </launch>

@@ -27,6 +27,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   sync_with_learner_ = p.flag("sync_with_learner", !greedy_);
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
+  exit_when_done_ = p.flag("exit_when_done", true);
   wait_for_subscribers_ = p.integer("wait_for_subscribers", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
@@ -156,6 +157,7 @@ bool ActorRos::reset() {
 }
 
 void ActorRos::onTimer() {
+  if (done_) return;
   const bool learner_seen = have_weights_ || have_stats_;
   const bool learner_there = weights_sub_.getNumPublishers() > 0 || train_stats_sub_.getNumPublishers() > 0;
   if (learner_seen && !learner_there && !learner_gone_) {
@@ -234,6 +236,7 @@ void ActorRos::onStep(const sensor_msgs::Image::ConstPtr& image, const StepRewar
 }
 
 void ActorRos::process() {
+  if (done_) return;
   const sensor_msgs::Image::ConstPtr image = pending_image_;
   const StepReward::ConstPtr r = pending_reward_;
   const nav_msgs::Odometry::ConstPtr odom = pending_odom_;
@@ -308,7 +311,8 @@ void ActorRos::process() {
     ++episodes_done_;
     if (max_episodes_ > 0 && static_cast<int>(episodes_done_) >= max_episodes_) {
       ROS_INFO("actor %s: %u episodes flown; done", agent_.c_str(), episodes_done_);
-      ros::shutdown();
+      done_ = true;
+      if (exit_when_done_) ros::shutdown();
       return;
     }
     reset();

@@ -69,6 +69,7 @@ class ActorRos {
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
+  bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
   int wait_for_subscribers_ = 0;  // start once episode_stats has this many subscribers
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
   uint32_t episodes_done_ = 0;

@@ -58,27 +58,10 @@ class FlightReport {
     fs::create_directories(dir_);
     pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + dir_);
     sub_ = nh.subscribe("episode_stats", 100, &FlightReport::onEpisode, this);
-    started_ = ros::WallTime::now();
-    timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { watchActor(); });
     ROS_INFO("flight_report: %d validation flights of %s into %s", flights_, label_.c_str(), dir_.c_str());
   }
 
- int exitCode() const { return exit_code_; }
-
  private:
-  // The actor publishes episode_stats; without it the flights cannot end (e.g. a bad checkpoint).
-  void watchActor() {
-    if (done_) return;
-    const bool there = sub_.getNumPublishers() > 0;
-    actor_seen_ |= there;
-    if (there || (!actor_seen_ && (ros::WallTime::now() - started_).toSec() < 60.0)) return;
-    ROS_FATAL("flight_report: the actor %s after %zu of %d flights (see its log above)",
-              actor_seen_ ? "is gone" : "did not come in 60 s", flights_seen_.size(), flights_);
-    done_ = true;
-    exit_code_ = 1;
-    ros::shutdown();
-  }
-
   void onEpisode(const uav_dqn::EpisodeStats::ConstPtr& s) {
     if (done_) return;
     EpisodeRecord r;
@@ -122,10 +105,8 @@ class FlightReport {
     ros::shutdown();
   }
 
-  int flights_ = 5, exit_code_ = 0;
-  bool done_ = false, actor_seen_ = false;
-  ros::WallTime started_;
-  ros::WallTimer timer_;
+  int flights_ = 5;
+  bool done_ = false;
   std::string label_, dir_;
   std::vector<EpisodeRecord> flights_seen_;
   ros::Subscriber sub_;
@@ -139,7 +120,6 @@ int main(int argc, char** argv) {
   try {
     FlightReport report(nh, pnh);
     ros::spin();
-    return report.exitCode();
   } catch (const std::exception& e) {
     ROS_FATAL("flight_report: %s", e.what());
     return 1;

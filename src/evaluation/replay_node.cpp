@@ -46,10 +46,10 @@ class ReplayNode {
     if (out_.empty()) out_ = (fs::path(bag_path_).parent_path() / (fs::path(bag_path_).stem().string() + "_replay.csv")).string();
     idle_timeout_s_ = p.number("idle_timeout_s", 30.0, 1.0, 3600.0);
 
-    std::vector<std::string> topics = indexBag();
     if (!fs::exists(checkpoint)) throw uav_dqn::ParamError(checkpoint + ": no such checkpoint");
     if (!fs::exists(algorithm))
       throw uav_dqn::ParamError(algorithm + ": no such algorithm file (set " + p.fullName("algorithm") + ")");
+    std::vector<std::string> topics = indexBag();
     config_ = uav_dqn::learner::loadLearnerConfig(algorithm);
     uav_dqn::learner::tuneProcess(1);
     replay_ = std::make_unique<PolicyReplay>(config_, checkpoint);

@@ -32,7 +32,9 @@ int main(int argc, char** argv) {
            std::filesystem::exists(name + std::to_string(n) + ".bag.active"))
       ++n;
     rosbag::RecorderOptions opts;
-    opts.regex = true;
+    // Regexes are matched against the master's topics once a second of ROS time: with a lock-step
+    // clock that stands still until the first step, literal names (~regex false) subscribe at once.
+    opts.regex = p.flag("regex", true);
     opts.quiet = true;
     opts.append_date = false;
     opts.prefix = name + std::to_string(n) + ".bag";

@@ -1,0 +1,182 @@
+// Validation flights and offline replay, each launch run to its end on a master of its own: with a
+// tiny checkpoint written here, evaluate.launch flies and reports distances and time per metre
+// (network, reactive and random policies); replay.launch replays the flights' bag and gives, for
+// every recorded step, the Q-values this test computes itself; missing checkpoints, bags without
+// observations and truncated bags are clear errors.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include "common/free_port.h"
+#include "learner/dqn.h"
+#include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/Experience.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kTiny = fs::path(UAV_DQN_SOURCE_DIR) / "test/config/tiny.yaml";
+
+struct Launch {
+  int status;
+  std::string log;
+};
+
+// roslaunch uav_dqn FILE ARGS on a free port; its exit status and its output.
+Launch launch(const std::string& file, const std::string& args, int timeout_s) {
+  const int port = uav_dqn::freePort();
+  const std::string log = (fs::temp_directory_path() / ("uav_dqn_eval_" + std::to_string(port) + ".log")).string();
+  const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
+                          std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) + " uav_dqn " + file +
+                          " " + args + " > " + log + " 2>&1";
+  const int status = WEXITSTATUS(std::system(cmd.c_str()));
+  std::ifstream f(log);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return {status, ss.str()};
+}
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+class Evaluation : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("uav_dqn_evaluation_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "run");
+    fs::copy_file(kTiny, dir_ / "run/algorithm.yaml");
+    uav_dqn::learner::DqnLearner learner(uav_dqn::learner::loadLearnerConfig(kTiny.string()));
+    learner.saveCheckpoint((dir_ / "run/checkpoint.pt").string(), false);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static fs::path dir_;
+};
+fs::path Evaluation::dir_;
+
+}  // namespace
+
+TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
+  const fs::path flights = dir_ / "flights";
+  const Launch ev = launch("evaluate.launch", "checkpoint:=" + (dir_ / "run/checkpoint.pt").string() +
+                                                  " flights:=3 distance_cap_m:=6 run_dir:=" + flights.string(), 120);
+  ASSERT_EQ(ev.status, 0) << ev.log;
+  EXPECT_NE(ev.log.find("flight 3/3: "), std::string::npos) << ev.log;
+  EXPECT_NE(ev.log.find("flight distance: "), std::string::npos) << ev.log;
+  EXPECT_NE(ev.log.find("processing time per metre: "), std::string::npos) << ev.log;
+  const auto rows = readCsv(flights / "flights.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& r : rows) {
+    const double distance = std::stod(r[4]);
+    EXPECT_GT(distance, 0.0);
+    EXPECT_LE(distance, 6.0 + 0.41);  // the cap ends a flight within one step past it
+    EXPECT_GT(std::stod(r[5]), 0.0) << "time per metre";
+  }
+  EXPECT_TRUE(fs::exists(flights / "flights.md"));
+
+  // The bag holds every flight whole: one final observation per flight and one per action.
+  const fs::path bag_path = flights / "flights_0.bag";
+  ASSERT_TRUE(fs::exists(bag_path));
+  std::vector<uav_dqn::Experience> observations;
+  size_t episodes = 0, steps = 0;
+  {
+    rosbag::Bag bag(bag_path.string(), rosbag::bagmode::Read);
+    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+      if (auto e = m.instantiate<uav_dqn::Experience>()) observations.push_back(*e);
+      if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) ++episodes, steps += s->steps;
+    }
+  }
+  EXPECT_EQ(episodes, 3u);
+  EXPECT_EQ(observations.size(), steps + 3);
+
+  // Replay: one row per recorded observation, with the Q-values of the same policy computed here.
+  const Launch rp = launch("replay.launch", "bag:=" + bag_path.string() + " checkpoint:=" +
+                                                (dir_ / "run/checkpoint.pt").string() + " rate:=4", 120);
+  ASSERT_EQ(rp.status, 0) << rp.log;
+  EXPECT_NE(rp.log.find(std::to_string(observations.size()) + " of " + std::to_string(observations.size()) +
+                        " recorded observations replayed"), std::string::npos) << rp.log;
+  const auto replayed = readCsv(flights / "flights_0_replay.csv");
+  ASSERT_EQ(replayed.size(), observations.size());
+  uav_dqn::learner::Policy policy(uav_dqn::learner::loadLearnerConfig(kTiny.string()).network, 0);
+  policy.loadCheckpointWeights((dir_ / "run/checkpoint.pt").string());
+  uav_dqn::learner::RecurrentState state;
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const uav_dqn::Experience& e = observations[i];
+    const auto& row = replayed[i];
+    ASSERT_EQ(std::stoul(row[1]), e.episode);
+    ASSERT_EQ(std::stoul(row[2]), e.step);
+    if (e.step == 0) state = {};
+    const auto act = policy.act(e.observation.data.data(), state, 1.0, false);
+    std::stringstream q(row[10]);
+    std::string v;
+    for (size_t a = 0; std::getline(q, v, ';'); ++a) EXPECT_NEAR(std::stod(v), act.q[a], 1e-4) << "row " << i;
+    const bool last = e.action == uav_dqn::Experience::NO_ACTION;
+    EXPECT_EQ(std::stoi(row[4]), last ? -1 : e.action);
+    if (!last) {
+      EXPECT_EQ(row[7], "1") << "the greedy recorded policy and its replay disagree at row " << i;
+      EXPECT_TRUE(std::isfinite(std::stod(row[9]))) << "no TD error at row " << i;
+    }
+  }
+}
+
+TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
+  for (const std::string policy : {"reactive", "random"}) {
+    const fs::path flights = dir_ / ("flights_" + policy);
+    const Launch ev = launch("evaluate.launch", "policy:=" + policy + " flights:=2 distance_cap_m:=10 record:=false "
+                                                    "run_dir:=" + flights.string(), 120);
+    ASSERT_EQ(ev.status, 0) << ev.log;
+    EXPECT_EQ(readCsv(flights / "flights.csv").size(), 2u) << policy;
+  }
+}
+
+TEST_F(Evaluation, BadInputsAreClearErrors) {
+  // A missing checkpoint: the actor says which, and the launch ends without a report.
+  const Launch ev = launch("evaluate.launch", "checkpoint:=" + (dir_ / "run/missing.pt").string() +
+                                                  " algorithm:=" + kTiny.string() + " record:=false run_dir:=" +
+                                                  (dir_ / "no_flights").string(), 120);
+  EXPECT_NE(ev.log.find("missing.pt"), std::string::npos) << ev.log;
+  EXPECT_NE(ev.log.find("REQUIRED process [uav0/actor"), std::string::npos) << ev.log;
+  EXPECT_FALSE(fs::exists(dir_ / "no_flights/flights.csv"));
+
+  // Replay errors: a missing checkpoint, a bag without observations, a truncated bag.
+  const fs::path no_obs = dir_ / "no_obs";
+  ASSERT_EQ(launch("evaluate.launch", "policy:=reactive flights:=1 distance_cap_m:=4 record_observations:=false "
+                                      "run_dir:=" + no_obs.string(), 120).status, 0);
+  const std::string ckpt = " checkpoint:=" + (dir_ / "run/checkpoint.pt").string();
+  Launch rp = launch("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + ckpt, 60);
+  EXPECT_NE(rp.log.find("the bag has no uav_dqn/Experience topic"), std::string::npos) << rp.log;
+  rp = launch("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + " checkpoint:=" +
+                                   (dir_ / "run/missing.pt").string() + " algorithm:=" + kTiny.string(), 60);
+  EXPECT_NE(rp.log.find("missing.pt: no such checkpoint"), std::string::npos) << rp.log;
+  {
+    std::ifstream in(no_obs / "flights_0.bag", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(dir_ / "cut.bag", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  rp = launch("replay.launch", "bag:=" + (dir_ / "cut.bag").string() + ckpt, 60);
+  EXPECT_NE(rp.log.find("cut.bag: cannot read the bag"), std::string::npos) << rp.log;
+  EXPECT_FALSE(fs::exists(dir_ / "cut_replay.csv"));
+}
