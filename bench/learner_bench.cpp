@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "args.h"
 #include "learner/dqn.h"
 
 using namespace uav_dqn::learner;
@@ -41,8 +42,9 @@ double matmulGflops(double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double seconds = argc > 1 ? std::stod(argv[1]) : 5.0;
-  const int threads = argc > 2 ? std::stoi(argv[2]) : 1;
+  const char* usage = "learner_bench [seconds_per_config] [threads]";
+  const double seconds = uav_dqn::bench::positiveArg(argc, argv, 1, 5.0, usage);
+  const int threads = static_cast<int>(uav_dqn::bench::positiveArg(argc, argv, 2, 1, usage));
   const std::string dir = std::string(UAV_DQN_SOURCE_DIR);
   tuneProcess(threads);
   // Which BLAS LibTorch runs on (DESIGN.md: OpenBLAS, not the reference BLAS).

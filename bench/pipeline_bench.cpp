@@ -15,6 +15,7 @@
 
 #include "common/free_port.h"
 
+#include "args.h"
 #include "learner/dqn.h"
 #include "reward/reward.h"
 #include "sim/simulator.h"
@@ -57,8 +58,9 @@ double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int training = argc > 1 ? std::stoi(argv[1]) : 300;
-  const int threads = argc > 2 ? std::stoi(argv[2]) : 2;
+  const char* usage = "pipeline_bench [training_iterations] [threads]";
+  const int training = static_cast<int>(uav_dqn::bench::positiveArg(argc, argv, 1, 300, usage));
+  const int threads = static_cast<int>(uav_dqn::bench::positiveArg(argc, argv, 2, 2, usage));
   const std::string dir = UAV_DQN_SOURCE_DIR;
   const learner::LearnerConfig cfg = learner::loadLearnerConfig(dir + "/config/algorithms/improved.yaml");
   const double inproc = inProcessStepsPerSecond(cfg, 3000);

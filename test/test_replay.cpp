@@ -107,6 +107,21 @@ TEST(Config, PresetsLoadAndTyposAreErrors) {
   EXPECT_FALSE(traditional.replay.prioritized);
   EXPECT_EQ(traditional.exploration.schedule, ExplorationConfig::Schedule::kLinear);
   EXPECT_EQ(parseLearnerConfig(toYaml(improved), "x").network.signature(), improved.network.signature());
+  // Each ablation is the traditional preset with exactly one improvement of the improved one.
+  auto improvements = [](const LearnerConfig& c) {
+    return std::vector<bool>{c.network.feature_noise_std > 0, c.network.recurrent, c.replay.prioritized,
+                             c.exploration.schedule == ExplorationConfig::Schedule::kDynamic};
+  };
+  EXPECT_EQ(improvements(improved), (std::vector<bool>{true, true, true, true}));
+  EXPECT_EQ(improvements(traditional), (std::vector<bool>{false, false, false, false}));
+  const char* ablations[] = {"plus_feature_noise", "plus_lstm", "plus_prioritized", "plus_dynamic_exploration"};
+  for (int i = 0; i < 4; ++i) {
+    const LearnerConfig a = loadLearnerConfig(dir + "ablations/" + ablations[i] + ".yaml");
+    std::vector<bool> expected(4, false);
+    expected[i] = true;
+    EXPECT_EQ(improvements(a), expected) << ablations[i];
+    EXPECT_EQ(a.name, ablations[i]);
+  }
   auto error = [](const std::string& yaml) {
     try {
       parseLearnerConfig(yaml, "a.yaml");

@@ -1,5 +1,5 @@
 // bag_eval: the paper's training metrics (Eqs. 14-17) from recorded runs.
-//   rosrun uav_dqn bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N]
+//   rosrun uav_dqn bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N] [--labels A[,B]]
 // Per run: episodes, the stable phase, R_ave, D_ave (top and bottom 5 % dropped), R_max, D_max, peak
 // memory; with two runs a table in the shape of the paper's Tables 2-3 with the improvement in
 // percent; with --out DIR, a CSV of the per-episode series and of the metrics of each run, and PNG
@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -150,21 +151,35 @@ int main(int argc, char** argv) {
   std::vector<std::string> bags;
   std::string out;
   long stable_from = -1;
+  std::vector<std::string> labels;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--stable-from" && i + 1 < argc) stable_from = std::stol(argv[++i]);
+    else if (a == "--labels" && i + 1 < argc) {
+      std::stringstream ss(argv[++i]);
+      for (std::string l; std::getline(ss, l, ',');) labels.push_back(l);
+    }
+    else if (a == "--stable-from" && i + 1 < argc) {
+      char* end = nullptr;
+      stable_from = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || stable_from < 0) {
+        std::fprintf(stderr, "bag_eval: --stable-from '%s' is not an episode index (0, 1, ...)\n", argv[i]);
+        return 2;
+      }
+    }
     else if (!a.empty() && a[0] != '-') bags.push_back(a);
     else bags.clear(), i = argc;
   }
-  if (bags.empty() || bags.size() > 2) {
-    std::fprintf(stderr, "usage: bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N]\n");
+  if (bags.empty() || bags.size() > 2 || (!labels.empty() && labels.size() != bags.size())) {
+    std::fprintf(stderr, "usage: bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N] [--labels A[,B]]\n"
+                         "  labels (one per bag) name the runs in the table, plots and files; default RUNDIR_BAG\n");
     return 2;
   }
   try {
     std::vector<Run> runs;
     for (const auto& b : bags) {
       Run r = readRun(b);
+      if (!labels.empty()) r.label = labels[runs.size()];
       const size_t start = stable_from >= 0 ? static_cast<size_t>(stable_from) : stablePhaseStart(r.episodes, r.first_update_time_s);
       r.metrics = computeMetrics(r.episodes, start);
       std::printf("%s: %zu episodes, stable phase from episode index %zu%s\n", b.c_str(), r.metrics.episodes,

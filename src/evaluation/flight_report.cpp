@@ -38,9 +38,10 @@ void writeAtomically(const fs::path& file, const std::string& text) {
   fs::rename(tmp, file);
 }
 
-std::string spreadText(const uav_dqn::evaluation::Spread& s, const char* unit) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%.3f %s +- %.3f (min %.3f, max %.3f)", s.mean, unit, s.stddev, s.min, s.max);
+std::string spreadText(const uav_dqn::evaluation::Spread& s, const char* unit, int digits) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%.*f %s +- %.*f (min %.*f, max %.*f)", digits, s.mean, unit, digits, s.stddev, digits,
+                s.min, digits, s.max);
   return buf;
 }
 
@@ -90,7 +91,7 @@ class FlightReport {
                     endName(e.end_reason));
       md << row;
     }
-    const std::string distance = spreadText(f.distance_m, "m"), time = spreadText(f.time_per_metre_s, "s");
+    const std::string distance = spreadText(f.distance_m, "m", 2), time = spreadText(f.time_per_metre_s, "s", 4);
     md << "\nFlight distance: " << distance << "  \nProcessing time per metre: " << time << "  \nEnded by: "
        << f.crashes << " crash, " << f.collisions << " collision, " << f.timeouts << " timeout, " << f.capped
        << " distance cap\n";

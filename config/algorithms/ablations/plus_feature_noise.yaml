@@ -1,0 +1,30 @@
+# Ablation: the traditional Double DQN plus one improvement of the paper alone: Gaussian noise on the backbone features early in training.
+name: plus_feature_noise
+seed: 0
+torch_threads: 1
+network:
+  input_size: 103
+  num_actions: 25
+  recurrent: false
+  fc_units: 1024
+  feature_noise_std: 0.1
+  feature_noise_until: 50000
+replay:
+  capacity: 10000
+  prioritized: false
+  sequence_length: 1
+  burn_in: 0
+exploration:
+  schedule: linear
+  eps_min: 0.1
+  eps_max: 0.95
+  wait_before_train: 5000
+  saturation: 100000
+update:
+  batch_size: 32
+  gamma: 0.99
+  learning_rate: 1.0e-4
+  loss: mse
+  grad_clip_norm: 10.0
+  target_update_interval: 4000
+  train_interval: 2

@@ -1,0 +1,139 @@
+#!/usr/bin/env bash
+# The paper's comparison, end to end: trains every algorithm on every world for every seed, flies
+# the validation flights of each trained policy and of the two reference policies (random,
+# reactive), computes the training metrics from the bags, and writes OUT/report.md with the
+# Tables 2-5 analogues (mean and 95 % confidence interval) and the plots.
+#   bash scripts/reproduce.sh [--iterations N] [--seeds "0 1 2"] [--worlds "long_corridor compact_living_room"]
+#                             [--algorithms "traditional improved"] [--ablations] [--flights N]
+#                             [--distance-cap M] [--agents N] [--out DIR]
+# Finished pieces (a run with its checkpoint and bag, a directory with flights.csv) are kept, so an
+# interrupted reproduction continues where it stopped when run again with the same --out.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+ITERATIONS=150000
+SEEDS="0 1 2"
+WORLDS="long_corridor compact_living_room"
+ALGORITHMS="traditional improved"
+FLIGHTS=10
+DISTANCE_CAP=100
+AGENTS=1
+OUT=""
+ABLATIONS=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --iterations) ITERATIONS="$2"; shift 2 ;;
+    --seeds) SEEDS="$2"; shift 2 ;;
+    --worlds) WORLDS="$2"; shift 2 ;;
+    --algorithms) ALGORITHMS="$2"; shift 2 ;;
+    --ablations) ABLATIONS=1; shift ;;
+    --flights) FLIGHTS="$2"; shift 2 ;;
+    --distance-cap) DISTANCE_CAP="$2"; shift 2 ;;
+    --agents) AGENTS="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+for n in "$ITERATIONS" "$FLIGHTS" "$AGENTS"; do
+  [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: '$n' is not a positive integer" >&2; exit 2; }
+done
+[[ "$DISTANCE_CAP" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "reproduce.sh: --distance-cap '$DISTANCE_CAP' is not a number" >&2; exit 2; }
+for s in $SEEDS; do [[ "$s" =~ ^[0-9]+$ ]] || { echo "reproduce.sh: seed '$s' is not a non-negative integer" >&2; exit 2; }; done
+[ "$ABLATIONS" = 1 ] && ALGORITHMS="$ALGORITHMS plus_feature_noise plus_lstm plus_prioritized plus_dynamic_exploration"
+OUT="${OUT:-$HOME/uav_dqn_runs/reproduce_$(date +%Y%m%d-%H%M%S)}"
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+
+[ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
+export PATH="/usr/bin:$PATH"
+set +u  # ROS's setup scripts read unset variables
+# shellcheck disable=SC1091
+source "$ROOT/catkin_ws/devel/setup.bash"
+set -u
+
+algorithm_file() {
+  case "$1" in
+    traditional|improved) echo "$ROOT/config/algorithms/$1.yaml" ;;
+    plus_*) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
+    *) echo "$1" ;;
+  esac
+}
+for a in $ALGORITHMS; do
+  [ -f "$(algorithm_file "$a")" ] || { echo "reproduce.sh: no algorithm '$a' ($(algorithm_file "$a"))" >&2; exit 2; }
+done
+
+# Each launch on a master of its own, so that nothing is shared with a running ROS graph.
+PORT=$(( 20000 + RANDOM % 20000 ))
+launch() {  # LOG ARGS...
+  local log="$1"; shift
+  PORT=$(( PORT + 1 ))
+  ROS_MASTER_URI="http://localhost:$PORT" roslaunch -p "$PORT" uav_dqn "$@" > "$log" 2>&1
+}
+timed() {  # PHASE WORLD POLICY SEED COMMAND...
+  local phase="$1" world="$2" policy="$3" seed="$4"; shift 4
+  local t0; t0=$(date +%s%N)
+  "$@"
+  echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 ))" >> "$OUT/timings.csv"
+}
+[ -f "$OUT/timings.csv" ] || echo "phase,world,policy,seed,milliseconds" > "$OUT/timings.csv"
+cat > "$OUT/settings.txt" <<SETTINGS
+iterations=$ITERATIONS
+seeds=$SEEDS
+worlds=$WORLDS
+algorithms=$ALGORITHMS
+flights=$FLIGHTS
+distance_cap_m=$DISTANCE_CAP
+agents=$AGENTS
+SETTINGS
+
+EVAL_SEED=1000  # the validation's start poses: the same for every policy of a world
+for world in $WORLDS; do
+  for algo in $ALGORITHMS; do
+    for seed in $SEEDS; do
+      run="$OUT/runs/$world/$algo/seed$seed"
+      if [ ! -f "$run/checkpoint.pt" ] || [ ! -f "$run/train_0.bag" ]; then
+        echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
+        rm -rf "$run"; mkdir -p "$run"
+        timed train "$world" "$algo" "$seed" launch "$run/train.log" train.launch world:="$world" \
+          algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" max_iterations:="$ITERATIONS" \
+          run_dir:="$run" \
+          || { echo "training failed; see $run/train.log" >&2; exit 1; }
+      fi
+      if [ ! -f "$run/flights/flights.csv" ]; then
+        echo "== fly $algo ($world, seed $seed): $FLIGHTS validation flights"
+        rm -rf "$run/flights"
+        timed fly "$world" "$algo" "$seed" launch "$run/flights.log" evaluate.launch world:="$world" \
+          checkpoint:="$run/checkpoint.pt" label:="$algo" seed:="$EVAL_SEED" flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" \
+          record_observations:=false run_dir:="$run/flights" \
+          || { echo "validation flights failed; see $run/flights.log" >&2; exit 1; }
+        [ -f "$run/flights/flights.csv" ] || { echo "no flights.csv; see $run/flights.log" >&2; exit 1; }
+      fi
+      mkdir -p "$OUT/metrics/$world/$algo"
+      rosrun uav_dqn bag_eval "$run/train_0.bag" --out "$OUT/metrics/$world/$algo" > "$OUT/metrics/$world/$algo/seed$seed.txt"
+    done
+  done
+  for policy in random reactive; do
+    dir="$OUT/reference/$world/$policy"
+    if [ ! -f "$dir/flights.csv" ]; then
+      echo "== fly the $policy reference policy on $world: $FLIGHTS validation flights"
+      rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
+      timed fly "$world" "$policy" - launch "$OUT/reference/$world/$policy.log" evaluate.launch world:="$world" \
+        policy:="$policy" seed:="$EVAL_SEED" flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" \
+        record_observations:=false run_dir:="$dir" \
+        || { echo "reference flights failed; see $OUT/reference/$world/$policy.log" >&2; exit 1; }
+    fi
+  done
+  # The paper's figures: the first two algorithms' first seeds overlaid.
+  set -- $ALGORITHMS
+  first_seed="${SEEDS%% *}"
+  if [ $# -ge 2 ]; then
+    mkdir -p "$OUT/plots/$world"
+    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed/train_0.bag" "$OUT/runs/$world/$2/seed$first_seed/train_0.bag" \
+      --labels "$1,$2" --out "$OUT/plots/$world" > "$OUT/plots/$world/table.txt"
+    rm -f "$OUT/plots/$world/"*.csv
+  fi
+done
+
+/usr/bin/python3 "$ROOT/scripts/report.py" "$OUT"
+echo "report: $OUT/report.md"
