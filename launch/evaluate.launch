@@ -35,6 +35,7 @@
     <node pkg="uav_dqn" type="actor_node" name="actor" output="screen" required="true">
       <param name="policy" value="$(arg policy)"/>
       <param name="checkpoint" value="$(arg checkpoint)"/>
+      <param name="require_checkpoint" value="true"/>
       <param name="algorithm" value="$(arg algorithm_file)"/>
       <param name="greedy" value="true"/>
       <param name="publish_experience" value="$(arg record_observations)"/>

@@ -118,6 +118,7 @@ TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
   ASSERT_EQ(rp.status, 0) << rp.log;
   EXPECT_NE(rp.log.find(std::to_string(observations.size()) + " of " + std::to_string(observations.size()) +
                         " recorded observations replayed"), std::string::npos) << rp.log;
+  EXPECT_NE(rp.log.find("(100.0 %), with "), std::string::npos) << "the greedy flights and their replay disagree";
   const auto replayed = readCsv(flights / "flights_0_replay.csv");
   ASSERT_EQ(replayed.size(), observations.size());
   uav_dqn::learner::Policy policy(uav_dqn::learner::loadLearnerConfig(kTiny.string()).network, 0);
@@ -160,6 +161,8 @@ TEST_F(Evaluation, BadInputsAreClearErrors) {
   EXPECT_NE(ev.log.find("missing.pt"), std::string::npos) << ev.log;
   EXPECT_NE(ev.log.find("REQUIRED process [uav0/actor"), std::string::npos) << ev.log;
   EXPECT_FALSE(fs::exists(dir_ / "no_flights/flights.csv"));
+  const Launch none = launch("evaluate.launch", "record:=false run_dir:=" + (dir_ / "no_flights").string(), 120);
+  EXPECT_NE(none.log.find("give a trained policy (checkpoint:=RUN/checkpoint.pt)"), std::string::npos) << none.log;
 
   // Replay errors: a missing checkpoint, a bag without observations, a truncated bag.
   const fs::path no_obs = dir_ / "no_obs";

@@ -41,6 +41,9 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   else if (kind != "network")
     throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
   const std::string checkpoint = p.text("checkpoint", "");
+  if (kind_ == PolicyKind::kNetwork && checkpoint.empty() && p.flag("require_checkpoint", false))
+    throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (checkpoint:=RUN/"
+                     "checkpoint.pt), or fly a reference policy (policy:=random or policy:=reactive)");
   if (kind_ != PolicyKind::kNetwork) {
     if (!checkpoint.empty())
       throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");

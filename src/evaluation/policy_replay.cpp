@@ -6,6 +6,10 @@
 
 namespace uav_dqn::evaluation {
 
+namespace {
+constexpr int kSourceGreedy = 1;  // Action.SOURCE_GREEDY (this core is free of the generated messages)
+}  // namespace
+
 PolicyReplay::PolicyReplay(const learner::LearnerConfig& config, const std::string& checkpoint)
     : gamma_(config.update.gamma), policy_(config.network, 0) {
   policy_.loadCheckpointWeights(checkpoint);
@@ -52,10 +56,12 @@ ReplaySummary summarizeReplay(const std::vector<ReplayedStep>& steps) {
     ++s.steps;
     q += *std::max_element(r.q.begin(), r.q.end());
     if (r.recorded_action >= 0) ++s.with_action, s.agreements += r.agrees();
+    if (r.recorded_action >= 0 && r.recorded_source == kSourceGreedy) ++s.greedy, s.greedy_agreements += r.agrees();
     if (std::isfinite(r.td_error)) ++s.with_td, td += std::abs(r.td_error);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   s.agreement = s.with_action ? static_cast<double>(s.agreements) / s.with_action : nan;
+  s.greedy_agreement = s.greedy ? static_cast<double>(s.greedy_agreements) / s.greedy : nan;
   s.mean_abs_td = s.with_td ? td / s.with_td : nan;
   s.mean_max_q = s.steps ? q / s.steps : nan;
   return s;

@@ -60,7 +60,8 @@ class PolicyReplay {
 
 struct ReplaySummary {
   size_t steps = 0, with_action = 0, agreements = 0, with_td = 0;
-  double agreement = 0, mean_abs_td = 0, mean_max_q = 0;  // NaN when there is nothing to average
+  size_t greedy = 0, greedy_agreements = 0;  // over the recorded actions of source Action.SOURCE_GREEDY
+  double agreement = 0, greedy_agreement = 0, mean_abs_td = 0, mean_max_q = 0;  // NaN: nothing to average
 };
 ReplaySummary summarizeReplay(const std::vector<ReplayedStep>& steps);
 

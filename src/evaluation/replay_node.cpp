@@ -148,9 +148,10 @@ class ReplayNode {
     }
     const ReplaySummary s = summarizeReplay(rows_);
     ROS_INFO("replay: %zu of %zu recorded observations replayed; the policy agrees with %zu of %zu recorded actions "
-             "(%.1f %%); mean |TD error| %.4f over %zu transitions; mean max Q %.4f; wrote %s",
-             s.steps, expected_, s.agreements, s.with_action, 100.0 * s.agreement, s.mean_abs_td, s.with_td,
-             s.mean_max_q, out_.c_str());
+             "(%.1f %%), with %zu of the %zu greedy ones (%.1f %%); mean |TD error| %.4f over %zu transitions; "
+             "mean max Q %.4f; wrote %s",
+             s.steps, expected_, s.agreements, s.with_action, 100.0 * s.agreement, s.greedy_agreements, s.greedy,
+             100.0 * s.greedy_agreement, s.mean_abs_td, s.with_td, s.mean_max_q, out_.c_str());
     ros::WallDuration(0.5).sleep();  // let subscribers of replay/steps take the last ones
     ros::shutdown();
   }
