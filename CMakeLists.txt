@@ -145,6 +145,23 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  # evaluate.launch in a rostest, with a tiny untrained checkpoint written at build time.
+  add_executable(make_test_checkpoint test/make_test_checkpoint.cpp)
+  target_link_libraries(make_test_checkpoint uav_dqn_learner)
+  set(TINY_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_run)
+  add_custom_command(OUTPUT ${TINY_RUN}/checkpoint.pt
+    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny.yaml ${TINY_RUN}
+    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny.yaml)
+  add_custom_target(tiny_checkpoint DEPENDS ${TINY_RUN}/checkpoint.pt)
+  # (add_rostest_gtest takes no launch ARGS: its parts by hand.)
+  add_executable(test_evaluate_live EXCLUDE_FROM_ALL test/test_evaluate_live.cpp)
+  target_link_libraries(test_evaluate_live ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
+  add_dependencies(tests test_evaluate_live)
+  add_rostest(test/evaluate.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt run_dir:=${TINY_RUN}/flights_rostest
+    DEPENDENCIES test_evaluate_live)
+  add_dependencies(test_evaluate_live tiny_checkpoint sim_node reward_node actor_node flight_report
+    ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})
   add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

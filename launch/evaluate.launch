@@ -19,6 +19,7 @@
   <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
   <arg name="run_dir" default="" doc="empty: a new flights_TIMESTAMP_POLICY beside the checkpoint (or under runs_root)"/>
   <arg name="rviz" default="false"/>
+  <arg name="listeners" default="0" doc="more subscribers of episode_stats to wait for before the first flight (tests, dashboards)"/>
   <arg name="algorithm_file" default="$(eval arg('algorithm') if arg('algorithm') != '' else (arg('checkpoint').rpartition('/')[0] + '/algorithm.yaml' if arg('checkpoint') != '' else find('uav_dqn') + '/config/algorithms/improved.yaml'))"/>
   <arg name="label" default="$(eval arg('policy') if arg('policy') != 'network' else 'network')"/>
   <arg name="run_token" default="$(anon evaluation)"/>
@@ -44,7 +45,7 @@
       <param name="exit_when_done" value="false"/>
       <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
-      <param name="wait_for_subscribers" value="$(eval 2 if arg('record') else 1)"/>
+      <param name="wait_for_subscribers" value="$(eval (2 if arg('record') else 1) + arg('listeners'))"/>
     </node>
     <node pkg="uav_dqn" type="flight_report" name="flight_report" output="screen" required="true">
       <param name="flights" value="$(arg flights)"/>
