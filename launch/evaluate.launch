@@ -45,7 +45,8 @@
       <param name="exit_when_done" value="false"/>
       <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
-      <param name="wait_for_subscribers" value="$(eval (2 if arg('record') else 1) + arg('listeners'))"/>
+      <param name="wait_for_recorder" value="$(arg record)"/>
+      <param name="episode_stats_listeners" value="$(eval 1 + arg('listeners'))"/>
     </node>
     <node pkg="uav_dqn" type="flight_report" name="flight_report" output="screen" required="true">
       <param name="flights" value="$(arg flights)"/>

@@ -28,7 +28,8 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
   exit_when_done_ = p.flag("exit_when_done", true);
-  wait_for_subscribers_ = p.integer("wait_for_subscribers", 0, 0, 1000);
+  wait_for_recorder_ = p.flag("wait_for_recorder", false);
+  episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
@@ -128,16 +129,26 @@ bool ActorRos::start() {
     ROS_FATAL("actor %s: no reset service at %s after 60 s", agent_.c_str(), service.c_str());
     return false;
   }
-  // An evaluation waits for its report and recorder, so that they see the first flight whole.
+  // The sim must hear the first action (an action sent before its subscription is up is lost, and
+  // the episode would start over), and an evaluation waits for its report and recorder, so that
+  // they see the first flight whole.
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
-  while (stats_pub_.getNumSubscribers() < static_cast<uint32_t>(wait_for_subscribers_) && ros::ok()) {
-    if (ros::WallTime::now() > deadline) {
-      ROS_FATAL("actor %s: %u of the %d expected subscribers of %s after 30 s", agent_.c_str(),
-                stats_pub_.getNumSubscribers(), wait_for_subscribers_, stats_pub_.getTopic().c_str());
-      return false;
+  auto waitForSubscribers = [&](const ros::Publisher& pub, uint32_t n) {
+    while (pub.getNumSubscribers() < n && ros::ok()) {
+      if (ros::WallTime::now() > deadline) {
+        ROS_FATAL("actor %s: %u of the %u expected subscribers of %s after 30 s", agent_.c_str(),
+                  pub.getNumSubscribers(), n, pub.getTopic().c_str());
+        return false;
+      }
+      ros::WallDuration(0.02).sleep();
     }
-    ros::WallDuration(0.02).sleep();
-  }
+    return true;
+  };
+  const uint32_t recorder = wait_for_recorder_ ? 1 : 0;
+  if (!waitForSubscribers(action_pub_, 1 + recorder) ||
+      (publish_experience_ && !waitForSubscribers(experience_pub_, recorder)) ||
+      !waitForSubscribers(stats_pub_, static_cast<uint32_t>(episode_stats_listeners_) + recorder))
+    return false;
   reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) { onTimer(); });
   return reset();

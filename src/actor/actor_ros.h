@@ -70,7 +70,10 @@ class ActorRos {
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
   bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
-  int wait_for_subscribers_ = 0;  // start once episode_stats has this many subscribers
+  // Before the first episode, wait for a recorder of action, experience and episode_stats, and for
+  // this many more subscribers of episode_stats (an evaluation's report), so that they see it whole.
+  bool wait_for_recorder_ = false;
+  int episode_stats_listeners_ = 0;
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
   uint32_t episodes_done_ = 0;
 
