@@ -5,7 +5,7 @@
      Flight i starts at the same pose for every policy of the same world and seed. Ends by itself
      after the last flight: RUN_DIR/flights.csv, flights.md and flights_0.bag. -->
 <launch>
-  <arg name="checkpoint" default="" doc="checkpoint.pt of a training run (policy network)"/>
+  <arg name="checkpoint" default="" doc="absolute path of a training run's checkpoint.pt (policy network)"/>
   <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive (reference policies)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
   <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
@@ -21,7 +21,7 @@
   <arg name="rviz" default="false"/>
   <arg name="listeners" default="0" doc="more subscribers of episode_stats to wait for before the first flight (tests, dashboards)"/>
   <arg name="algorithm_file" default="$(eval arg('algorithm') if arg('algorithm') != '' else (arg('checkpoint').rpartition('/')[0] + '/algorithm.yaml' if arg('checkpoint') != '' else find('uav_dqn') + '/config/algorithms/improved.yaml'))"/>
-  <arg name="label" default="$(eval arg('policy') if arg('policy') != 'network' else 'network')"/>
+  <arg name="label" default="$(arg policy)" doc="the policy's name in the report (reproduce.sh: the algorithm)"/>
   <arg name="run_token" default="$(anon evaluation)"/>
 
   <include file="$(find uav_dqn)/launch/sim.launch">

@@ -6,8 +6,8 @@
      never meet live ones; the outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
      Ends by itself when every recorded observation has been replayed. -->
 <launch>
-  <arg name="bag" doc="a recorded run (train_N.bag, flights_N.bag) with */experience"/>
-  <arg name="checkpoint" doc="checkpoint.pt of the policy to replay"/>
+  <arg name="bag" doc="absolute path of a recorded run (train_N.bag, flights_N.bag) with */experience"/>
+  <arg name="checkpoint" doc="absolute path of the checkpoint.pt of the policy to replay"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
   <arg name="rate" default="1.0" doc="playback speed (rosbag play -r); the replay holds up to a million queued messages"/>
   <arg name="prefix" default="/recorded" doc="namespace of the played topics"/>

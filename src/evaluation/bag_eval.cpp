@@ -128,8 +128,9 @@ void writePlots(const std::vector<Run>& runs, const fs::path& out) {
         actor_it.push_back(static_cast<double>(e.iteration)), actor_mem.push_back(e.memory_bytes / 1048576.0);
     }
     const size_t window = std::max<size_t>(1, r.episodes.size() / 20);
-    reward.add({"", idx, ret, lightColour(c), 1});
-    distance.add({"", idx, dist, lightColour(c), 1});
+    // Every run's raw curve under every run's smoothed one, so that no smoothed curve is hidden.
+    reward.add({"", idx, ret, lightColour(c), 1}, LinePlot::kBack);
+    distance.add({"", idx, dist, lightColour(c), 1}, LinePlot::kBack);
     reward.add({r.label, idx, movingAverage(ret, window), c, 2});
     distance.add({r.label, idx, movingAverage(dist, window), c, 2});
     if (!r.learner_steps.empty()) memory.add({r.label + " learner", r.learner_steps, r.learner_memory_mib, c, 2});

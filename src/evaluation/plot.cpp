@@ -40,9 +40,9 @@ std::string tickText(double v) {
 LinePlot::LinePlot(std::string title, std::string x_label, std::string y_label, int width, int height)
     : title_(std::move(title)), x_label_(std::move(x_label)), y_label_(std::move(y_label)), width_(width), height_(height) {}
 
-void LinePlot::add(Series s) {
+void LinePlot::add(Series s, Layer layer) {
   if (s.x.size() != s.y.size()) throw std::invalid_argument("series '" + s.label + "': x and y differ in length");
-  series_.push_back(std::move(s));
+  (layer == kBack ? back_ : front_).push_back(std::move(s));
 }
 
 cv::Point LinePlot::toPixel(double x, double y) const {
@@ -52,8 +52,10 @@ cv::Point LinePlot::toPixel(double x, double y) const {
 }
 
 cv::Mat LinePlot::render() {
+  std::vector<Series> series = back_;
+  series.insert(series.end(), front_.begin(), front_.end());
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
-  for (const Series& s : series_)
+  for (const Series& s : series)
     for (size_t i = 0; i < s.x.size(); ++i)
       if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
         xmin = std::min(xmin, s.x[i]), xmax = std::max(xmax, s.x[i]);
@@ -84,7 +86,7 @@ cv::Mat LinePlot::render() {
     cv::putText(img, s, {area_.x - sz.width - 8, v + sz.height / 2}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
   cv::rectangle(img, area_, kBlack, 1);
-  for (const Series& s : series_) {
+  for (const Series& s : series) {
     std::vector<cv::Point> run;
     auto flush = [&] {
       if (run.size() == 1) cv::circle(img, run[0], s.thickness, s.colour, cv::FILLED, cv::LINE_AA);
@@ -111,7 +113,7 @@ cv::Mat LinePlot::render() {
   if (label.rows <= height_ - top && label.cols < area_.x - 50) label.copyTo(img(cv::Rect(8, top, label.cols, label.rows)));
   // Legend: rows between the title and the plotting area.
   int x = area_.x, y = 54;
-  for (const Series& s : series_) {
+  for (const Series& s : series) {
     if (s.label.empty()) continue;
     const cv::Size sz = cv::getTextSize(s.label, kFont, 0.45, 1, &base);
     if (x > area_.x && x + 28 + sz.width > area_.br().x) x = area_.x, y += 18;

@@ -19,7 +19,10 @@ struct Series {
 class LinePlot {
  public:
   LinePlot(std::string title, std::string x_label, std::string y_label, int width = 960, int height = 540);
-  void add(Series s);  // throws std::invalid_argument when x and y differ in length
+  enum Layer { kBack, kFront };
+  // Series are drawn back layer first, each layer in the order added. Throws
+  // std::invalid_argument when x and y differ in length.
+  void add(Series s, Layer layer = kFront);
 
   // Draws every series. The axis ranges span all finite points (padded by 5 %); non-finite points
   // are skipped. Throws std::invalid_argument when no series has a finite point.
@@ -30,7 +33,7 @@ class LinePlot {
  private:
   std::string title_, x_label_, y_label_;
   int width_, height_;
-  std::vector<Series> series_;
+  std::vector<Series> back_, front_;
   cv::Rect area_;  // the plotting area inside the axes
   double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
 };
