@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
-  tf2 tf2_ros tf2_msgs image_transport message_filters topic_tools message_generation)
+  tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -27,7 +27,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 # The cores are libraries of this package only (their headers live beside their sources in src/).
 catkin_package(
   CATKIN_DEPENDS roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
-    tf2_ros image_transport message_filters topic_tools message_runtime)
+    tf2_ros image_transport message_filters message_runtime)
 
 add_definitions(-DUAV_DQN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})

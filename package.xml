@@ -35,7 +35,7 @@
   <depend>yaml-cpp</depend>
 
   <exec_depend>rviz</exec_depend>
-  <depend>topic_tools</depend>
+  <exec_depend>topic_tools</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -2,8 +2,9 @@
      exactly the recorded observations (per step: its action and Q-values, agreement with the
      recorded action, TD error against the recorded rewards).
      roslaunch uav_dqn replay.launch bag:=RUN/train_0.bag checkpoint:=RUN/checkpoint.pt
-     The recorded topics are played under /recorded (e.g. /recorded/uav0/experience) so that they
-     never meet live ones; the outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
+     The bag starts paused and replay_node starts it once it is connected. The recorded topics are
+     played under /recorded (e.g. /recorded/uav0/experience) so that they never meet live ones; the
+     outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
      Ends by itself when every recorded observation has been replayed. -->
 <launch>
   <arg name="bag" doc="absolute path of a recorded run (train_N.bag, flights_N.bag) with */experience"/>
@@ -15,7 +16,7 @@
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="player" output="log"
-        args="--clock --wait-for-subscribers --quiet --prefix $(arg prefix) --queue 1000000 -r $(arg rate) $(arg bag)"/>
+        args="--pause --clock --quiet --prefix $(arg prefix) --queue 1000000 -r $(arg rate) $(arg bag)"/>
   <node pkg="uav_dqn" type="replay_node" name="replay" output="screen" required="true">
     <param name="bag" value="$(arg bag)"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>

@@ -1,8 +1,9 @@
-// replay_node: offline replay of a recorded run (see evaluation/policy_replay.h). replay.launch plays
-// the bag with `rosbag play --clock --prefix /recorded --wait-for-subscribers`; this node indexes the
-// same bag to know its Experience topics and how many observations to expect, subscribes to every
-// played topic (so that the player starts only when it is connected), runs the checkpoint's policy
-// on each recorded observation and publishes uav_dqn/ReplayStep on replay/steps. When every
+// replay_node: offline replay of a recorded run (see evaluation/policy_replay.h). replay.launch starts
+// the bag paused (`rosbag play --pause --clock --prefix /recorded`); this node indexes the same bag
+// to know its Experience topics and how many observations to expect, subscribes to them, and once
+// they are connected starts the player (its pause_playback service, ~player_service). It runs the
+// checkpoint's policy on each recorded observation and publishes uav_dqn/ReplayStep on
+// replay/steps. When every
 // recorded observation has arrived it writes the per-step CSV, prints the summary (agreement with
 // the recorded actions, mean |TD error|, mean max Q) and exits; when the play stops short
 // (~idle_timeout_s without a message) it writes what it got, says how much is missing, and fails.
@@ -18,7 +19,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/image_encodings.h>
-#include <topic_tools/shape_shifter.h>
+#include <std_srvs/SetBool.h>
 
 #include "common/params.h"
 #include "evaluation/policy_replay.h"
@@ -49,30 +50,44 @@ class ReplayNode {
     if (!fs::exists(checkpoint)) throw uav_dqn::ParamError(checkpoint + ": no such checkpoint");
     if (!fs::exists(algorithm))
       throw uav_dqn::ParamError(algorithm + ": no such algorithm file (set " + p.fullName("algorithm") + ")");
-    std::vector<std::string> topics = indexBag();
+    indexBag();
+    player_service_ = nh.resolveName(p.text("player_service", "player/pause_playback"));
     config_ = uav_dqn::learner::loadLearnerConfig(algorithm);
     uav_dqn::learner::tuneProcess(1);
     replay_ = std::make_unique<PolicyReplay>(config_, checkpoint);
 
     pub_ = nh.advertise<uav_dqn::ReplayStep>("replay/steps", 1000);
-    for (const std::string& t : topics) {
-      if (experience_topics_.count(t))
-        subs_.push_back(nh.subscribe<uav_dqn::Experience>(prefix_ + t, 100000, &ReplayNode::onExperience, this));
-      else  // only so that `rosbag play --wait-for-subscribers` sees every topic taken
-        subs_.push_back(nh.subscribe(prefix_ + t, 10, &ReplayNode::ignore));
-    }
-    timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { onTimer(); });
-    last_message_ = ros::WallTime::now();
+    for (const std::string& t : experience_topics_)
+      subs_.push_back(nh.subscribe<uav_dqn::Experience>(prefix_ + t, 100000, &ReplayNode::onExperience, this));
     ROS_INFO("replay: %zu recorded observations on %zu topics of %s, replayed into the %s policy of %s", expected_,
              experience_topics_.size(), bag_path_.c_str(), config_.name.c_str(), checkpoint.c_str());
+  }
+
+  // Starts the paused player once every recorded topic is connected to this node.
+  void start(ros::NodeHandle& nh) {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
+    for (const ros::Subscriber& s : subs_)
+      while (s.getNumPublishers() == 0) {
+        if (!ros::ok()) return;
+        if (ros::WallTime::now() > deadline)
+          throw uav_dqn::ParamError("nothing publishes " + s.getTopic() + " after 30 s: play the bag with `rosbag play "
+                                    "--pause --clock --prefix " + prefix_ + " BAG` (replay.launch does)");
+        ros::WallDuration(0.02).sleep();
+      }
+    if (!ros::service::waitForService(player_service_, ros::Duration(30.0)))
+      throw uav_dqn::ParamError("no rosbag play service " + player_service_ + " after 30 s (set ~player_service)");
+    std_srvs::SetBool unpause;
+    unpause.request.data = false;
+    if (!ros::service::call(player_service_, unpause))
+      throw uav_dqn::ParamError("the call to " + player_service_ + " failed");
+    last_message_ = ros::WallTime::now();
+    timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { onTimer(); });
   }
 
   int exitCode() const { return exit_code_; }
 
  private:
-  static void ignore(const topic_tools::ShapeShifter::ConstPtr&) {}
-
-  std::vector<std::string> indexBag() {
+  void indexBag() {
     if (!fs::exists(bag_path_)) throw uav_dqn::ParamError(bag_path_ + ": no such bag");
     rosbag::Bag bag;
     try {
@@ -81,18 +96,13 @@ class ReplayNode {
       throw uav_dqn::ParamError(bag_path_ + ": cannot read the bag (truncated, still recording, or not a bag): " +
                                 e.what());
     }
-    std::vector<std::string> topics;
-    rosbag::View view(bag);
-    for (const rosbag::ConnectionInfo* c : view.getConnections()) {
-      if (std::find(topics.begin(), topics.end(), c->topic) == topics.end()) topics.push_back(c->topic);
+    for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
       if (c->datatype == "uav_dqn/Experience") experience_topics_.insert(c->topic);
-    }
     if (experience_topics_.empty())
       throw uav_dqn::ParamError(bag_path_ + ": the bag has no uav_dqn/Experience topic (*/experience); record the "
                                 "observations (train.launch records them; evaluate.launch with record_observations:=true)");
     std::vector<std::string> exp(experience_topics_.begin(), experience_topics_.end());
     expected_ = rosbag::View(bag, rosbag::TopicQuery(exp)).size();
-    return topics;
   }
 
   void onExperience(const uav_dqn::Experience::ConstPtr& e) {
@@ -172,7 +182,7 @@ class ReplayNode {
     fs::rename(tmp, out_);
   }
 
-  std::string bag_path_, prefix_, out_;
+  std::string bag_path_, prefix_, out_, player_service_;
   double idle_timeout_s_ = 30;
   uav_dqn::learner::LearnerConfig config_;
   std::unique_ptr<PolicyReplay> replay_;
@@ -194,6 +204,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");  // outlive the try block (see actor_node.cpp)
   try {
     ReplayNode node(nh, pnh);
+    node.start(nh);
     ros::spin();
     return node.exitCode();
   } catch (const std::exception& e) {
