@@ -22,9 +22,15 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
       p.text("algorithm", ros::package::getPath("uav_dqn") + "/config/algorithms/improved.yaml"));
   limits_.max_steps = p.integer("max_episode_steps", 1000, 1, 100'000'000);
   limits_.distance_cap_m = p.number("distance_cap_m", 0.0, 0.0, 1e7);
-  greedy_ = p.flag("greedy", false);
+  const std::string kind = p.text("policy", "network");
+  if (kind == "random") kind_ = PolicyKind::kRandom;
+  else if (kind == "reactive") kind_ = PolicyKind::kReactive;
+  else if (kind != "network")
+    throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
+  // A reference policy is a fixed rule: greedy, no exploration schedule, no learner.
+  greedy_ = kind_ != PolicyKind::kNetwork || p.flag("greedy", false);
   publish_experience_ = p.flag("publish_experience", !greedy_);
-  sync_with_learner_ = p.flag("sync_with_learner", !greedy_);
+  sync_with_learner_ = kind_ == PolicyKind::kNetwork && p.flag("sync_with_learner", !greedy_);
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
   exit_when_done_ = p.flag("exit_when_done", true);
@@ -36,11 +42,6 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
   rng_.seed(static_cast<uint64_t>(seed) * 104729 + 3);
-  const std::string kind = p.text("policy", "network");
-  if (kind == "random") kind_ = PolicyKind::kRandom;
-  else if (kind == "reactive") kind_ = PolicyKind::kReactive;
-  else if (kind != "network")
-    throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
   const std::string checkpoint = p.text("checkpoint", "");
   if (kind_ == PolicyKind::kNetwork && checkpoint.empty() && p.flag("require_checkpoint", false))
     throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (checkpoint:=RUN/"
@@ -48,9 +49,6 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (kind_ != PolicyKind::kNetwork) {
     if (!checkpoint.empty())
       throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
-    greedy_ = true;  // a fixed rule: no exploration schedule, no learner
-    publish_experience_ = p.flag("publish_experience", false);
-    sync_with_learner_ = false;
     const Params sim(ros::NodeHandle(nh, "sim"));
     climb_deg_ = sim.numbers("actions/climb_angles_deg", {});
     yaw_deg_ = sim.numbers("actions/yaw_angles_deg", {});
@@ -270,8 +268,9 @@ void ActorRos::process() {
   actor::EndReason end = actor::EndReason::kNone;
   if (r->step > 0) end = tracker_.observe(r->reward, r->crash, r->collision, position, limits_);
 
-  actor::resizeRgb(image->data.data(), image->data.size(), image->width, image->height, image->step,
-                   algorithm_.network.input_size, pixels_);
+  if (policy_ || publish_experience_)  // the network's input; a reference policy alone needs none
+    actor::resizeRgb(image->data.data(), image->data.size(), image->width, image->height, image->step,
+                     algorithm_.network.input_size, pixels_);
   Experience exp;
   const bool recurrent = policy_ && algorithm_.network.recurrent;
   if (publish_experience_) {

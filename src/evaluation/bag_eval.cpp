@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +19,8 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "common/atomic_file.h"
+#include "evaluation/episode_record.h"
 #include "evaluation/metrics.h"
 #include "evaluation/plot.h"
 #include "uav_dqn/EpisodeStats.h"
@@ -57,11 +58,7 @@ Run readRun(const std::string& path) {
   try {
     for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
       if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) {
-        EpisodeRecord r;
-        r.agent = s->agent, r.episode = s->episode, r.iteration = s->iteration, r.end_time_s = s->header.stamp.toSec();
-        r.steps = s->steps, r.cumulative_reward = s->cumulative_reward, r.distance_m = s->safe_flight_distance_m;
-        r.end_reason = s->end_reason, r.time_per_metre_s = s->time_per_metre_s, r.memory_bytes = s->memory_rss_bytes;
-        run.episodes.push_back(r);
+        run.episodes.push_back(toRecord(*s));
       } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
         if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
         run.learner_steps.push_back(static_cast<double>(t->env_steps));
@@ -75,38 +72,29 @@ Run readRun(const std::string& path) {
   return run;
 }
 
-void writeCsv(const Run& run, const fs::path& out) {
-  const fs::path file = out / (run.label + "_episodes.csv");
-  const std::string tmp = file.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << "index,agent,episode,iteration,end_time_s,steps,cumulative_reward,safe_flight_distance_m,end_reason,"
-         "time_per_metre_s,memory_bytes\n";
-    for (size_t i = 0; i < run.episodes.size(); ++i) {
-      const EpisodeRecord& e = run.episodes[i];
-      f << i << ',' << e.agent << ',' << e.episode << ',' << e.iteration << ',' << e.end_time_s << ',' << e.steps << ','
-        << e.cumulative_reward << ',' << e.distance_m << ',' << e.end_reason << ',' << e.time_per_metre_s << ','
-        << e.memory_bytes << '\n';
-    }
-    if (!f) throw std::runtime_error(file.string() + ": cannot write");
-  }
-  fs::rename(tmp, file);
+void write(const fs::path& file, const std::string& text) {
+  uav_dqn::writeFileAtomically(file.string(), text);
   std::printf("wrote %s\n", file.c_str());
 }
 
-void writeMetricsCsv(const Run& run, const fs::path& out) {
-  const fs::path file = out / (run.label + "_metrics.csv");
-  const std::string tmp = file.string() + ".tmp";
-  {
-    const RunMetrics& m = run.metrics;
-    std::ofstream f(tmp);
-    f << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes\n"
-      << run.path << ',' << m.episodes << ',' << m.stable_from << ',' << m.r_ave << ',' << m.d_ave << ',' << m.r_max
-      << ',' << m.d_max << ',' << m.peak_memory_bytes << '\n';
-    if (!f) throw std::runtime_error(file.string() + ": cannot write");
+// The per-episode series and the metrics of one run, as CSV.
+void writeCsvs(const Run& run, const fs::path& out) {
+  std::ostringstream f;
+  f << "index,agent,episode,iteration,end_time_s,steps,cumulative_reward,safe_flight_distance_m,end_reason,"
+       "time_per_metre_s,memory_bytes\n";
+  for (size_t i = 0; i < run.episodes.size(); ++i) {
+    const EpisodeRecord& e = run.episodes[i];
+    f << i << ',' << e.agent << ',' << e.episode << ',' << e.iteration << ',' << e.end_time_s << ',' << e.steps << ','
+      << e.cumulative_reward << ',' << e.distance_m << ',' << e.end_reason << ',' << e.time_per_metre_s << ','
+      << e.memory_bytes << '\n';
   }
-  fs::rename(tmp, file);
-  std::printf("wrote %s\n", file.c_str());
+  write(out / (run.label + "_episodes.csv"), f.str());
+  const RunMetrics& m = run.metrics;
+  std::ostringstream g;
+  g << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes\n"
+    << run.path << ',' << m.episodes << ',' << m.stable_from << ',' << m.r_ave << ',' << m.d_ave << ',' << m.r_max
+    << ',' << m.d_max << ',' << m.peak_memory_bytes << '\n';
+  write(out / (run.label + "_metrics.csv"), g.str());
 }
 
 // The per-episode curves (raw and smoothed) and memory over iterations, all runs overlaid.
@@ -140,9 +128,7 @@ void writePlots(const std::vector<Run>& runs, const fs::path& out) {
   std::vector<std::pair<std::string, LinePlot*>> plots{{"reward", &reward}, {"distance", &distance}};
   if (any_memory) plots.emplace_back("memory", &memory);
   for (auto& [name, plot] : plots) {
-    const fs::path file = out / (prefix + "_" + name + ".png");
-    writePng(plot->render(), file.string());
-    std::printf("wrote %s\n", file.c_str());
+    write(out / (prefix + "_" + name + ".png"), pngBytes(plot->render()));
   }
 }
 
@@ -201,7 +187,7 @@ int main(int argc, char** argv) {
     }
     if (!out.empty()) {
       fs::create_directories(out);
-      for (const Run& r : runs) writeCsv(r, out), writeMetricsCsv(r, out);
+      for (const Run& r : runs) writeCsvs(r, out);
       writePlots(runs, out);
     }
   } catch (const std::exception& e) {

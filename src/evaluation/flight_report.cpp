@@ -8,14 +8,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <ros/ros.h>
 
+#include "common/atomic_file.h"
 #include "common/params.h"
 #include "common/run_dir.h"
-#include "evaluation/metrics.h"
+#include "evaluation/episode_record.h"
 #include "uav_dqn/EpisodeStats.h"
 
 namespace fs = std::filesystem;
@@ -26,16 +26,6 @@ namespace {
 const char* endName(int reason) {
   static const char* names[] = {"crash", "collision", "timeout", "distance cap", "aborted"};
   return reason >= 0 && reason < 5 ? names[reason] : "unknown";
-}
-
-void writeAtomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << text;
-    if (!f) throw std::runtime_error(file.string() + ": cannot write");
-  }
-  fs::rename(tmp, file);
 }
 
 std::string spreadText(const uav_dqn::evaluation::Spread& s, const char* unit, int digits) {
@@ -65,10 +55,7 @@ class FlightReport {
  private:
   void onEpisode(const uav_dqn::EpisodeStats::ConstPtr& s) {
     if (done_) return;
-    EpisodeRecord r;
-    r.agent = s->agent, r.episode = s->episode, r.iteration = s->iteration, r.end_time_s = s->header.stamp.toSec();
-    r.steps = s->steps, r.cumulative_reward = s->cumulative_reward, r.distance_m = s->safe_flight_distance_m;
-    r.end_reason = s->end_reason, r.time_per_metre_s = s->time_per_metre_s, r.memory_bytes = s->memory_rss_bytes;
+    const EpisodeRecord r = uav_dqn::evaluation::toRecord(*s);
     flights_seen_.push_back(r);
     ROS_INFO("flight %zu/%d: %.2f m in %u steps, %.4f s per metre, ended by %s", flights_seen_.size(), flights_,
              r.distance_m, r.steps, r.time_per_metre_s, endName(r.end_reason));
@@ -95,8 +82,8 @@ class FlightReport {
     md << "\nFlight distance: " << distance << "  \nProcessing time per metre: " << time << "  \nEnded by: "
        << f.crashes << " crash, " << f.collisions << " collision, " << f.timeouts << " timeout, " << f.capped
        << " distance cap\n";
-    writeAtomically(fs::path(dir_) / "flights.csv", csv.str());
-    writeAtomically(fs::path(dir_) / "flights.md", md.str());
+    uav_dqn::writeFileAtomically(dir_ + "/flights.csv", csv.str());
+    uav_dqn::writeFileAtomically(dir_ + "/flights.md", md.str());
     ROS_INFO("flight_report: %s over %zu flights\n  flight distance: %s\n  processing time per metre: %s\n"
              "  ended by: %zu crash, %zu collision, %zu timeout, %zu distance cap\n  wrote %s/flights.{csv,md}",
              label_.c_str(), f.flights, distance.c_str(), time.c_str(), f.crashes, f.collisions, f.timeouts, f.capped,

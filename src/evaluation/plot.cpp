@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -136,18 +134,10 @@ std::vector<double> movingAverage(const std::vector<double>& v, size_t window) {
   return out;
 }
 
-void writePng(const cv::Mat& image, const std::string& path) {
+std::string pngBytes(const cv::Mat& image) {
   std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes)) throw std::runtime_error(path + ": cannot encode the PNG");
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(path + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
+  if (!cv::imencode(".png", image, bytes)) throw std::runtime_error("cannot encode the plot as a PNG");
+  return std::string(bytes.begin(), bytes.end());
 }
 
 cv::Scalar paletteColour(size_t i) {

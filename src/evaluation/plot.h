@@ -41,8 +41,8 @@ class LinePlot {
 // Trailing moving average over `window` values (fewer at the start).
 std::vector<double> movingAverage(const std::vector<double>& v, size_t window);
 
-// Writes image as a PNG atomically (temporary file, rename); throws std::runtime_error.
-void writePng(const cv::Mat& image, const std::string& path);
+// The image encoded as a PNG file's bytes; throws std::runtime_error.
+std::string pngBytes(const cv::Mat& image);
 
 // Colour of series i of a plot (a fixed, colour-blind-safe palette), and its light version.
 cv::Scalar paletteColour(size_t i);

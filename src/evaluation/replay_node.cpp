@@ -7,20 +7,17 @@
 // recorded observation has arrived it writes the per-step CSV, prints the summary (agreement with
 // the recorded actions, mean |TD error|, mean max Q) and exits; when the play stops short
 // (~idle_timeout_s without a message) it writes what it got, says how much is missing, and fails.
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <set>
+#include <sstream>
 
-#include <ros/package.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_srvs/SetBool.h>
 
+#include "common/atomic_file.h"
 #include "common/params.h"
 #include "evaluation/policy_replay.h"
 #include "learner/config.h"
@@ -167,19 +164,15 @@ class ReplayNode {
   }
 
   void writeCsv() {
-    const std::string tmp = out_ + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << "agent,episode,step,stamp_s,recorded_action,recorded_source,action,agrees,reward,td_error,q_values\n";
-      for (const ReplayedStep& r : rows_) {
-        f << r.agent << ',' << r.episode << ',' << r.step << ',' << r.stamp_s << ',' << r.recorded_action << ','
-          << r.recorded_source << ',' << r.action << ',' << r.agrees() << ',' << r.next_reward << ',' << r.td_error << ',';
-        for (size_t i = 0; i < r.q.size(); ++i) f << (i ? ";" : "") << r.q[i];
-        f << '\n';
-      }
-      if (!f) throw std::runtime_error(out_ + ": cannot write");
+    std::ostringstream f;
+    f << "agent,episode,step,stamp_s,recorded_action,recorded_source,action,agrees,reward,td_error,q_values\n";
+    for (const ReplayedStep& r : rows_) {
+      f << r.agent << ',' << r.episode << ',' << r.step << ',' << r.stamp_s << ',' << r.recorded_action << ','
+        << r.recorded_source << ',' << r.action << ',' << r.agrees() << ',' << r.next_reward << ',' << r.td_error << ',';
+      for (size_t i = 0; i < r.q.size(); ++i) f << (i ? ";" : "") << r.q[i];
+      f << '\n';
     }
-    fs::rename(tmp, out_);
+    uav_dqn::writeFileAtomically(out_, f.str());
   }
 
   std::string bag_path_, prefix_, out_, player_service_;

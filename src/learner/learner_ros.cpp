@@ -3,11 +3,11 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 
 #include <ros/package.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include "common/atomic_file.h"
 #include "common/params.h"
 #include "common/run_dir.h"
 #include "common/process.h"
@@ -90,7 +90,7 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
     ROS_INFO("learner: resumed %s at %ld updates, %ld env steps", checkpoint_path_.c_str(),
              static_cast<long>(learner_->updates()), static_cast<long>(learner_->envSteps()));
   }
-  std::ofstream(run_dir_ + "/algorithm.yaml") << learner::toYaml(cfg);
+  writeFileAtomically(run_dir_ + "/algorithm.yaml", learner::toYaml(cfg));
 
   // Agents: a count (uav0 .. uavN-1) or a list of namespaces.
   std::vector<std::string> names;
