@@ -1,7 +1,8 @@
-// Learner benchmark: updates per second of the traditional and improved variants at the default
-// configuration (batch 32, 103x103; improved with L = 1 and L = 8), acting latency at batch 1, the
-// same updates in Python (python3-torch, the same LibTorch) as the baseline, and a matmul for the
-// machine's reachable GFLOP/s. All on `threads` torch threads (default 1).
+// Learner benchmark: updates per second of the presets (traditional, improved with L = 1 and as
+// shipped, tuned) in float32 and bfloat16 side by side, acting latency at batch 1, baseline rows of
+// the old padded float32 network (speedup_vs_baseline), the same float32 updates in Python
+// (python3-torch, the same LibTorch), and matmuls for the machine's reachable GFLOP/s in each
+// precision. All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <chrono>
 #include <cstdio>
@@ -22,16 +23,17 @@ double now() { return std::chrono::duration<double>(std::chrono::steady_clock::n
 // FLOPs of one forward pass of one frame (2 per multiply-add), from the layer shapes.
 double forwardFlops(const NetworkConfig& c) {
   auto conv = [](double out_hw, double cout, double k, double cin) { return 2 * out_hw * out_hw * cout * k * k * cin; };
-  const double s1 = (c.input_size - 7) / 4 + 1, p1 = (s1 - 3) / 2 + 1, p2 = (p1 - 2) / 2 + 1;
-  double f = conv(std::floor(s1), 96, 7, 3) + conv(std::floor(p1), 64, 5, 96) + conv(std::floor(p2), 64, 3, 64);
-  const double feat = std::floor(p2) * std::floor(p2) * 64;
+  const double s1 = std::floor((c.input_size - 7) / 4.0) + 1, p1 = std::floor((s1 - 3) / 2) + 1;
+  const double c2 = c.backbone == "same5" ? p1 : p1 - 4, p2 = std::floor((c2 - 2) / 2) + 1;
+  double f = conv(s1, 96, 7, 3) + conv(c2, 64, 5, 96) + conv(p2, 64, 3, 64);
+  const double feat = p2 * p2 * 64;
   double head_in = feat;
   if (c.recurrent) f += 2 * 4.0 * c.lstm_units * (feat + c.lstm_units), head_in = c.lstm_units;
   return f + 2 * head_in * c.fc_units + 2 * c.fc_units * c.num_actions;
 }
 
-double matmulGflops(double seconds) {
-  const torch::Tensor a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
+double matmulGflops(double seconds, torch::ScalarType dtype = torch::kFloat32) {
+  const torch::Tensor a = torch::randn({1024, 1024}).to(dtype), b = torch::randn({1024, 1024}).to(dtype);
   torch::mm(a, b);
   int n = 0;
   const double t0 = now();
@@ -78,15 +80,27 @@ int main(int argc, char** argv) {
   std::map<std::string, double> python_tuned =
       runPython("MALLOC_MMAP_THRESHOLD_=1073741824 MALLOC_TRIM_THRESHOLD_=1073741824 ");
 
+  // Per configuration: float32 and bfloat16 side by side (bfloat16 only where the CPU has matrix
+  // units for it), and the baseline rows: the old padded (same5) backbone in float32.
+  const bool bf16 = cpuHasBf16MatrixUnits();
+  const double peak_bf16 = bf16 ? matmulGflops(2.0, torch::kBFloat16) : 0.0;
+  if (bf16) std::printf("matmul 1024x1024 bfloat16: %.1f GFLOP/s (the CPU has bfloat16 matrix units)\n", peak_bf16);
+  else std::printf("this CPU has no bfloat16 matrix units (AMX-BF16, AVX512-BF16): float32 only\n");
+
   struct Case {
     std::string name, file;
-    int seq;
+    int seq, burn_in;  // -1: as in the preset
+    std::string backbone;
   };
-  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0;
-  for (const Case& k : {Case{"traditional", "traditional", 1}, Case{"improved_L1", "improved", 1},
-                        Case{"improved_L8", "improved", 8}}) {
+  struct Measured {
+    double ups, act_ms, gflops;
+  };
+  auto measure = [&](const Case& k, const std::string& precision) {
     LearnerConfig c = loadLearnerConfig(dir + "/config/algorithms/" + k.file + ".yaml");
-    c.replay.sequence_length = k.seq;
+    if (k.seq > 0) c.replay.sequence_length = k.seq;
+    if (k.burn_in >= 0) c.replay.burn_in = k.burn_in;
+    if (!k.backbone.empty()) c.network.backbone = k.backbone;
+    c.network.precision = precision;
     c.replay.capacity = 2000;
     c.torch_threads = threads;
     DqnLearner learner(c);
@@ -106,29 +120,59 @@ int main(int argc, char** argv) {
     int n = 0;
     const double t0 = now();
     while (now() - t0 < seconds) learner.update(), ++n;
-    const double ups = n / (now() - t0);
-    // Work per update, in forward passes of one frame: the online forward over the L + 1 frames,
-    // its backward (~2 forwards) over the L frames with gradient, the target forward (all L + 1
-    // frames when recurrent, else the L next-state frames).
-    const double passes = 32.0 * ((k.seq + 1) + 2.0 * k.seq + (c.network.recurrent ? k.seq + 1 : k.seq));
-    const double gflops = ups * passes * forwardFlops(c.network) / 1e9;
+    Measured m;
+    m.ups = n / (now() - t0);
+    // Work per update, in forward passes of one frame: recurrent, the online forward over the
+    // B + L + 1 frames, its backward (~2 forwards) over the L frames with gradient and the target
+    // forward over all of them; feed-forward, the online forward over 2 frames (the start and the
+    // chain's end), its backward over 1 and the target over 1.
+    const ReplayConfig layout = replayLayout(c);
+    const double L = layout.sequence_length, B = c.network.recurrent ? layout.burn_in : 0;
+    const double passes =
+        c.update.batch_size * (c.network.recurrent ? 2 * (B + L + 1) + 2.0 * L : 2 + 2.0 + 1);
+    m.gflops = m.ups * passes * forwardFlops(c.network) / 1e9;
     Policy policy(c.network, 0);
     RecurrentState s;
     for (int i = 0; i < 5; ++i) policy.act(px.data(), s, 1.0, false);
     const double a0 = now();
     for (int i = 0; i < 100; ++i) policy.act(px.data(), s, 1.0, false);
-    const double act_ms = (now() - a0) * 10.0;
-    const double py = python.count(k.name) ? python[k.name] : 0.0;
-    const double ratio = py > 0 ? ups / py : 0.0;
-    std::printf("%-12s C++ %6.2f updates/s  python %6.2f (ratio %.2f), python with tuned malloc %6.2f (ratio %.2f)  "
-                "%5.1f GFLOP/s (%.0f %% of matmul)  act %.2f ms\n",
-                k.name.c_str(), ups, py, ratio, python_tuned[k.name],
-                python_tuned[k.name] > 0 ? ups / python_tuned[k.name] : 0.0, gflops, 100 * gflops / peak, act_ms);
-    min_ratio = std::min(min_ratio, ratio);
-    min_fraction = std::min(min_fraction, gflops / peak);
-    if (k.name == "improved_L1") improved_ups = ups;
+    m.act_ms = (now() - a0) * 10.0;
+    return m;
+  };
+
+  std::map<std::string, double> baseline;
+  for (const Case& k : {Case{"traditional", "traditional", -1, -1, "same5"},
+                        Case{"improved_L1", "improved", 1, 0, "same5"}}) {
+    const Measured m = measure(k, "float32");
+    baseline[k.name] = m.ups;
+    std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms\n",
+                k.name.c_str(), m.ups, m.act_ms);
   }
-  std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f\n", improved_ups,
-              min_ratio, min_fraction);
+  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9;
+  for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, ""},
+                        Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
+    const Measured f = measure(k, "float32");
+    const Measured b = bf16 ? measure(k, "bfloat16") : Measured{0, 0, 0};
+    const Measured& best = bf16 && b.ups > f.ups ? b : f;
+    const double py = python.count(k.name) ? python[k.name] : 0.0;
+    const double ratio = py > 0 ? f.ups / py : 0.0;
+    const double fraction = &best == &b ? b.gflops / peak_bf16 : f.gflops / peak;
+    std::printf("%-12s float32 %6.2f updates/s (act %.2f ms)  bfloat16 %6.2f (act %.2f ms, x%.2f)  "
+                "python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f  %5.1f GFLOP/s (%.0f %% of %s matmul)",
+                k.name.c_str(), f.ups, f.act_ms, b.ups, b.act_ms, bf16 ? b.ups / f.ups : 0.0, py, ratio,
+                python_tuned[k.name], best.gflops, 100 * fraction, &best == &b ? "bfloat16" : "float32");
+    if (baseline.count(k.name)) {
+      const double speedup = best.ups / baseline[k.name];
+      std::printf("  x%.2f the baseline", speedup);
+      min_speedup = std::min(min_speedup, speedup);
+    }
+    std::printf("\n");
+    if (py > 0) min_ratio = std::min(min_ratio, ratio);
+    min_fraction = std::min(min_fraction, fraction);
+    if (k.name == "improved_L1") improved_ups = best.ups;
+  }
+  std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
+              "speedup_vs_baseline=%.2f\n",
+              improved_ups, min_ratio, min_fraction, min_speedup);
   return 0;
 }

@@ -15,7 +15,7 @@ class QNet(nn.Module):
     def __init__(self, size, actions, recurrent, lstm_units, fc_units):
         super().__init__()
         self.conv1 = nn.Conv2d(3, 96, 7, stride=4)
-        self.conv2 = nn.Conv2d(96, 64, 5, padding=2)
+        self.conv2 = nn.Conv2d(96, 64, 5)  # VALID, as PEDRA's C3F2 and the C++ network
         self.conv3 = nn.Conv2d(64, 64, 3, padding=1)
         with torch.no_grad():
             feat = self.features(torch.zeros(1, 3, size, size)).shape[1]
@@ -94,4 +94,3 @@ if __name__ == "__main__":
     torch.set_num_threads(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
     bench("traditional", False, 1, 0.0, seconds)
     bench("improved_L1", True, 1, 0.1, seconds)
-    bench("improved_L8", True, 8, 0.1, seconds)

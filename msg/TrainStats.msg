@@ -8,6 +8,7 @@ float32 loss                  # mean loss over the updates since the last report
 float32 mean_q                # mean Q(s, a) of the sampled batches since the last report
 float32 max_q                 # max Q(s, a) of the sampled batches since the last report
 float32 mean_abs_td_error     # mean |TD error| since the last report
+float32 feature_std           # mean std of the backbone's features on the sampled batches (the feature noise's unit)
 float32 beta                  # current importance-sampling exponent of prioritised replay (1 for uniform)
 float32 greedy_probability    # the exploration schedule's probability of the greedy action now
 uint32 buffer_size            # transitions in the replay buffer

@@ -14,7 +14,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 ITERATIONS=150000
 SEEDS="0 1 2"
 WORLDS="long_corridor compact_living_room"
-ALGORITHMS="traditional improved"
+ALGORITHMS="traditional improved tuned"
 FLIGHTS=10
 DISTANCE_CAP=100
 AGENTS=1
@@ -54,7 +54,7 @@ set -u
 
 algorithm_file() {
   case "$1" in
-    traditional|improved) echo "$ROOT/config/algorithms/$1.yaml" ;;
+    traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
     plus_*) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
     *) echo "$1" ;;
   esac

@@ -14,10 +14,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr int kSize = 64;  // the smallest convenient input of the C3F2 backbone (it needs 55)
+
 LearnerConfig small(bool improved) {
   LearnerConfig c;
   c.name = improved ? "improved" : "traditional";
-  c.network.input_size = 32;
+  c.network.input_size = kSize;
   c.network.num_actions = 3;
   c.network.recurrent = improved;
   c.network.lstm_units = 32;
@@ -53,7 +55,7 @@ std::vector<uint8_t> image(int k, int size, std::mt19937_64& rng) {
 // One-step episodes: colour k, action k % 3 (or k % 2), reward `reward`, then the terminal frame.
 void fillOneStepEpisodes(DqnLearner& l, uint32_t episodes, int actions, float reward, std::mt19937_64& rng) {
   for (uint32_t e = 0; e < episodes; ++e) {
-    const auto px = image(static_cast<int>(e % 3), 32, rng), end = image(3, 32, rng);
+    const auto px = image(static_cast<int>(e % 3), kSize, rng), end = image(3, kSize, rng);
     ObservationRecord o;
     o.episode = e, o.pixels = px.data(), o.action = static_cast<int>(e % actions);
     l.observe(o);
@@ -86,9 +88,9 @@ TEST(DoubleDqn, TargetsByHand) {
 
 TEST(Network, ShapesAndBurnInCarriesNoGradient) {
   NetworkConfig c;
-  c.input_size = 32, c.num_actions = 4, c.lstm_units = 16, c.fc_units = 8;
+  c.input_size = kSize, c.num_actions = 4, c.lstm_units = 16, c.fc_units = 8;
   QNetwork net(c);
-  const torch::Tensor x = torch::randn({5, 2, 3, 32, 32}).requires_grad_(true);
+  const torch::Tensor x = torch::randn({5, 2, 3, kSize, kSize}).requires_grad_(true);
   RecurrentState state;
   const torch::Tensor reset = torch::zeros({5, 2}, torch::kBool).index_put_({0}, true);
   const torch::Tensor q = net->forward(x, state, false, reset, {}, 2);
@@ -119,7 +121,7 @@ double trainBandit(bool improved, int updates) {
   std::mt19937_64 rng(7);
   uint32_t episode = 0;
   auto play = [&](int k, int action) {
-    const auto px0 = image(k, 32, rng), px1 = image(3, 32, rng);
+    const auto px0 = image(k, kSize, rng), px1 = image(3, kSize, rng);
     ObservationRecord o;
     o.episode = ++episode, o.step = 0, o.pixels = px0.data(), o.action = action;
     learner.observe(o);
@@ -134,7 +136,7 @@ double trainBandit(bool improved, int updates) {
   for (int i = 0; i < 300; ++i) {
     const int k = static_cast<int>(rng() % 3);
     RecurrentState s;
-    right += policy.act(image(k, 32, rng).data(), s, 1.0, false).action == k;
+    right += policy.act(image(k, kSize, rng).data(), s, 1.0, false).action == k;
   }
   return right / 300.0;
 }
@@ -150,7 +152,7 @@ double trainMemory(bool improved, int updates) {
   uint32_t episode = 0;
   for (int i = 0; i < 800; ++i) {
     const int k = static_cast<int>(rng() % 2), a1 = static_cast<int>(rng() % 2);
-    const auto cue = image(k, 32, rng), grey = image(3, 32, rng), end = image(3, 32, rng);
+    const auto cue = image(k, kSize, rng), grey = image(3, kSize, rng), end = image(3, kSize, rng);
     ObservationRecord o;
     o.episode = ++episode, o.step = 0, o.pixels = cue.data(), o.action = static_cast<int>(rng() % 2);
     learner.observe(o);
@@ -166,8 +168,8 @@ double trainMemory(bool improved, int updates) {
   for (int i = 0; i < 300; ++i) {
     const int k = static_cast<int>(rng() % 2);
     RecurrentState s;
-    policy.act(image(k, 32, rng).data(), s, 1.0, false);
-    right += policy.act(image(3, 32, rng).data(), s, 1.0, false).action == k;
+    policy.act(image(k, kSize, rng).data(), s, 1.0, false);
+    right += policy.act(image(3, kSize, rng).data(), s, 1.0, false).action == k;
   }
   return right / 300.0;
 }
@@ -210,7 +212,7 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
 
   // Identical Q-values: both learners after the same update, and the checkpoint file read as a
   // policy against a learner loaded from it.
-  const auto px = image(1, 32, rng);
+  const auto px = image(1, kSize, rng);
   auto q = [&](const std::string& weights) {
     Policy p(c.network, 0);
     p.loadWeights(weights);

@@ -21,10 +21,14 @@ replay:
   beta0: 0.4               # annealed to 1 over beta_anneal_updates
   beta_anneal_updates: 70000
   priority_floor: 1.0e-6
-  sequence_length: 1       # L: 1 is the paper's literal reading; 8 with burn_in 4 is R2D2-like
-  burn_in: 0
-  stored_state: true       # start sequences from the LSTM state stored when acting
-  eta: 0.9
+  # The LSTM is trained through time (R2D2): sequences of L = 8 transitions, each after B = 4
+  # burn-in frames that only warm up the state, which starts from the state stored when acting.
+  # batch_size counts sequences: 4 x 8 = the paper's 32 transitions per update, at 52 frames
+  # (L = 1 took 66: 32 x (1 + 1) online + 32 target).
+  sequence_length: 8
+  burn_in: 4
+  stored_state: true
+  eta: 0.9                 # sequence priority: eta * max + (1 - eta) * mean |TD| (R2D2)
 exploration:
   schedule: dynamic        # Eq. 6; probability of the GREEDY action, rising from eps_min to eps_max
   eps_min: 0.1
@@ -34,10 +38,10 @@ exploration:
   wait_before_train: 5000  # w: every action is random before it
   saturation: 100000       # b (PEDRA's epsilon_saturation)
 update:
-  batch_size: 32
+  batch_size: 4            # sequences (of sequence_length transitions each)
   gamma: 0.99
   learning_rate: 1.0e-4
   loss: mse                # mse (Eq. 4) or huber
   grad_clip_norm: 10.0     # 0 switches clipping off
-  target_update_interval: 4000   # updates (8000 iterations at train_interval 2, PEDRA)
+  target_update_interval: 2000   # updates (Dopamine/Rainbow: ~2000; PEDRA's 4000 gives only 18 copies in 150k)
   train_interval: 2        # iterations per update

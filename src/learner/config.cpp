@@ -12,9 +12,10 @@ namespace uav_dqn::learner {
 
 std::string NetworkConfig::signature() const {
   std::ostringstream s;
-  s << "in" << input_size << "-a" << num_actions;
+  s << "in" << input_size << "-a" << num_actions << "-" << backbone;
   if (recurrent) s << "-lstm" << lstm_units;
   s << "-fc" << fc_units;
+  if (dueling) s << "-duel";
   return s.str();
 }
 
@@ -23,7 +24,11 @@ void LearnerConfig::validate() const {
     if (!ok) throw ConfigError("learner config: " + what);
   };
   const NetworkConfig& n = network;
-  need(n.input_size >= 32 && n.input_size <= 512, "network.input_size must be in [32, 512]");
+  need(n.input_size >= 55 && n.input_size <= 512,
+       "network.input_size must be in [55, 512] (the C3F2 backbone's VALID 5x5 conv needs 55 pixels)");
+  need(n.backbone == "c3f2" || n.backbone == "same5", "network.backbone must be c3f2 or same5");
+  need(n.precision == "auto" || n.precision == "float32" || n.precision == "bfloat16",
+       "network.precision must be auto, float32 or bfloat16");
   need(n.num_actions >= 1 && n.num_actions <= 65534, "network.num_actions must be in [1, 65534]");
   need(n.lstm_units >= 1 && n.lstm_units <= 8192, "network.lstm_units must be in [1, 8192]");
   need(n.fc_units >= 1 && n.fc_units <= 16384, "network.fc_units must be in [1, 16384]");
@@ -53,6 +58,8 @@ void LearnerConfig::validate() const {
   need(u.grad_clip_norm >= 0 && std::isfinite(u.grad_clip_norm), "update.grad_clip_norm must be >= 0");
   need(u.target_update_interval >= 1, "update.target_update_interval must be >= 1");
   need(u.train_interval >= 1, "update.train_interval must be >= 1");
+  need(u.n_step >= 1 && u.n_step <= 64, "update.n_step must be in [1, 64]");
+  need(u.n_step == 1 || !n.recurrent, "update.n_step > 1 needs a non-recurrent network (the LSTM trains on sequences)");
   need(r.capacity > u.batch_size, "replay.capacity must exceed update.batch_size");
   need(torch_threads >= 1 && torch_threads <= 64, "torch_threads must be in [1, 64]");
 }
@@ -120,6 +127,9 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   n.get("feature_noise_std", c.network.feature_noise_std);
   n.get("feature_noise_until", c.network.feature_noise_until);
   n.get("noise_when_acting", c.network.noise_when_acting);
+  n.get("dueling", c.network.dueling);
+  n.get("backbone", c.network.backbone);
+  n.get("precision", c.network.precision);
   n.finish();
 
   Fields r(root["replay"], source + ": replay");
@@ -160,6 +170,7 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   u.get("grad_clip_norm", c.update.grad_clip_norm);
   u.get("target_update_interval", c.update.target_update_interval);
   u.get("train_interval", c.update.train_interval);
+  u.get("n_step", c.update.n_step);
   u.finish();
 
   try {
@@ -188,7 +199,9 @@ std::string toYaml(const LearnerConfig& c) {
     << c.network.lstm_units << YAML::Key << "fc_units" << YAML::Value << c.network.fc_units << YAML::Key
     << "feature_noise_std" << YAML::Value << c.network.feature_noise_std << YAML::Key << "feature_noise_until"
     << YAML::Value << c.network.feature_noise_until << YAML::Key << "noise_when_acting" << YAML::Value
-    << c.network.noise_when_acting << YAML::EndMap;
+    << c.network.noise_when_acting << YAML::Key << "dueling" << YAML::Value << c.network.dueling << YAML::Key
+    << "backbone" << YAML::Value << c.network.backbone << YAML::Key << "precision" << YAML::Value
+    << c.network.precision << YAML::EndMap;
   y << YAML::Key << "replay" << YAML::Value << YAML::BeginMap << YAML::Key << "capacity" << YAML::Value
     << c.replay.capacity << YAML::Key << "prioritized" << YAML::Value << c.replay.prioritized << YAML::Key
     << "alpha" << YAML::Value << c.replay.alpha << YAML::Key << "beta0" << YAML::Value << c.replay.beta0
@@ -210,7 +223,7 @@ std::string toYaml(const LearnerConfig& c) {
     << (c.update.huber ? "huber" : "mse") << YAML::Key << "grad_clip_norm" << YAML::Value
     << c.update.grad_clip_norm << YAML::Key << "target_update_interval" << YAML::Value
     << c.update.target_update_interval << YAML::Key << "train_interval" << YAML::Value << c.update.train_interval
-    << YAML::EndMap << YAML::EndMap;
+    << YAML::Key << "n_step" << YAML::Value << c.update.n_step << YAML::EndMap << YAML::EndMap;
   return std::string(y.c_str()) + "\n";
 }
 

@@ -16,16 +16,24 @@ class ConfigError : public std::runtime_error {
 };
 
 struct NetworkConfig {
-  int input_size = 103;   // square RGB input, pixels
+  int input_size = 103;   // square RGB input, pixels (at least 55 for the C3F2 backbone)
   int num_actions = 25;
   bool recurrent = true;  // improved: LSTM after the backbone; traditional: none
   int lstm_units = 512;
   int fc_units = 1024;
-  double feature_noise_std = 0.1;       // Gaussian noise on the backbone's features; 0 disables
+  // Gaussian noise on the backbone's features, its std in units of the features' own std (measured
+  // on each batch and logged in TrainStats); 0 disables.
+  double feature_noise_std = 0.1;
   int64_t feature_noise_until = 50000;  // env steps (iterations) during which the noise is on
   bool noise_when_acting = false;       // also add the noise when acting (during the noise phase)
+  bool dueling = false;                 // dueling head: Q = V + A - mean(A) (Wang et al. 2016)
+  std::string backbone = "c3f2";        // PEDRA's C3F2 (VALID 5x5 conv); "same5": the old padded one
+  // Arithmetic of the layers: "auto" (bfloat16 where the CPU has AMX-BF16 or AVX512-BF16, else
+  // float32), "float32" or "bfloat16". Weights, optimizer, targets, loss and priorities are float32
+  // either way, and weights load in either precision.
+  std::string precision = "auto";
 
-  // Everything that fixes the shape of the weights, e.g. "in103-a25-lstm512-fc1024".
+  // Everything that fixes the shape of the weights, e.g. "in103-a25-c3f2-lstm512-fc1024".
   std::string signature() const;
 };
 
@@ -58,8 +66,9 @@ struct UpdateConfig {
   double gamma = 0.99;
   double learning_rate = 1e-4;  // Adam
   bool huber = false;           // false: MSE (Eq. 4)
+  int n_step = 1;               // n-step returns (non-recurrent networks); 1: Eq. 5 as written
   double grad_clip_norm = 10.0; // 0 disables
-  int target_update_interval = 4000;  // updates between target copies (8000 iterations at train_interval 2)
+  int target_update_interval = 2000;  // updates between target copies (Dopamine's ~2000 updates)
   int train_interval = 2;             // iterations (env steps) per update, used by the learner node
 };
 

@@ -59,6 +59,12 @@ QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string&
 
 }  // namespace
 
+ReplayConfig replayLayout(const LearnerConfig& c) {
+  ReplayConfig r = c.replay;
+  if (!c.network.recurrent) r.sequence_length = c.update.n_step, r.burn_in = 0;  // chains of n transitions
+  return r;
+}
+
 void tuneProcess(int threads) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
@@ -77,7 +83,7 @@ DqnLearner::DqnLearner(const LearnerConfig& config) : config_(config), rng_(conf
                                                     torch::optim::AdamOptions(config_.update.learning_rate));
   const int frame_bytes = config_.network.input_size * config_.network.input_size * 3;
   const int state_size = config_.network.recurrent && config_.replay.stored_state ? config_.network.lstm_units : 0;
-  replay_ = std::make_unique<ReplayBuffer>(config_.replay, frame_bytes, state_size);
+  replay_ = std::make_unique<ReplayBuffer>(replayLayout(config_), frame_bytes, state_size);
 }
 
 void DqnLearner::observe(const ObservationRecord& obs) {
@@ -99,44 +105,58 @@ UpdateStats DqnLearner::update() {
   const double beta_now = beta();
   SequenceBatch b = replay_->sample(config_.update.batch_size, beta_now, rng_);
   const int64_t T = b.time, N = b.n, L = b.length, B = b.burn_in, S = net.input_size;
+  const double gamma = config_.update.gamma;
 
-  const torch::Tensor x = preprocess(torch::from_blob(b.frames.data(), {T, N, S, S, 3}, torch::kUInt8));
+  const torch::Tensor frames = torch::from_blob(b.frames.data(), {T, N, S, S, 3}, torch::kUInt8);
   const torch::Tensor actions = torch::from_blob(b.actions.data(), {L, N}, torch::kInt64);
   const torch::Tensor rewards = torch::from_blob(b.rewards.data(), {L, N}, torch::kFloat32);
   const torch::Tensor terminals = torch::from_blob(b.terminals.data(), {L, N}, torch::kFloat32);
   const torch::Tensor mask = torch::from_blob(b.mask.data(), {L, N}, torch::kFloat32);
   const torch::Tensor weights = torch::from_blob(b.weights.data(), {N}, torch::kFloat32);
-  torch::Tensor reset;
-  RecurrentState initial;
-  if (net.recurrent) {
-    reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
+  const bool noise = net.feature_noise_std > 0 && env_steps_ < net.feature_noise_until;
+
+  // q_sa, targets, valid: [K, N], the K transitions of each sample that enter the loss.
+  torch::Tensor q_sa, targets, valid;
+  RecurrentState s_online, s_target;
+  if (!net.recurrent) {
+    // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
+    // the chain's last frame, which the replay pads into frame L.
+    const torch::Tensor x = preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})));  // [2, N, ...]
+    const torch::Tensor q = online_->forward(x, s_online, noise, {}, {}, 0, 1);                  // grad: frame 0
+    q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);                     // [1, N]
+    torch::NoGradGuard no_grad;
+    const torch::Tensor powers = torch::pow(gamma, torch::arange(L, torch::kFloat32)).unsqueeze(1);  // [L, 1]
+    const torch::Tensor returns = (rewards * mask * powers).sum(0);
+    const torch::Tensor discount = torch::pow(gamma, mask.sum(0));   // gamma^(transitions in the chain)
+    const torch::Tensor terminal = (terminals * mask).amax(0);       // a crash can only end the chain
+    const torch::Tensor qt = target_->forward(x.slice(0, 1), s_target, false)[0];
+    targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
+    valid = torch::ones({1, N});
+  } else {
+    const torch::Tensor x = preprocess(frames);
+    const torch::Tensor reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
+    RecurrentState initial;
     if (b.state_size > 0) {
       initial.h = torch::from_blob(b.h0.data(), {1, N, b.state_size}, torch::kFloat32);
       initial.c = torch::from_blob(b.c0.data(), {1, N, b.state_size}, torch::kFloat32);
     }
-  }
-  const bool noise = net.feature_noise_std > 0 && env_steps_ < net.feature_noise_until;
-
-  RecurrentState s_online, s_target;
-  // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only feeds
-  // the argmax. Target: a non-recurrent network needs only the next-state frames.
-  const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
-  torch::Tensor q_sa, targets;
-  {
-    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);  // [L, N]
+    // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only
+    // feeds the argmax. The target network unrolls the same frames from the same state.
+    const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
+    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                // [L, N]
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt = net.recurrent ? target_->forward(x, s_target, false, reset, initial).slice(0, B + 1)
-                                           : target_->forward(x.slice(0, B + 1), s_target, false);
-    targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, config_.update.gamma);
+    const torch::Tensor qt = target_->forward(x, s_target, false, reset, initial).slice(0, B + 1);
+    targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, gamma);
+    valid = mask;
   }
   const torch::Tensor td = q_sa - targets;
   const torch::Tensor per_step = config_.update.huber
                                      ? torch::nn::functional::smooth_l1_loss(
                                            q_sa, targets, torch::nn::functional::SmoothL1LossFuncOptions().reduction(torch::kNone))
                                      : td.pow(2);
-  const torch::Tensor steps = mask.sum(0).clamp_min(1.0);
-  const torch::Tensor per_sequence = (per_step * mask).sum(0) / steps;  // [N]
-  const torch::Tensor loss = (weights * per_sequence).mean();
+  const torch::Tensor steps = valid.sum(0).clamp_min(1.0);
+  const torch::Tensor per_sequence = (per_step * valid).sum(0) / steps;  // [N]
+  const torch::Tensor loss = (weights * per_sequence).mean();             // IS-weighted (Eq. 8)
 
   optimizer_->zero_grad();
   loss.backward();
@@ -145,7 +165,7 @@ UpdateStats DqnLearner::update() {
   optimizer_->step();
 
   // Priorities: eta * max + (1 - eta) * mean of |TD| over each sequence's steps.
-  const torch::Tensor abs_td = td.detach().abs() * mask;
+  const torch::Tensor abs_td = td.detach().abs() * valid;
   const torch::Tensor prio = config_.replay.eta * std::get<0>(abs_td.max(0)) +
                              (1.0 - config_.replay.eta) * abs_td.sum(0) / steps;
   const torch::Tensor prio_d = prio.to(torch::kFloat64).contiguous();
@@ -155,12 +175,14 @@ UpdateStats DqnLearner::update() {
   if (updates_ % config_.update.target_update_interval == 0) copyWeights(online_, target_);
 
   UpdateStats s;
-  const torch::Tensor q_valid = q_sa.detach().masked_select(mask > 0);
+  const torch::Tensor q_valid = q_sa.detach().masked_select(valid > 0);
   s.loss = loss.item<double>();
   s.mean_q = q_valid.mean().item<double>();
   s.max_q = q_valid.max().item<double>();
-  s.mean_abs_td = (abs_td.sum() / mask.sum()).item<double>();
+  s.mean_abs_td = (abs_td.sum() / valid.sum()).item<double>();
   s.beta = beta_now;
+  s.feature_std = online_->lastFeatureStd();
+  s.noise = noise;
   return s;
 }
 
@@ -299,14 +321,21 @@ void Policy::loadCheckpointWeights(const std::string& path) {
 }
 
 ActResult Policy::act(const uint8_t* pixels, RecurrentState& state, double greedy_probability, bool noise) {
+  ActResult r;
+  r.greedy = std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < greedy_probability;
+  // A random action of a feed-forward network needs no forward pass (a recurrent one still
+  // advances its state).
+  if (!r.greedy && !config_.recurrent) {
+    r.action = std::uniform_int_distribution<int>(0, config_.num_actions - 1)(rng_);
+    r.q_value = std::numeric_limits<float>::quiet_NaN();
+    return r;
+  }
   torch::NoGradGuard no_grad;
   const int64_t S = config_.input_size;
   const torch::Tensor x =
       preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8));
   const torch::Tensor q = net_->forward(x, state, noise).reshape({-1}).contiguous();
-  ActResult r;
   r.q.assign(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
-  r.greedy = std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < greedy_probability;
   r.action = r.greedy ? static_cast<int>(std::max_element(r.q.begin(), r.q.end()) - r.q.begin())
                       : std::uniform_int_distribution<int>(0, config_.num_actions - 1)(rng_);
   r.q_value = r.q[r.action];

@@ -27,7 +27,13 @@ void tuneProcess(int threads);
 
 struct UpdateStats {
   double loss = 0, mean_q = 0, max_q = 0, mean_abs_td = 0, beta = 1;
+  double feature_std = 0;  // std of the backbone's features on the batch (the noise's unit)
+  bool noise = false;      // the feature noise was on
 };
+
+// The replay's layout for a configuration: the configured sequences for a recurrent network, and
+// chains of update.n_step transitions (the n-step return) for a non-recurrent one.
+ReplayConfig replayLayout(const LearnerConfig& config);
 
 class DqnLearner {
  public:
@@ -66,8 +72,8 @@ class DqnLearner {
 struct ActResult {
   int action = 0;
   bool greedy = false;
-  float q_value = 0;          // Q of the chosen action
-  std::vector<float> q;       // all Q-values
+  float q_value = 0;          // Q of the chosen action (NaN when a feed-forward network acts randomly)
+  std::vector<float> q;       // all Q-values (empty when not computed)
 };
 
 class Policy {
@@ -79,7 +85,8 @@ class Policy {
   void loadCheckpointWeights(const std::string& checkpoint_path);
 
   // pixels: input_size^2 * 3 rgb8. Greedy with probability greedy_probability, else uniformly
-  // random (the Q-values are computed either way, and the state advances either way).
+  // random. A recurrent network runs either way (its state advances); a feed-forward one only for
+  // a greedy action.
   ActResult act(const uint8_t* pixels, RecurrentState& state, double greedy_probability, bool noise);
 
   const NetworkConfig& config() const { return config_; }

@@ -70,7 +70,9 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   checkpoint_every_ = p.integer("checkpoint_every_updates", 1000, 1, 1 << 30);
   stats_period_s_ = p.number("stats_period_s", 0.5, 0.01, 3600);
   progress_period_s_ = p.number("progress_period_s", 5.0, 0.1, 3600);
-  save_replay_ = p.flag("save_replay", false);
+  // The replay goes into every checkpoint by default: a resumed run trains on what it had, not on
+  // the first batch of new transitions.
+  save_replay_ = p.flag("save_replay", true);
   const bool resume = p.flag("resume", false);
   const std::string runs_root = p.text("runs_root", std::string(std::getenv("HOME") ? std::getenv("HOME") : ".") +
                                                         "/uav_dqn_runs");
@@ -118,7 +120,9 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // For the run's recorder: where this run lives, tagged with the launch's run token.
   pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + run_dir_);
   publishWeights();
-  ROS_INFO("learner: %s (%s), %zu agent(s), run directory %s, %s", cfg.name.c_str(), cfg.network.signature().c_str(),
+  ROS_INFO("learner: %s (%s, %s arithmetic%s), %zu agent(s), run directory %s, %s", cfg.name.c_str(),
+           cfg.network.signature().c_str(), learner::precisionName(learner_->online()->precision()),
+           learner::cpuHasBf16MatrixUnits() ? "; the CPU has bfloat16 matrix units" : "; the CPU has no bfloat16 matrix units",
            agents_.size(), run_dir_.c_str(),
            max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");
   updates_at_report_ = updates_at_progress_ = learner_->updates();
@@ -188,6 +192,7 @@ void LearnerRos::publishStats(double dt) {
   s.mean_q = static_cast<float>(n_stats_ ? q_sum_ / n_stats_ : nan);
   s.max_q = static_cast<float>(n_stats_ ? q_max_ : nan);
   s.mean_abs_td_error = static_cast<float>(n_stats_ ? td_sum_ / n_stats_ : nan);
+  s.feature_std = static_cast<float>(n_stats_ ? feature_std_sum_ / n_stats_ : nan);
   s.beta = static_cast<float>(learner_->beta());
   s.greedy_probability = static_cast<float>(learner_->greedyProbability());
   s.buffer_size = static_cast<uint32_t>(learner_->replay().size());
@@ -199,7 +204,7 @@ void LearnerRos::publishStats(double dt) {
   stats_pub_.publish(s);
   updates_at_report_ = learner_->updates();
   env_at_report_ = learner_->envSteps();
-  loss_sum_ = q_sum_ = td_sum_ = 0;
+  loss_sum_ = q_sum_ = td_sum_ = feature_std_sum_ = 0;
   q_max_ = -1e30;
   n_stats_ = 0;
 }
@@ -304,6 +309,7 @@ void LearnerRos::trainLoop() {
     if (updateDue()) {
       const learner::UpdateStats s = learner_->update();
       loss_sum_ += s.loss, q_sum_ += s.mean_q, td_sum_ += s.mean_abs_td, q_max_ = std::max(q_max_, s.max_q);
+      feature_std_sum_ += s.feature_std;
       ++n_stats_;
       progress_loss_sum_ += s.loss, ++progress_n_;
       if (learner_->updates() % weights_every_ == 0) publishWeights();

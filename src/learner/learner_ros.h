@@ -62,7 +62,7 @@ class LearnerRos {
   int64_t max_iterations_ = 0;
   int weights_every_ = 50, checkpoint_every_ = 1000;
   double stats_period_s_ = 0.5, progress_period_s_ = 5.0;
-  bool save_replay_ = false;
+  bool save_replay_ = true;
 
   std::vector<std::unique_ptr<Agent>> agents_;
   ros::Publisher weights_pub_, stats_pub_;
@@ -82,7 +82,7 @@ class LearnerRos {
   uint32_t version_ = 0;
 
   // Accumulated between reports (training thread only).
-  double loss_sum_ = 0, q_sum_ = 0, q_max_ = -1e30, td_sum_ = 0;
+  double loss_sum_ = 0, q_sum_ = 0, q_max_ = -1e30, td_sum_ = 0, feature_std_sum_ = 0;
   int n_stats_ = 0;
   double progress_loss_sum_ = 0;  // between progress lines
   int progress_n_ = 0;

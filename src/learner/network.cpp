@@ -1,8 +1,62 @@
 #include "learner/network.h"
 
+#include <cpuid.h>
+
+#include <ATen/autocast_mode.h>
+
 #include <cmath>
+#include <limits>
 
 namespace uav_dqn::learner {
+namespace {
+
+// bfloat16 autocast on the CPU for one forward pass: matmuls and convolutions in bfloat16, the
+// weights' bfloat16 copies cached for the pass only (cleared on exit: the weights change between
+// passes).
+class Bf16Autocast {
+ public:
+  explicit Bf16Autocast(bool on) : on_(on) {
+    if (!on_) return;
+    was_enabled_ = at::autocast::is_cpu_enabled();
+    was_dtype_ = at::autocast::get_autocast_cpu_dtype();
+    at::autocast::set_cpu_enabled(true);
+    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+    at::autocast::increment_nesting();
+  }
+  ~Bf16Autocast() {
+    if (!on_) return;
+    if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
+    at::autocast::set_cpu_enabled(was_enabled_);
+    at::autocast::set_autocast_cpu_dtype(was_dtype_);
+  }
+  Bf16Autocast(const Bf16Autocast&) = delete;
+  Bf16Autocast& operator=(const Bf16Autocast&) = delete;
+
+ private:
+  bool on_, was_enabled_ = false;
+  at::ScalarType was_dtype_ = at::kBFloat16;
+};
+
+}  // namespace
+
+bool cpuHasBf16MatrixUnits() {
+  unsigned a, b, c, d;
+  if (__get_cpuid_max(0, nullptr) < 7) return false;
+  __cpuid_count(7, 0, a, b, c, d);
+  const bool amx_bf16 = (d >> 22) & 1u;
+  __cpuid_count(7, 1, a, b, c, d);
+  const bool avx512_bf16 = (a >> 5) & 1u;
+  return amx_bf16 || avx512_bf16;
+}
+
+Precision resolvePrecision(const std::string& s) {
+  if (s == "float32") return Precision::kFloat32;
+  if (s == "bfloat16") return Precision::kBFloat16;
+  if (s == "auto") return cpuHasBf16MatrixUnits() ? Precision::kBFloat16 : Precision::kFloat32;
+  throw ConfigError("network.precision must be auto, float32 or bfloat16, got '" + s + "'");
+}
+
+const char* precisionName(Precision p) { return p == Precision::kBFloat16 ? "bfloat16" : "float32"; }
 
 torch::Tensor preprocess(const torch::Tensor& frames_u8) {
   // Standardise in the frames' own HWC layout, then view them as [..., 3, S, S]: that view is the
@@ -18,10 +72,13 @@ torch::Tensor preprocess(const torch::Tensor& frames_u8) {
   return flat.view(frames_u8.sizes()).permute(perm);
 }
 
-QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c) {
+QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c), precision_(resolvePrecision(c.precision)) {
   namespace nn = torch::nn;
+  // PEDRA's C3F2 pads only the 3x3 conv; `same5` (the old backbone, kept for the benchmark's
+  // baseline) pads the 5x5 conv too: 2304 features at 103x103 instead of 1024.
+  const int pad5 = c.backbone == "same5" ? 2 : 0;
   conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 96, 7).stride(4)));
-  conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(96, 64, 5).padding(2)));
+  conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(96, 64, 5).padding(pad5)));
   conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 64, 3).padding(1)));
   // Channels-last convolutions run oneDNN's fast kernels: about twice the forward speed (measured).
   for (auto* conv : {&conv1_, &conv2_, &conv3_})
@@ -37,6 +94,7 @@ QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c) {
   }
   fc1_ = register_module("fc1", nn::Linear(head_in, c.fc_units));
   fc2_ = register_module("fc2", nn::Linear(c.fc_units, c.num_actions));
+  if (c.dueling) value_ = register_module("value", nn::Linear(c.fc_units, 1));
 }
 
 torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
@@ -48,19 +106,31 @@ torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
   return y.contiguous().flatten(1);  // the layout of the features does not depend on the conv's
 }
 
-torch::Tensor QNetworkImpl::head(const torch::Tensor& f) { return fc2_(torch::relu(fc1_(f))); }
+torch::Tensor QNetworkImpl::head(const torch::Tensor& f) {
+  const torch::Tensor h = torch::relu(fc1_(f));
+  torch::Tensor q = fc2_(h);
+  if (config_.dueling) q = value_(h) + q - q.mean(-1, true);
+  return q.to(torch::kFloat32);
+}
 
 torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& state, bool noise,
                                     const torch::Tensor& reset, const RecurrentState& initial, int64_t grad_from,
                                     int64_t grad_until) {
+  const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
   const int64_t T = x.size(0), N = x.size(1);
   grad_from = std::clamp<int64_t>(grad_from, 0, T);
   grad_until = grad_until < 0 ? T : std::clamp<int64_t>(grad_until, grad_from, T);
   const bool all_grad = grad_from == 0 && grad_until == T;
   auto featuresOf = [&](int64_t t0, int64_t t1, bool grad) {
-    torch::AutoGradMode mode(grad && torch::GradMode::is_enabled());
+    const bool with_grad = grad && torch::GradMode::is_enabled();
+    torch::AutoGradMode mode(with_grad);
     torch::Tensor f = features(x.slice(0, t0, t1).flatten(0, 1));
-    if (noise && config_.feature_noise_std > 0) f = f + torch::randn_like(f) * config_.feature_noise_std;
+    if (with_grad || noise) {
+      const double sd = f.detach().to(torch::kFloat32).std().item<double>();
+      if (with_grad) last_feature_std_ = sd;
+      // Relative noise: std feature_noise_std in units of the features' own spread.
+      if (noise && config_.feature_noise_std > 0) f = f + torch::randn_like(f) * (config_.feature_noise_std * sd);
+    }
     return f.view({t1 - t0, N, -1});
   };
   // Features of [0, grad_from) and [grad_until, T) without gradient, of the rest with.
@@ -71,12 +141,14 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
   const torch::Tensor f = parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
   if (!config_.recurrent) return head(f.flatten(0, 1)).view({T, N, -1});
 
+  // The recurrent state stays float32 between calls (it is stored in the replay as float32).
   const int64_t U = config_.lstm_units;
-  const auto zeros = torch::zeros({1, N, U}, f.options());
+  const auto zeros = torch::zeros({1, N, U}, f.options().dtype(torch::kFloat32));
   torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
+  auto f32 = [](const torch::Tensor& t) { return t.to(torch::kFloat32); };
   if (!reset.defined() && all_grad) {
     auto [y, hc] = lstm_(f, std::make_tuple(h, c));  // one fused unroll
-    state = {std::get<0>(hc), std::get<1>(hc)};
+    state = {f32(std::get<0>(hc)), f32(std::get<1>(hc))};
     return head(y.flatten(0, 1)).view({T, N, -1});
   }
   const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
@@ -90,7 +162,7 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
     if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
     torch::AutoGradMode mode(t >= grad_from && t < grad_until && torch::GradMode::is_enabled());
     auto [y, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
-    h = std::get<0>(hc), c = std::get<1>(hc);
+    h = f32(std::get<0>(hc)), c = f32(std::get<1>(hc));
     out.push_back(y);
   }
   state = {h, c};
@@ -98,10 +170,17 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
 }
 
 torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
-                               const torch::Tensor& rewards, const torch::Tensor& terminals, double gamma) {
+                               const torch::Tensor& rewards, const torch::Tensor& terminals,
+                               const torch::Tensor& discount) {
   const torch::Tensor best = q_online_next.argmax(-1, true);
   const torch::Tensor q_next = q_target_next.gather(-1, best).squeeze(-1);
-  return rewards + gamma * (1.0 - terminals) * q_next;
+  return rewards + discount * (1.0 - terminals) * q_next;
+}
+
+torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
+                               const torch::Tensor& rewards, const torch::Tensor& terminals, double gamma) {
+  return doubleDqnTargets(q_online_next, q_target_next, rewards, terminals,
+                          torch::full_like(rewards, gamma));
 }
 
 }  // namespace uav_dqn::learner

@@ -1,7 +1,12 @@
-// The Q-networks (LibTorch). Backbone: conv 7x7/96 stride 4, ReLU, max-pool 3/2; conv 5x5/64
-// (SAME), ReLU, max-pool 2/2; conv 3x3/64 SAME, ReLU. Traditional head: FC fc_units ReLU, FC
-// num_actions. Improved: Gaussian feature noise, LSTM(lstm_units), FC fc_units ReLU, FC num_actions.
+// The Q-networks (LibTorch). Backbone (PEDRA's C3F2): conv 7x7/96 stride 4 VALID, ReLU, max-pool
+// 3/2; conv 5x5/64 VALID, ReLU, max-pool 2/2; conv 3x3/64 SAME, ReLU: 4x4x64 = 1024 features at
+// 103x103. Traditional head: FC fc_units ReLU, FC num_actions. Improved: Gaussian feature noise,
+// LSTM(lstm_units), FC fc_units ReLU, FC num_actions. Optional dueling head (V + A - mean A).
+// The layers compute in float32 or, where the CPU has bfloat16 matrix units, in bfloat16
+// (autocast); weights, outputs and everything after them stay float32.
 #pragma once
+
+#include <string>
 
 #include <torch/torch.h>
 
@@ -15,6 +20,14 @@ struct RecurrentState {
   bool defined() const { return h.defined() && c.defined(); }
 };
 
+enum class Precision { kFloat32, kBFloat16 };
+
+// Whether this CPU has bfloat16 matrix units (AMX-BF16 or AVX512-BF16), read from cpuid at run time.
+bool cpuHasBf16MatrixUnits();
+// "auto" (bfloat16 only where cpuHasBf16MatrixUnits()), "float32" or "bfloat16"; throws ConfigError.
+Precision resolvePrecision(const std::string& setting);
+const char* precisionName(Precision p);
+
 // uint8 HWC rgb frames [..., S, S, 3] -> float [..., 3, S, S] (a channels-last view), each image standardised
 // (x - mean) / max(std, 1/sqrt(numel)).
 torch::Tensor preprocess(const torch::Tensor& frames_u8);
@@ -23,32 +36,42 @@ class QNetworkImpl : public torch::nn::Module {
  public:
   explicit QNetworkImpl(const NetworkConfig& config);
 
-  // x: [T, N, 3, S, S] preprocessed; returns Q [T, N, A]. For the recurrent network the state is
-  // carried over time from `state`, and where reset[t][i] (a [T, N] bool tensor, optional) is set
-  // it restarts from (h0, c0) before frame t. Only frames in [grad_from, grad_until) are computed
-  // with gradient (the burn-in before, the last next-state frames after; -1: to the end).
-  // `noise`: add the feature noise.
+  // x: [T, N, 3, S, S] preprocessed; returns Q [T, N, A] (float32). For the recurrent network the
+  // state is carried over time from `state`, and where reset[t][i] (a [T, N] bool tensor,
+  // optional) is set it restarts from (h0, c0) before frame t. Only frames in [grad_from,
+  // grad_until) are computed with gradient (the burn-in before, the last next-state frames after;
+  // -1: to the end). `noise`: add the feature noise (std feature_noise_std times the features' own
+  // std over the frames with gradient).
   torch::Tensor forward(const torch::Tensor& x, RecurrentState& state, bool noise, const torch::Tensor& reset = {},
                         const RecurrentState& initial = {}, int64_t grad_from = 0, int64_t grad_until = -1);
 
   torch::Tensor features(const torch::Tensor& x);  // [M, 3, S, S] -> [M, F]
   int64_t featureSize() const { return feature_size_; }
   const NetworkConfig& config() const { return config_; }
+  Precision precision() const { return precision_; }
+  // The std of the backbone's features over the frames with gradient of the last forward (NaN before).
+  double lastFeatureStd() const { return last_feature_std_; }
 
  private:
   torch::Tensor head(const torch::Tensor& f);  // [M, F or units] -> [M, A]
 
   NetworkConfig config_;
+  Precision precision_ = Precision::kFloat32;
   torch::nn::Conv2d conv1_{nullptr}, conv2_{nullptr}, conv3_{nullptr};
   torch::nn::LSTM lstm_{nullptr};
-  torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
+  torch::nn::Linear fc1_{nullptr}, fc2_{nullptr}, value_{nullptr};
   int64_t feature_size_ = 0;
+  double last_feature_std_ = std::numeric_limits<double>::quiet_NaN();
 };
 TORCH_MODULE(QNetwork);
 
 // Double DQN targets (Eq. 5): r + gamma * (1 - terminal) * Q_target(s', argmax_a Q_online(s', a)).
-// q_online_next, q_target_next: [..., A]; rewards, terminals: [...].
+// q_online_next, q_target_next: [..., A]; rewards, terminals: [...]; gamma a number or a tensor
+// broadcast against rewards (gamma^n for n-step returns).
 torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
                                const torch::Tensor& rewards, const torch::Tensor& terminals, double gamma);
+torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
+                               const torch::Tensor& rewards, const torch::Tensor& terminals,
+                               const torch::Tensor& discount);
 
 }  // namespace uav_dqn::learner

@@ -1,6 +1,6 @@
 # A tiny improved configuration for the pipeline's rostests: the same code paths, small and fast.
 name: tiny
-network: {input_size: 32, num_actions: 25, recurrent: true, lstm_units: 32, fc_units: 64, feature_noise_std: 0.1,
+network: {input_size: 64, num_actions: 25, recurrent: true, lstm_units: 32, fc_units: 64, feature_noise_std: 0.1,
           feature_noise_until: 300}
 replay: {capacity: 3000, prioritized: true, beta_anneal_updates: 500, sequence_length: 2, burn_in: 1}
 exploration: {schedule: dynamic, eps_min: 0.1, eps_max: 0.9, wait_before_train: 100, saturation: 600}

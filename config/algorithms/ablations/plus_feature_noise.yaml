@@ -26,5 +26,5 @@ update:
   learning_rate: 1.0e-4
   loss: mse
   grad_clip_norm: 10.0
-  target_update_interval: 4000
+  target_update_interval: 2000
   train_interval: 2
