@@ -52,6 +52,8 @@ target_link_libraries(uav_dqn_policy_replay uav_dqn_learner)
 
 add_library(uav_dqn_actor src/actor/episode.cpp src/actor/reference_policy.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
+add_library(uav_dqn_actor_core src/actor/actor_core.cpp)
+target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_learner)
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 # One wrapper library per part, so that only the actor and the learner load LibTorch.
@@ -62,7 +64,7 @@ target_link_libraries(uav_dqn_sim_ros uav_dqn_sim uav_dqn_params ${catkin_LIBRAR
 add_library(uav_dqn_reward_ros src/reward/reward_ros.cpp)
 target_link_libraries(uav_dqn_reward_ros uav_dqn_reward uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_actor_ros src/actor/actor_ros.cpp)
-target_link_libraries(uav_dqn_actor_ros uav_dqn_actor uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
+target_link_libraries(uav_dqn_actor_ros uav_dqn_actor_core uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_learner_ros src/learner/learner_ros.cpp)
 target_link_libraries(uav_dqn_learner_ros uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
 foreach(lib uav_dqn_params uav_dqn_sim_ros uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros)
@@ -101,11 +103,11 @@ target_link_libraries(render_bench uav_dqn_sim)
 add_executable(learner_bench bench/learner_bench.cpp)
 target_link_libraries(learner_bench uav_dqn_learner)
 add_executable(pipeline_bench bench/pipeline_bench.cpp)
-target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_learner ${catkin_LIBRARIES})
+target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core ${catkin_LIBRARIES})
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

@@ -1,8 +1,10 @@
 // Pipeline benchmark: iterations per second of the whole training pipeline (sim + reward + actor +
-// learner over ROS, one agent, the default improved configuration) and the share of each step spent
-// in ROS transport. The share compares the random phase (before wait_before_train, no updates) of
-// the pipeline with the same work in one process without ROS: render, reward, policy, replay.
-// Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads]
+// learner over ROS, one agent, a preset: improved by default), the share of each step spent in ROS
+// transport, and the learner's share (the pipeline's updates/s over the learner's own, measured in
+// the same run at the same threads and precision). The transport share compares the random phase
+// (before wait_before_train, no updates) of the pipeline with the same work in one process without
+// ROS: render, reward, the actor's core (ActorCore, as in the node), replay.
+// Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads] [algorithm]
 #include <unistd.h>
 
 #include <chrono>
@@ -16,6 +18,7 @@
 #include "common/free_port.h"
 
 #include "args.h"
+#include "actor/actor_core.h"
 #include "learner/dqn.h"
 #include "reward/reward.h"
 #include "sim/simulator.h"
@@ -28,41 +31,84 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// The actor's and the learner's per-step work of the random phase, in one process.
+// The actor's and the learner's per-step work of the random phase, in one process: the same
+// ActorCore as the actor node, the same replay as the learner.
 double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
   sim::Simulator sim(sim::loadWorld("long_corridor", std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds"),
                      sim::SimConfig{});
   reward::DepthReward reward(reward::RewardConfig{});
-  learner::Policy policy(cfg.network, 1);
-  learner::ReplayBuffer replay(cfg.replay, cfg.network.input_size * cfg.network.input_size * 3, cfg.network.lstm_units);
+  actor::ActorConfig ac;
+  ac.seed = 1;
+  actor::ActorCore core(cfg, ac);
+  learner::ReplayBuffer replay(learner::replayLayout(cfg), cfg.network.input_size * cfg.network.input_size * 3,
+                               cfg.network.recurrent ? cfg.network.lstm_units : 0);
   const sim::CameraModel& cam = sim.config().camera;
   std::vector<float> depth(cam.width * cam.height);
   std::vector<uint8_t> rgb(cam.width * cam.height * 3);
-  learner::RecurrentState state;
-  std::vector<float> h(cfg.network.lstm_units, 0.0f);
   sim.reset(-1);
+  core.startEpisode();
   const double t0 = now();
   for (int i = 0; i < steps; ++i) {
     sim.render(depth.data(), rgb.data());
     const reward::RewardResult r = reward.compute(depth.data(), cam.width, cam.height, cam.width);
-    const learner::ActResult a = policy.act(rgb.data(), state, 0.0, false);
-    learner::ObservationRecord o;
-    o.episode = sim.state().episode, o.step = sim.state().step, o.pixels = rgb.data(), o.reward = r.reward;
-    o.action = a.action, o.h = h.data(), o.c = h.data();
-    replay.add(o);
-    if (r.crash || sim.step(a.action).collision) sim.reset(-1), state = {};
+    actor::Observation o;
+    o.episode = sim.state().episode, o.step = sim.state().step;
+    o.rgb = rgb.data(), o.rgb_bytes = rgb.size(), o.width = cam.width, o.height = cam.height, o.row_bytes = cam.width * 3;
+    o.reward = r.reward, o.crash = r.crash, o.collision = sim.state().collision, o.position = sim.state().position;
+    o.wall_time_s = now();
+    const actor::Decision d = core.step(o);
+    if (d.kind == actor::Decision::Kind::kIgnore) throw std::logic_error("pipeline_bench: an episode was not started");
+    learner::ObservationRecord rec;
+    rec.episode = o.episode, rec.step = o.step, rec.pixels = d.frame->data(), rec.reward = d.reward;
+    rec.terminal = d.terminal, rec.truncated = d.truncated, rec.action = d.action;
+    if (!d.h.empty()) rec.h = d.h.data(), rec.c = d.c.data();
+    replay.add(rec);
+    if (d.kind == actor::Decision::Kind::kEnd) sim.reset(-1), core.startEpisode();
+    else sim.step(d.action);
   }
   return steps / (now() - t0);
+}
+
+// The learner's own updates per second (no ROS, no actors) at `threads` torch threads.
+double learnerUpdatesPerSecond(learner::LearnerConfig cfg, int threads, double seconds) {
+  cfg.torch_threads = threads;
+  cfg.replay.capacity = 2000;
+  learner::DqnLearner l(cfg);
+  std::mt19937_64 rng(1);
+  std::vector<uint8_t> px(cfg.network.input_size * cfg.network.input_size * 3);
+  std::vector<float> h(cfg.network.lstm_units, 0.1f);
+  for (int i = 0; i < 2000; ++i) {
+    for (auto& v : px) v = static_cast<uint8_t>(rng());
+    learner::ObservationRecord o;
+    o.episode = i / 50, o.step = i % 50, o.pixels = px.data(), o.reward = 0.3f;
+    o.action = o.step == 49 ? -1 : static_cast<int>(rng() % cfg.network.num_actions);
+    o.terminal = o.step == 49, o.h = h.data(), o.c = h.data();
+    l.observe(o);
+  }
+  l.update();
+  int n = 0;
+  const double t0 = now();
+  while (now() - t0 < seconds) l.update(), ++n;
+  return n / (now() - t0);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* usage = "pipeline_bench [training_iterations] [threads]";
+  const char* usage = "pipeline_bench [training_iterations] [threads] [algorithm: improved | traditional | tuned]";
   const int training = static_cast<int>(uav_dqn::bench::positiveArg(argc, argv, 1, 300, usage));
   const int threads = static_cast<int>(uav_dqn::bench::positiveArg(argc, argv, 2, 2, usage));
+  const std::string algorithm = argc > 3 ? argv[3] : "improved";
   const std::string dir = UAV_DQN_SOURCE_DIR;
-  const learner::LearnerConfig cfg = learner::loadLearnerConfig(dir + "/config/algorithms/improved.yaml");
+  const std::string algorithm_file = dir + "/config/algorithms/" + algorithm + ".yaml";
+  if (!fs::exists(algorithm_file)) {
+    std::fprintf(stderr, "usage: %s\n  no algorithm '%s'\n", usage, algorithm.c_str());
+    return 2;
+  }
+  const learner::LearnerConfig cfg = learner::loadLearnerConfig(algorithm_file);
+  const double own_ups = learnerUpdatesPerSecond(cfg, threads, 5.0);
+  std::printf("the learner alone (%s, %d thread(s), %s): %.2f updates/s\n", algorithm.c_str(), threads,
+              learner::precisionName(learner::resolvePrecision(cfg.network.precision)), own_ups);
   const double inproc = inProcessStepsPerSecond(cfg, 3000);
   std::printf("in one process (render + reward + policy + replay): %.1f steps/s\n", inproc);
 
@@ -94,9 +140,12 @@ int main(int argc, char** argv) {
   }
   const double random_rate = random_n ? random_sum / random_n : 0, train_rate = train_n ? train_sum / train_n : 0;
   const double share = random_rate > 0 ? std::max(0.0, 1.0 - random_rate / inproc) : 0.0;
+  const double pipeline_ups = train_n ? upd_sum / train_n : 0.0;
   std::printf("pipeline random phase: %.1f steps/s; training phase: %.2f iterations/s at %.2f updates/s\n",
-              random_rate, train_rate, train_n ? upd_sum / train_n : 0.0);
-  std::printf("pipeline_bench: iterations_per_s=%.2f transport_share=%.2f\n", train_rate, share);
+              random_rate, train_rate, pipeline_ups);
+  // learner_share: the pipeline's updates/s over the learner's own (1: ROS and the actors cost nothing).
+  std::printf("pipeline_bench: iterations_per_s=%.2f transport_share=%.2f learner_share=%.2f\n", train_rate, share,
+              own_ups > 0 ? pipeline_ups / own_ups : 0.0);
   fs::remove_all(run);
   return 0;
 }

@@ -1,5 +1,8 @@
-<!-- Validation flights (the paper's Tables 4-5): a trained policy flies greedy episodes from the
-     world's seeded start poses up to a distance cap; the flights are recorded and reported.
+<!-- Validation flights (the paper's Tables 4-5): a trained policy flies greedy episodes up to a
+     distance cap (or the end of the world from that start: the start's reach_m); the flights are
+     recorded and reported. Flight i starts at the sim's draw i: one of the world's start poses,
+     moved by up to start_jitter_m and turned by up to start_jitter_yaw_deg, so that every flight
+     is its own sample.
      roslaunch uav_dqn evaluate.launch checkpoint:=RUN/checkpoint.pt flights:=10
      roslaunch uav_dqn evaluate.launch policy:=reactive world:=compact_living_room
      Flight i starts at the same pose for every policy of the same world and seed. Ends by itself
@@ -12,7 +15,9 @@
   <arg name="camera" default="small"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
   <arg name="flights" default="5"/>
-  <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far ends as a success"/>
+  <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far (or to the world's end) ends as a success"/>
+  <arg name="start_jitter_m" default="0.5" doc="each flight's start: a world start moved by up to this much"/>
+  <arg name="start_jitter_yaw_deg" default="20" doc="... and turned by up to this much"/>
   <arg name="max_episode_steps" default="2000" doc="a flight that lasts this many steps ends (a timeout)"/>
   <arg name="record" default="true"/>
   <arg name="record_observations" default="true" doc="Experience (observations, actions) in the bag, for replay.launch"/>
@@ -30,6 +35,8 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="start_jitter_m" value="$(arg start_jitter_m)"/>
+    <arg name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
   </include>
   <group ns="uav0">
     <!-- Required: a bad checkpoint ends the launch; after its flights it idles until the report is written. -->
@@ -42,6 +49,7 @@
       <param name="publish_experience" value="$(arg record_observations)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="max_episodes" value="$(arg flights)"/>
+      <param name="drawn_starts" value="true"/>
       <param name="exit_when_done" value="false"/>
       <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>

@@ -9,6 +9,8 @@
   <arg name="save_octomap" default="" doc="if set, the world is also saved as this .ot file"/>
   <arg name="rviz" default="false"/>
   <arg name="use_sim_time" default="true"/>
+  <arg name="start_jitter_m" default="0.0" doc="drawn starts: a world start moved by up to this much (m)"/>
+  <arg name="start_jitter_yaw_deg" default="0.0" doc="drawn starts: ... and turned by up to this much"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group ns="$(arg ns)">
@@ -19,6 +21,8 @@
       <param name="seed" value="$(arg seed)"/>
       <param name="publish_clock" value="$(arg publish_clock)"/>
       <param name="save_octomap" value="$(arg save_octomap)"/>
+      <param name="start_jitter_m" value="$(arg start_jitter_m)"/>
+      <param name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
       <rosparam command="load" file="$(find uav_dqn)/config/reward.yaml"/>

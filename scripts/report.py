@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Writes OUT/report.md from the pieces scripts/reproduce.sh leaves in OUT: the training metrics of
 every run (bag_eval's *_metrics.csv), the validation flights of every policy (flights.csv), the
-plots and the wall times. Means come with 95 % confidence intervals (Student t): across seeds for
-trained policies, across flights for the reference policies.
+plots and the wall times, for whatever worlds, algorithms and seeds OUT holds. Means come with 95 %
+confidence intervals (Student t): across seeds for trained policies (across the flights of the one
+seed when there is one), across flights for the reference policies; verdicts only from intervals.
 
     /usr/bin/python3 scripts/report.py OUT
 """
@@ -59,91 +60,209 @@ def settings(out):
     return s
 
 
+def subdirs(path):
+    return sorted(d for d in os.listdir(path) if os.path.isdir(os.path.join(path, d))) if os.path.isdir(path) else []
+
+
 def flights_of(path):
+    """(distances, times per metre, successes) of a flights.csv; a success ended at the distance cap."""
     rows = read_rows(path)
-    return [num(r["safe_flight_distance_m"]) for r in rows], [num(r["time_per_metre_s"]) for r in rows]
+    return ([num(r["safe_flight_distance_m"]) for r in rows], [num(r["time_per_metre_s"]) for r in rows],
+            [r["end_reason"] == "distance cap" for r in rows])
+
+
+ORDER = ["traditional", "improved", "tuned"]  # the baseline first, then the paper's, then ours; others after
+
+
+def algo_key(name):
+    return (ORDER.index(name), "") if name in ORDER else (len(ORDER), name)
+
+
+def seed_key(name):
+    return int(name[4:]) if name[4:].isdigit() else name
+
+
+class Flights:
+    """The validation flights of one policy in one world: per seed (trained) or one set (reference)."""
+
+    def __init__(self, paths):
+        self.per_seed = [flights_of(p) for p in paths]  # [(d, t, ok), ...]
+
+    def seeds(self):
+        return len(self.per_seed)
+
+    def distance(self):
+        """Across seeds (each seed: its mean flight) when there are several; else across flights."""
+        if self.seeds() > 1:
+            return mean_ci([mean_ci(d)[0] for d, _, _ in self.per_seed])
+        return self.pooled()
+
+    def pooled(self):
+        return mean_ci([x for d, _, _ in self.per_seed for x in d])
+
+    def time(self):
+        return mean_ci([x for _, t, _ in self.per_seed for x in t])
+
+    def success(self):
+        ok = [x for _, _, o in self.per_seed for x in o]
+        return sum(ok), len(ok)
+
+
+def verdict(policy, ref, policy_seeds, trained):
+    """'beats', 'does not beat' or 'undecided', from the 95 % intervals only."""
+    m, h, _ = policy
+    rm, rh, _ = ref
+    if m is None or rm is None:
+        return "undecided (no flights)"
+    if trained and policy_seeds < 2:
+        return "undecided (one seed: no interval across seeds)"
+    if h is None or rh is None:
+        return "undecided (no interval)"
+    if m - h > rm + rh:
+        return "beats"
+    if m + h < rm - rh:
+        return "does not beat (it flies less far, intervals apart)"
+    return "undecided (the intervals overlap)"
+
+
+def difference(a, b):
+    """Mean of b - a across seeds with a 95 % Welch interval; None without two seeds each."""
+    if len(a) < 2 or len(b) < 2:
+        return None
+    ma, mb = sum(a) / len(a), sum(b) / len(b)
+    va = sum((x - ma) ** 2 for x in a) / (len(a) - 1)
+    vb = sum((x - mb) ** 2 for x in b) / (len(b) - 1)
+    se = math.sqrt(va / len(a) + vb / len(b))
+    df = min(len(a), len(b)) - 1  # conservative
+    return mb - ma, T975[df - 1] * se
+
+
+def flight_table(lines, world_dir_flights, ref_dir, algos):
+    """Rows of the flight table for the trained policies and the references; returns {policy: Flights}."""
+    lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
+              "processing time per metre (s) |", "|---|---|---|---|---|---|"]
+    found = {}
+    for algo, paths in world_dir_flights.items():
+        if paths:
+            found[algo] = Flights(paths)
+    for ref in ("random", "reactive"):
+        path = os.path.join(ref_dir, ref, "flights.csv")
+        if os.path.exists(path):
+            found[ref] = Flights([path])
+    for name, f in found.items():
+        ok, n = f.success()
+        label = f"{name} (reference)" if name in ("random", "reactive") else name
+        lines.append(f"| {label} | {f.seeds() if name not in ('random', 'reactive') else '-'} | {fmt(f.distance(), 2)} | "
+                     f"{ok}/{n} ({100.0 * ok / n:.0f} %) | {fmt(f.pooled(), 2)} | {fmt(f.time(), 4)} |")
+    lines.append("")
+    return found
+
+
+def verdict_lines(lines, found, goal):
+    if "reactive" not in found:
+        return
+    ref = found["reactive"]
+    rd = ref.distance()
+    rok, rn = ref.success()
+    for name, f in found.items():
+        if name in ("random", "reactive"):
+            continue
+        d = f.distance()
+        ok, n = f.success()
+        v = verdict(d, rd, f.seeds(), True)
+        text = (f"- {name}: {d[0]:.2f} m against the reactive policy's {rd[0]:.2f} m "
+                f"({(d[0] / rd[0] - 1) * 100:+.0f} %), success {ok}/{n} against {rok}/{rn}: **{v}** the reactive policy.")
+        if goal:
+            met = v == "beats" and d[0] >= 1.25 * rd[0] and ok / n > rok / rn
+            text += " Goal (+25 %, intervals apart, higher success rate): " + ("met." if met else "not met.")
+        lines.append(text)
+    lines.append("")
 
 
 def main(out):
     s = settings(out)
-    worlds, algos, seeds = s["worlds"].split(), s["algorithms"].split(), s["seeds"].split()
+    runs = os.path.join(out, "runs")
+    worlds = subdirs(runs)
     lines = ["# Reproduction report", "",
-             f"Budget: {int(s['iterations']):,} iterations per training run ({s['agents']} agent(s)); seeds "
-             f"{', '.join(seeds)}; {s['flights']} validation flights per policy from the same seeded start poses, "
-             f"capped at {s['distance_cap_m']} m.", "",
-             "Intervals are 95 % Student-t confidence intervals of the mean: across seeds for trained policies "
-             "(each seed one value: its metric, or the mean of its flights), across flights for the reference "
-             "policies. n is the number of values behind each mean.", ""]
+             f"Budget: {int(s['iterations']):,} iterations per training run ({s['agents']} agent(s)); "
+             f"{s['flights']} validation flights per policy, capped at {s['distance_cap_m']} m or where the world ends "
+             "for that start (a flight that gets there without crashing is a success). Flight i starts at the sim's "
+             "draw i (a world start moved and turned at random, seeded), the same for every policy, so the flights "
+             "are independent samples.", "",
+             "Intervals are 95 % Student-t confidence intervals of the mean. For trained policies: across seeds (each "
+             "seed one value, its metric or the mean of its flights) when there are two or more, else across the "
+             "flights of the one seed; for the reference policies: across flights. n is the number of values behind "
+             "a mean. A verdict is given only from intervals: one seed or overlapping intervals are *undecided*.", ""]
+    cmds = os.path.join(out, "commands.txt")
+    if os.path.exists(cmds):
+        lines += ["Commands (UTC time, commit, command line):", "", "```"] + open(cmds).read().splitlines() + ["```", ""]
     for world in worlds:
-        lines += [f"## {world}", "", "### Training metrics (Tables 2-3: Eqs. 14-17 over the stable phase)", ""]
+        algos = sorted(subdirs(os.path.join(runs, world)), key=algo_key)
+        seeds = {a: sorted(subdirs(os.path.join(runs, world, a)), key=seed_key) for a in algos}
+        lines += [f"## {world}", "", "### Validation flights (Tables 4-5)", ""]
+        flights = {a: [os.path.join(runs, world, a, sd, "flights", "flights.csv") for sd in seeds[a]
+                       if os.path.exists(os.path.join(runs, world, a, sd, "flights", "flights.csv"))] for a in algos}
+        found = flight_table(lines, flights, os.path.join(out, "reference", world), algos)
+        verdict_lines(lines, found, goal=True)
+        if "traditional" in found and "improved" in found:
+            per_seed = lambda f: [mean_ci(d)[0] for d, _, _ in f.per_seed]
+            diff = difference(per_seed(found["traditional"]), per_seed(found["improved"]))
+            lines.append("- improved - traditional flight distance: " +
+                         (f"{diff[0]:+.2f} ± {diff[1]:.2f} m (95 % Welch interval across seeds)" if diff else
+                          "undecided (fewer than two seeds each)") + ".")
+            lines.append("")
+        lines += ["### Training metrics (Tables 2-3: Eqs. 14-17 over the stable phase)", "",
+                  "The metrics are earned while exploring: the greedy probability is the schedule's mean over the "
+                  "stable phase (Eq. 6 and the linear schedule differ), so they compare learning, not policies.", ""]
         per_algo = {}
         for algo in algos:
             rows = []
-            for seed in seeds:
-                found = glob.glob(os.path.join(out, "metrics", world, algo, f"seed{seed}_*_metrics.csv"))
-                rows += read_rows(found[0]) if found else []
-            per_algo[algo] = {k: mean_ci([num(r[k]) for r in rows]) for k in ("r_ave", "d_ave_m", "r_max", "d_max_m")}
-        base = algos[0]
-        lines += ["| metric | " + " | ".join(algos) + " | " +
-                  " | ".join(f"{a} vs {base}" for a in algos[1:]) + " |",
-                  "|---" * (2 * len(algos)) + "|"]
-        for key, name in (("r_ave", "R_ave"), ("d_ave_m", "D_ave (m)"), ("r_max", "R_max"), ("d_max_m", "D_max (m)")):
-            cells = [fmt(per_algo[a][key]) for a in algos]
-            b = per_algo[base][key][0]
-            pct = []
-            for a in algos[1:]:
-                v = per_algo[a][key][0]
-                pct.append(f"{(v - b) / abs(b) * 100:+.1f} %" if b not in (None, 0) and v is not None else "n/a")
-            lines.append(f"| {name} | " + " | ".join(cells + pct) + " |")
-        lines += ["", "### Validation flights (Tables 4-5)", "",
-                  "| policy | flight distance (m) | processing time per metre (s) |", "|---|---|---|"]
-        distance = {}
-        for algo in algos:
-            d_means, t_means = [], []
-            for seed in seeds:
-                path = os.path.join(out, "runs", world, algo, f"seed{seed}", "flights", "flights.csv")
-                if os.path.exists(path):
-                    d, t = flights_of(path)
-                    d_means.append(mean_ci(d)[0])
-                    t_means.append(mean_ci(t)[0])
-            distance[algo] = mean_ci(d_means)
-            lines.append(f"| {algo} | {fmt(distance[algo], 2)} | {fmt(mean_ci(t_means), 4)} |")
-        for ref in ("random", "reactive"):
-            path = os.path.join(out, "reference", world, ref, "flights.csv")
-            if os.path.exists(path):
-                d, t = flights_of(path)
-                distance[ref] = mean_ci(d)
-                lines.append(f"| {ref} (reference) | {fmt(distance[ref], 2)} | {fmt(mean_ci(t), 4)} |")
-        lines.append("")
-        if "reactive" in distance:
-            rm, rh, _ = distance["reactive"]
-            for algo in algos:
-                m, h, _ = distance[algo]
-                if m is None:
-                    continue
-                if m <= rm:
-                    verdict = "does **not** beat the reactive reference policy"
-                elif h is not None and rh is not None and m - h <= rm + rh:
-                    verdict = "flies farther than the reactive reference policy on average, but the intervals overlap"
-                else:
-                    verdict = "beats the reactive reference policy"
-                lines.append(f"- {algo}: {m:.2f} m against the reactive policy's {rm:.2f} m: {verdict}.")
+            for sd in seeds[algo]:
+                path = os.path.join(out, "metrics", world, algo, f"{sd}_metrics.csv")
+                rows += read_rows(path) if os.path.exists(path) else []
+            per_algo[algo] = {k: mean_ci([num(r.get(k)) for r in rows])
+                              for k in ("r_ave", "d_ave_m", "r_max", "d_max_m", "greedy_probability")}
+        if algos:
+            base = algos[0]
+            lines += ["| metric | " + " | ".join(algos) + " | " + " | ".join(f"{a} vs {base}" for a in algos[1:]) + " |",
+                      "|---" * (2 * len(algos)) + "|"]
+            for key, name in (("r_ave", "R_ave"), ("d_ave_m", "D_ave (m)"), ("r_max", "R_max"), ("d_max_m", "D_max (m)"),
+                              ("greedy_probability", "greedy probability")):
+                cells = [fmt(per_algo[a][key]) for a in algos]
+                b = per_algo[base][key][0]
+                pct = []
+                for a in algos[1:]:
+                    v = per_algo[a][key][0]
+                    pct.append(f"{(v - b) / abs(b) * 100:+.1f} %" if b not in (None, 0) and v is not None else "n/a")
+                lines.append(f"| {name} | " + " | ".join(cells + pct) + " |")
             lines.append("")
         plots = sorted(glob.glob(os.path.join(out, "plots", world, "*.png")))
         if plots:
-            lines += ["### Plots (first seed of the first two algorithms)", ""]
+            lines += ["### Plots (first seed)", ""]
             lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, out)})" for p in plots]
             lines.append("")
+    unseen = s.get("unseen_world", "none")
+    if unseen != "none":
+        lines += [f"## Generalisation: {unseen}, a generated world no policy was trained in", ""]
+        flights = {}
+        for world in worlds:
+            for algo in sorted(subdirs(os.path.join(runs, world)), key=algo_key):
+                paths = sorted(glob.glob(os.path.join(runs, world, algo, "seed*", "unseen_flights", "flights.csv")))
+                if paths:
+                    flights[f"{algo} (trained on {world})"] = paths
+        found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), [])
+        verdict_lines(lines, found, goal=False)
     timing = os.path.join(out, "timings.csv")
     if os.path.exists(timing):
         totals = {}
         for r in read_rows(timing):
-            key = (r["phase"], r["policy"])
+            key = (r["phase"], r["world"], r["policy"])
             n, ms = totals.get(key, (0, 0))
             totals[key] = (n + 1, ms + int(r["milliseconds"]))
-        lines += ["## Wall time", "", "| phase | policy | runs | total (s) | per run (s) |", "|---|---|---|---|---|"]
-        for (phase, policy), (n, ms) in sorted(totals.items()):
-            lines.append(f"| {phase} | {policy} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
+        lines += ["## Wall time (this machine)", "", "| phase | world | policy | runs | total (s) | per run (s) |",
+                  "|---|---|---|---|---|---|"]
+        for (phase, world, policy), (n, ms) in sorted(totals.items()):
+            lines.append(f"| {phase} | {world} | {policy} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
         lines.append(f"\nAll phases: {sum(ms for _, ms in totals.values()) / 1000 / 60:.1f} min.")
     tmp = os.path.join(out, "report.md.tmp")
     with open(tmp, "w") as f:

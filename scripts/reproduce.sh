@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The paper's comparison, end to end: trains every algorithm on every world for every seed, flies
 # the validation flights of each trained policy and of the two reference policies (random,
-# reactive), computes the training metrics from the bags, and writes OUT/report.md with the
-# Tables 2-5 analogues (mean and 95 % confidence interval) and the plots.
+# reactive) in its world and in a generated world none of them saw, computes the training metrics
+# from the bags, and writes OUT/report.md with the Tables 2-5 analogues (mean and 95 % confidence
+# interval), the verdicts and the plots.
 #   bash scripts/reproduce.sh [--iterations N] [--seeds "0 1 2"] [--worlds "long_corridor compact_living_room"]
-#                             [--algorithms "traditional improved"] [--ablations] [--flights N]
-#                             [--distance-cap M] [--agents N] [--out DIR]
-# Finished pieces (a run with its checkpoint and bag, a directory with flights.csv) are kept, so an
-# interrupted reproduction continues where it stopped when run again with the same --out.
+#                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
+#                             [--distance-cap M] [--unseen-world random:SEED|none] [--agents N] [--out DIR]
+# Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
+# was stopped continues from its last checkpoint (resume:=true; a bag left .active is reindexed).
+# So an interrupted reproduction continues where it stopped when run again with the same --out,
+# and a later call with other --seeds, --worlds or --algorithms adds them to the same report.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -15,6 +18,7 @@ ITERATIONS=150000
 SEEDS="0 1 2"
 WORLDS="long_corridor compact_living_room"
 ALGORITHMS="traditional improved tuned"
+UNSEEN="random:7"
 FLIGHTS=10
 DISTANCE_CAP=100
 AGENTS=1
@@ -30,8 +34,9 @@ while [ $# -gt 0 ]; do
     --flights) FLIGHTS="$2"; shift 2 ;;
     --distance-cap) DISTANCE_CAP="$2"; shift 2 ;;
     --agents) AGENTS="$2"; shift 2 ;;
+    --unseen-world) UNSEEN="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -77,60 +82,88 @@ timed() {  # PHASE WORLD POLICY SEED COMMAND...
   echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 ))" >> "$OUT/timings.csv"
 }
 [ -f "$OUT/timings.csv" ] || echo "phase,world,policy,seed,milliseconds" > "$OUT/timings.csv"
-cat > "$OUT/settings.txt" <<SETTINGS
-iterations=$ITERATIONS
-seeds=$SEEDS
-worlds=$WORLDS
-algorithms=$ALGORITHMS
+# One budget per results folder: seeds, worlds and algorithms may be added later, not mixed budgets.
+BUDGET="iterations=$ITERATIONS
 flights=$FLIGHTS
 distance_cap_m=$DISTANCE_CAP
 agents=$AGENTS
-SETTINGS
+unseen_world=$UNSEEN"
+if [ -f "$OUT/settings.txt" ] && [ "$(cat "$OUT/settings.txt")" != "$BUDGET" ]; then
+  echo "reproduce.sh: $OUT was made with other settings:" >&2; cat "$OUT/settings.txt" >&2
+  echo "(use those, or another --out)" >&2; exit 2
+fi
+echo "$BUDGET" > "$OUT/settings.txt"
+echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --agents $AGENTS --out $OUT" >> "$OUT/commands.txt"
 
-EVAL_SEED=1000  # the validation's start poses: the same for every policy of a world
+# Rosbag's reindex for a bag its recorder left .active (the run was stopped): afterwards it reads.
+reindex_bags() {  # RUN_DIR
+  local b
+  for b in "$1"/*.bag.active; do
+    [ -e "$b" ] || continue
+    echo "   reindexing $b (left by a stopped recorder)"
+    rosbag reindex --output-dir="$1" "$b" > /dev/null 2>&1 && mv -f "$b" "${b%.active}" \
+      || { echo "   cannot reindex $b; moved aside as $b.broken" >&2; mv -f "$b" "$b.broken"; }
+  done
+  rm -f "$1"/*.orig.active
+}
+
+fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they are there
+  local dir="$1" log="$2" world="$3" label="$4"; shift 4
+  [ -f "$dir/flights.csv" ] && return 0
+  echo "== fly $label on $world: $FLIGHTS validation flights"
+  rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
+  timed fly "$world" "$label" - launch "$log" evaluate.launch world:="$world" label:="$label" seed:="$EVAL_SEED" \
+    flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" record_observations:=false run_dir:="$dir" "$@" \
+    || { echo "validation flights failed; see $log" >&2; exit 1; }
+  [ -f "$dir/flights.csv" ] || { echo "no flights.csv; see $log" >&2; exit 1; }
+}
+
+EVAL_SEED=1000  # the validation's start draws: the same for every policy of a world
 for world in $WORLDS; do
   for algo in $ALGORITHMS; do
     for seed in $SEEDS; do
       run="$OUT/runs/$world/$algo/seed$seed"
-      if [ ! -f "$run/checkpoint.pt" ] || [ ! -f "$run/train_0.bag" ]; then
-        echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
-        rm -rf "$run"; mkdir -p "$run"
-        timed train "$world" "$algo" "$seed" launch "$run/train.log" train.launch world:="$world" \
-          algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" max_iterations:="$ITERATIONS" \
-          run_dir:="$run" \
-          || { echo "training failed; see $run/train.log" >&2; exit 1; }
+      if [ ! -f "$run/done" ]; then
+        resume=false
+        if [ -f "$run/checkpoint.pt" ]; then
+          resume=true
+          echo "== resume $algo on $world, seed $seed, from its last checkpoint"
+          reindex_bags "$run"
+        else
+          echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
+          rm -rf "$run"; mkdir -p "$run"
+        fi
+        timed train "$world" "$algo" "$seed" launch "$run/train_$(ls "$run" | grep -c '^train_[0-9]*\.bag$').log" \
+          train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
+          max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" \
+          || { echo "training failed; see the newest $run/train_*.log" >&2; exit 1; }
+        touch "$run/done"
       fi
-      if [ ! -f "$run/flights/flights.csv" ]; then
-        echo "== fly $algo ($world, seed $seed): $FLIGHTS validation flights"
-        rm -rf "$run/flights"
-        timed fly "$world" "$algo" "$seed" launch "$run/flights.log" evaluate.launch world:="$world" \
-          checkpoint:="$run/checkpoint.pt" label:="$algo" seed:="$EVAL_SEED" flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" \
-          record_observations:=false run_dir:="$run/flights" \
-          || { echo "validation flights failed; see $run/flights.log" >&2; exit 1; }
-        [ -f "$run/flights/flights.csv" ] || { echo "no flights.csv; see $run/flights.log" >&2; exit 1; }
-      fi
+      fly "$run/flights" "$run/flights.log" "$world" "$algo" checkpoint:="$run/checkpoint.pt"
+      [ "$UNSEEN" = none ] || fly "$run/unseen_flights" "$run/unseen_flights.log" "$UNSEEN" "$algo" \
+        checkpoint:="$run/checkpoint.pt"
       mkdir -p "$OUT/metrics/$world/$algo"
-      rosrun uav_dqn bag_eval "$run/train_0.bag" --out "$OUT/metrics/$world/$algo" > "$OUT/metrics/$world/$algo/seed$seed.txt"
+      rosrun uav_dqn bag_eval "$run" --labels "seed$seed" --out "$OUT/metrics/$world/$algo" \
+        > "$OUT/metrics/$world/$algo/seed$seed.txt"
     done
   done
   for policy in random reactive; do
-    dir="$OUT/reference/$world/$policy"
-    if [ ! -f "$dir/flights.csv" ]; then
-      echo "== fly the $policy reference policy on $world: $FLIGHTS validation flights"
-      rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
-      timed fly "$world" "$policy" - launch "$OUT/reference/$world/$policy.log" evaluate.launch world:="$world" \
-        policy:="$policy" seed:="$EVAL_SEED" flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" \
-        record_observations:=false run_dir:="$dir" \
-        || { echo "reference flights failed; see $OUT/reference/$world/$policy.log" >&2; exit 1; }
-    fi
+    fly "$OUT/reference/$world/$policy" "$OUT/reference/$world/$policy.log" "$world" "$policy" policy:="$policy"
+    [ "$UNSEEN" = none ] || fly "$OUT/reference/unseen/$policy" "$OUT/reference/unseen/$policy.log" "$UNSEEN" \
+      "$policy" policy:="$policy"
   done
   # The paper's figures: the first two algorithms' first seeds overlaid.
   set -- $ALGORITHMS
   first_seed="${SEEDS%% *}"
   if [ $# -ge 2 ]; then
     mkdir -p "$OUT/plots/$world"
-    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed/train_0.bag" "$OUT/runs/$world/$2/seed$first_seed/train_0.bag" \
+    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed" "$OUT/runs/$world/$2/seed$first_seed" \
       --labels "$1,$2" --out "$OUT/plots/$world" > "$OUT/plots/$world/table.txt"
+    rm -f "$OUT/plots/$world/"*.csv
+  elif [ $# -eq 1 ]; then
+    mkdir -p "$OUT/plots/$world"
+    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed" --labels "$1" --out "$OUT/plots/$world" \
+      > "$OUT/plots/$world/table.txt"
     rm -f "$OUT/plots/$world/"*.csv
   fi
 done

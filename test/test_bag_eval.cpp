@@ -183,41 +183,49 @@ TEST(BagEval, BadBagsAreClearErrors) {
 }
 
 // The reproduction report from known pieces: means with Student-t intervals across seeds, the
-// improvement in percent, and the verdict against the reactive reference policy.
+// improvement in percent, success rates, and verdicts from intervals only (one seed: undecided).
 TEST(Report, TablesIntervalsAndVerdicts) {
   const fs::path d = dir() / "repro";
   fs::create_directories(d);
-  std::ofstream(d / "settings.txt") << "iterations=1000\nseeds=0 1 2\nworlds=w\nalgorithms=traditional improved\n"
-                                       "flights=2\ndistance_cap_m=50\nagents=1\n";
-  for (const auto& [algo, base] : {std::pair<std::string, double>{"traditional", 1.0}, {"improved", 2.0}})
-    for (int seed = 0; seed < 3; ++seed) {
+  std::ofstream(d / "settings.txt") << "iterations=1000\nflights=2\ndistance_cap_m=50\nagents=1\nunseen_world=none\n";
+  const char* header = "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n";
+  for (const auto& [algo, base] : {std::pair<std::string, double>{"traditional", 1.0}, {"improved", 2.0}, {"tuned", 3.0}})
+    for (int seed = 0; seed < (algo == "tuned" ? 1 : 3); ++seed) {
       fs::create_directories(d / "metrics/w" / algo);
-      std::ofstream(d / "metrics/w" / algo / ("seed" + std::to_string(seed) + "_train_0_metrics.csv"))
-          << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes\nx.bag,10,0," << base + seed
-          << ",5,9,20,100\n";
+      std::ofstream(d / "metrics/w" / algo / ("seed" + std::to_string(seed) + "_metrics.csv"))
+          << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes,greedy_probability\nx,10,0,"
+          << base + seed << ",5,9,20,100,0.5\n";
       const fs::path flights = d / "runs/w" / algo / ("seed" + std::to_string(seed)) / "flights";
       fs::create_directories(flights);
-      std::ofstream(flights / "flights.csv")
-          << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n"
-          << "0,uav0,1,10," << 4 * base << ",0.01,1,crash\n1,uav0,2,10," << 4 * base << ",0.01,1,crash\n";
+      // improved: one flight of each seed reaches the cap (a success).
+      std::ofstream(flights / "flights.csv") << header << "0,uav0,1,10," << 4 * base << ",0.01,1,crash\n1,uav0,2,10,"
+                                             << 4 * base << ",0.01,1," << (algo == "improved" ? "distance cap" : "crash")
+                                             << "\n";
     }
   fs::create_directories(d / "reference/w/reactive");
-  std::ofstream(d / "reference/w/reactive/flights.csv")
-      << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n"
-      << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
+  std::ofstream(d / "reference/w/reactive/flights.csv") << header << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
   const std::string cmd = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py " + d.string();
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream f(d / "report.md");
   const std::string report((std::istreambuf_iterator<char>(f)), {});
   // R_ave: 1, 2, 3 -> mean 2, sd 1, t(2) = 4.303 -> half-width 4.303 / sqrt(3) = 2.484; improved 3: +50 %.
-  EXPECT_NE(report.find("| R_ave | 2.000 ± 2.484 (n=3) | 3.000 ± 2.484 (n=3) | +50.0 % |"), std::string::npos)
-      << report;
-  EXPECT_NE(report.find("| D_ave (m) | 5.000 ± 0.000 (n=3) | 5.000 ± 0.000 (n=3) | +0.0 % |"), std::string::npos) << report;
-  EXPECT_NE(report.find("| reactive (reference) | 6.00 ± 0.00 (n=2) |"), std::string::npos) << report;
-  EXPECT_NE(report.find("- traditional: 4.00 m against the reactive policy's 6.00 m: does **not** beat"),
+  EXPECT_NE(report.find("| R_ave | 2.000 ± 2.484 (n=3) | 3.000 ± 2.484 (n=3) | 3.000 (n=1) | +50.0 % | +50.0 % |"),
             std::string::npos) << report;
-  EXPECT_NE(report.find("- improved: 8.00 m against the reactive policy's 6.00 m: beats"), std::string::npos)
+  EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| reactive (reference) | - | 6.00 ± 0.00 (n=2) | 0/2 (0 %) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| improved | 3 | 8.00 ± 0.00 (n=3) | 3/6 (50 %) | 8.00 ± 0.00 (n=6) |"), std::string::npos)
       << report;
+  EXPECT_NE(report.find("- traditional: 4.00 m against the reactive policy's 6.00 m (-33 %), success 0/6 against 0/2: "
+                        "**does not beat (it flies less far, intervals apart)**"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("- improved: 8.00 m against the reactive policy's 6.00 m (+33 %), success 3/6 against 0/2: "
+                        "**beats** the reactive policy. Goal (+25 %, intervals apart, higher success rate): met."),
+            std::string::npos) << report;
+  // One seed: no verdict, however far it flies.
+  EXPECT_NE(report.find("- tuned: 12.00 m against the reactive policy's 6.00 m (+100 %), success 0/2 against 0/2: "
+                        "**undecided (one seed: no interval across seeds)**"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("- improved - traditional flight distance: +4.00 ± 0.00 m"), std::string::npos) << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);
 }

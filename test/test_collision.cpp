@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "sim/simulator.h"
 
@@ -127,4 +128,69 @@ TEST(Simulator, ResetPosesAndSimTime) {
   cfg.seed = 9;
   Simulator a(thinWall(), cfg), b(thinWall(), cfg);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(a.reset(-1).position, b.reset(-1).position);
+}
+
+TEST(Simulator, DrawnStartsDependOnSeedAndDrawOnly) {
+  SimConfig cfg;
+  cfg.seed = 9;
+  cfg.start_jitter_m = 0.5;
+  cfg.start_jitter_yaw_deg = 20;
+  Simulator a(thinWall(), cfg), b(thinWall(), cfg);
+  // b has been reset, stepped and refused a reset before: draw 3 is still draw 3.
+  b.reset(0);
+  b.step(12);
+  EXPECT_THROW(b.resetTo({Eigen::Vector3d(2.05, 0, 0), 0}), std::invalid_argument);
+  b.resetDrawn(7);
+  for (uint64_t draw : {3u, 0u, 11u}) {
+    const DroneState sa = a.resetDrawn(draw), sb = b.resetDrawn(draw);
+    EXPECT_EQ(sa.position, sb.position) << "draw " << draw;
+    EXPECT_EQ(sa.yaw_rad, sb.yaw_rad) << "draw " << draw;
+  }
+  // Random starts follow the episode counter: the same episode, the same start.
+  Simulator c(thinWall(), cfg), d(thinWall(), cfg);
+  c.reset(-1);
+  d.resetDrawn(1);
+  EXPECT_EQ(c.state().position, d.state().position);
+  // Every draw is jittered within the configured bounds around one of the starts, and free.
+  std::set<std::pair<double, double>> distinct;
+  for (uint64_t draw = 0; draw < 50; ++draw) {
+    const StartPose p = a.drawStart(draw);
+    double best = 1e9;
+    for (const StartPose& s : a.starts()) {
+      if ((p.position - s.position).head<2>().norm() <= 0.5 + 1e-9 && p.position.z() == s.position.z() &&
+          std::abs(std::remainder(p.yaw_rad - s.yaw_rad, 2 * M_PI)) <= 20 * M_PI / 180 + 1e-9)
+        best = 0;
+    }
+    EXPECT_EQ(best, 0) << "draw " << draw << " is not a jittered start";
+    EXPECT_FALSE(a.collision().blocked(p.position));
+    distinct.insert({p.position.x(), p.position.y()});
+  }
+  EXPECT_GT(distinct.size(), 45u);  // independent samples, not two poses repeated
+  // Without jitter a draw is one of the starts exactly.
+  Simulator e(thinWall(), SimConfig{});
+  const StartPose p = e.drawStart(5);
+  EXPECT_TRUE(p.position == e.starts()[0].position || p.position == e.starts()[1].position);
+}
+
+TEST(Simulator, ReachOfAStartComesFromTheWorldLessTheJitter) {
+  World w = buildWorld(parseWorldYaml(R"(
+name: reach
+resolution_m: 0.1
+bounds: {min: [-3, -3, -3], max: [5, 3, 3]}
+starts: [{position: [1.5, 0, 0], yaw_deg: 0, reach_m: 12}]
+materials: {m: {color: [90, 90, 90]}}
+solids: [{box: {min: [2.0, -2, -2], max: [2.1, 2, 2]}, material: m}]
+)", "reach"));
+  SimConfig cfg;
+  cfg.start_jitter_m = 0.5;
+  Simulator sim(w, cfg);
+  sim.reset(0);
+  EXPECT_DOUBLE_EQ(sim.reach(), 12.0);
+  sim.resetDrawn(2);
+  EXPECT_DOUBLE_EQ(sim.reach(), 11.5);
+  sim.resetTo({Eigen::Vector3d(0, 1, 0), 0});
+  EXPECT_DOUBLE_EQ(sim.reach(), 0.0);  // a given pose: unknown
+  EXPECT_THROW(parseWorldYaml("name: x\nresolution_m: 0.1\nbounds: {min: [0,0,0], max: [1,1,1]}\n"
+                              "starts: [{position: [0.5,0.5,0.5], reach_m: -1}]\nsolids: []\n", "x"),
+               WorldError);
 }

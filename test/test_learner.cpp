@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include "learner/dqn.h"
 
@@ -116,8 +117,10 @@ TEST(Network, ShapesAndBurnInCarriesNoGradient) {
 namespace {
 
 // Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.
-double trainBandit(bool improved, int updates) {
-  DqnLearner learner(small(improved));
+double trainBandit(bool improved, int updates, const std::string& precision = "float32") {
+  LearnerConfig c = small(improved);
+  c.network.precision = precision;
+  DqnLearner learner(c);
   std::mt19937_64 rng(7);
   uint32_t episode = 0;
   auto play = [&](int k, int action) {
@@ -141,25 +144,50 @@ double trainBandit(bool improved, int updates) {
   return right / 300.0;
 }
 
-// Memory task: step 0 shows cue k in {0, 1}, step 1 a grey image; at step 1 action k earns 1.
-// Without memory no policy can do better than chance (0.5) at step 1.
-double trainMemory(bool improved, int updates) {
+// Memory task: step 0 shows cue k in {0, 1}, then grey images; at the last step action k earns 1.
+// Without memory no policy can do better than chance (0.5) there. The improved network trains with
+// the shipped preset's sequences (length, burn-in, batch of sequences) from the states stored while
+// acting, as in a training run: the data is collected by a Policy with the learner's weights of the
+// time, and each observation carries the LSTM state before it.
+double trainMemory(bool improved, int updates, const std::string& precision = "float32") {
   LearnerConfig c = small(improved);
   c.network.num_actions = 2;
-  if (improved) c.replay.sequence_length = 2;
+  c.network.precision = precision;
+  if (improved) {
+    const LearnerConfig shipped = loadLearnerConfig(std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/improved.yaml");
+    c.replay.sequence_length = shipped.replay.sequence_length;
+    c.replay.burn_in = shipped.replay.burn_in;
+    c.replay.stored_state = shipped.replay.stored_state;
+    c.update.batch_size = shipped.update.batch_size * 4;  // the task's episodes are shorter than L
+  }
   DqnLearner learner(c);
+  Policy actor(c.network, 2);
   std::mt19937_64 rng(9);
+  const int greys = 2;
   uint32_t episode = 0;
   for (int i = 0; i < 800; ++i) {
-    const int k = static_cast<int>(rng() % 2), a1 = static_cast<int>(rng() % 2);
-    const auto cue = image(k, kSize, rng), grey = image(3, kSize, rng), end = image(3, kSize, rng);
+    if (i % 100 == 0) actor.loadWeights(learner.exportPolicy());
+    const int k = static_cast<int>(rng() % 2);
+    RecurrentState state;
     ObservationRecord o;
-    o.episode = ++episode, o.step = 0, o.pixels = cue.data(), o.action = static_cast<int>(rng() % 2);
-    learner.observe(o);
-    o.step = 1, o.pixels = grey.data(), o.action = a1, o.reward = 0.0f;
-    learner.observe(o);
-    o.step = 2, o.pixels = end.data(), o.action = -1, o.reward = a1 == k ? 1.0f : 0.0f, o.terminal = true;
-    learner.observe(o);
+    o.episode = ++episode;
+    std::vector<float> h(c.network.lstm_units), cc(c.network.lstm_units);
+    for (int t = 0; t <= greys + 1; ++t) {
+      const auto px = t == 0 ? image(k, kSize, rng) : image(3, kSize, rng);
+      if (state.defined()) {
+        std::copy_n(state.h.data_ptr<float>(), h.size(), h.begin());
+        std::copy_n(state.c.data_ptr<float>(), cc.size(), cc.begin());
+      } else {
+        std::fill(h.begin(), h.end(), 0.0f), std::fill(cc.begin(), cc.end(), 0.0f);
+      }
+      o.step = t, o.pixels = px.data(), o.h = h.data(), o.c = cc.data();
+      const int a = static_cast<int>(rng() % 2);
+      if (t <= greys) actor.act(px.data(), state, 0.0, false);  // the state advances as when acting
+      o.action = t <= greys ? a : -1;
+      o.terminal = t == greys + 1;
+      learner.observe(o);
+      o.reward = t == greys ? (a == k ? 1.0f : 0.0f) : 0.0f;  // arrives with the next observation
+    }
   }
   for (int u = 0; u < updates; ++u) learner.update();
   Policy policy(c.network, 1);
@@ -169,6 +197,7 @@ double trainMemory(bool improved, int updates) {
     const int k = static_cast<int>(rng() % 2);
     RecurrentState s;
     policy.act(image(k, kSize, rng).data(), s, 1.0, false);
+    for (int t = 1; t < greys; ++t) policy.act(image(3, kSize, rng).data(), s, 1.0, false);
     right += policy.act(image(3, kSize, rng).data(), s, 1.0, false).action == k;
   }
   return right / 300.0;
@@ -176,18 +205,189 @@ double trainMemory(bool improved, int updates) {
 
 }  // namespace
 
-TEST(Learning, BothVariantsLearnAContextualBandit) {
-  const double traditional = trainBandit(false, 400), improved = trainBandit(true, 400);
-  std::printf("bandit accuracy after 400 updates: traditional %.3f, improved %.3f\n", traditional, improved);
+class Learning : public ::testing::TestWithParam<std::string> {};  // the precision
+
+TEST_P(Learning, BothVariantsLearnAContextualBandit) {
+  const double traditional = trainBandit(false, 400, GetParam()), improved = trainBandit(true, 400, GetParam());
+  std::printf("%s bandit accuracy after 400 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
+              traditional, improved);
   EXPECT_GE(traditional, 0.9);
   EXPECT_GE(improved, 0.9);
 }
 
-TEST(Learning, OnlyTheRecurrentVariantSolvesTheMemoryTask) {
-  const double traditional = trainMemory(false, 500), improved = trainMemory(true, 500);
-  std::printf("memory-task accuracy after 500 updates: traditional %.3f, improved %.3f\n", traditional, improved);
+TEST_P(Learning, OnlyTheRecurrentVariantSolvesTheMemoryTask) {
+  const double traditional = trainMemory(false, 500, GetParam()), improved = trainMemory(true, 500, GetParam());
+  std::printf("%s memory-task accuracy after 500 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
+              traditional, improved);
   EXPECT_GE(improved, 0.9);
   EXPECT_LE(traditional, 0.7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Precisions, Learning, ::testing::Values("float32", "bfloat16"));
+
+namespace {
+
+// A two-step chain: frame A (action 0, reward 0, not terminal) -> frame B (action 0) -> the end
+// (reward 1, terminal). Q(B, 0) must learn 1 and Q(A, 0) must learn gamma * 1 through the target
+// network: it checks gamma, the next-state frame and the target copy (with n-step returns, the
+// two-step return directly).
+std::pair<double, double> trainChain(LearnerConfig c) {
+  c.network.num_actions = 2;
+  c.update.target_update_interval = 25;
+  DqnLearner learner(c);
+  std::mt19937_64 rng(5);
+  std::vector<float> zeros(c.network.lstm_units, 0.0f);
+  for (uint32_t e = 0; e < 300; ++e) {
+    ObservationRecord o;
+    o.episode = e, o.h = zeros.data(), o.c = zeros.data();
+    const auto a = image(0, kSize, rng), b = image(1, kSize, rng), end = image(3, kSize, rng);
+    o.step = 0, o.pixels = a.data(), o.action = 0;
+    learner.observe(o);
+    o.step = 1, o.pixels = b.data(), o.reward = 0.0f;
+    learner.observe(o);
+    o.step = 2, o.pixels = end.data(), o.action = -1, o.reward = 1.0f, o.terminal = true;
+    learner.observe(o);
+  }
+  for (int u = 0; u < 600; ++u) learner.update();
+  Policy p(c.network, 0);
+  p.loadWeights(learner.exportPolicy());
+  RecurrentState s;
+  const double qa = p.act(image(0, kSize, rng).data(), s, 1.0, false).q[0];
+  const double qb = p.act(image(1, kSize, rng).data(), s, 1.0, false).q[0];
+  return {qa, qb};
+}
+
+}  // namespace
+
+TEST(Bootstrapping, ATwoStepChainLearnsGammaTimesTheReward) {
+  for (const char* variant : {"traditional", "improved", "traditional n_step 2"}) {
+    LearnerConfig c = small(std::string(variant) == "improved");
+    c.network.feature_noise_std = 0;
+    c.update.gamma = 0.8;
+    if (std::string(variant) == "traditional n_step 2") c.update.n_step = 2;
+    const auto [qa, qb] = trainChain(c);
+    std::printf("%s: Q(A) %.3f (expected 0.8), Q(B) %.3f (expected 1)\n", variant, qa, qb);
+    EXPECT_NEAR(qb, 1.0, 0.1) << variant;
+    EXPECT_NEAR(qa, 0.8, 0.1) << variant;
+  }
+}
+
+TEST(Loss, ImportanceWeightsScaleEachSample) {
+  // Two samples, one transition each: MSE 4 and 1; weights 0.5 and 1 -> (0.5 * 4 + 1 * 1) / 2.
+  const torch::Tensor q = torch::tensor({{1.0f, 2.0f}}), y = torch::tensor({{3.0f, 3.0f}});
+  const torch::Tensor valid = torch::ones({1, 2}), w = torch::tensor({0.5f, 1.0f});
+  EXPECT_NEAR(weightedLoss(q, y, valid, w, false).item<float>(), 1.5f, 1e-6);
+  // Huber: |d| = 2 -> 1.5, |d| = 1 -> 0.5.
+  EXPECT_NEAR(weightedLoss(q, y, valid, w, true).item<float>(), (0.5f * 1.5f + 0.5f) / 2, 1e-6);
+  // Sequences: the mean over each sample's valid steps (the masked step does not count).
+  const torch::Tensor q2 = torch::tensor({{1.0f, 2.0f}, {0.0f, 100.0f}}), y2 = torch::tensor({{3.0f, 3.0f}, {0.0f, 0.0f}});
+  const torch::Tensor valid2 = torch::tensor({{1.0f, 1.0f}, {1.0f, 0.0f}});
+  EXPECT_NEAR(weightedLoss(q2, y2, valid2, torch::ones({2}), false).item<float>(), (4.0f / 2 + 1.0f) / 2, 1e-6);
+}
+
+TEST(Priorities, AnUpdateSetsThePrioritiesOfTheSampledSlotsOnly) {
+  for (bool improved : {false, true}) {
+    LearnerConfig c = small(true);
+    c.network.recurrent = improved;
+    if (!improved) c.replay.sequence_length = 1, c.replay.burn_in = 0;
+    c.replay.prioritized = true;
+    DqnLearner l(c);
+    std::mt19937_64 rng(2);
+    fillOneStepEpisodes(l, 200, 3, 1.0f, rng);
+    std::vector<double> before(c.replay.capacity);
+    for (size_t i = 0; i < before.size(); ++i) before[i] = l.replay().priority(i);
+    const UpdateStats s = l.update();
+    ASSERT_EQ(s.sampled_slots.size(), static_cast<size_t>(c.update.batch_size));
+    std::set<size_t> sampled(s.sampled_slots.begin(), s.sampled_slots.end());
+    int changed = 0;
+    for (size_t i = 0; i < before.size(); ++i) {
+      if (sampled.count(i)) {
+        EXPECT_GT(before[i], 0.0);
+        changed += l.replay().priority(i) != before[i];
+      } else {
+        EXPECT_EQ(l.replay().priority(i), before[i]) << "slot " << i << " was not sampled";
+      }
+    }
+    EXPECT_GT(changed, 0);
+  }
+}
+
+TEST(FeatureNoise, OnOnlyInTheEarlyPhaseAndRelativeToTheFeatures) {
+  LearnerConfig c = small(true);
+  c.network.feature_noise_until = 150;
+  DqnLearner l(c);
+  std::mt19937_64 rng(3);
+  fillOneStepEpisodes(l, 100, 3, 1.0f, rng);  // 100 env steps
+  UpdateStats s = l.update();
+  EXPECT_TRUE(s.noise);
+  EXPECT_GT(s.feature_std, 0.0);
+  EXPECT_TRUE(std::isfinite(s.feature_std));
+  fillOneStepEpisodes(l, 60, 3, 1.0f, rng);  // 160 env steps: past the early phase
+  s = l.update();
+  EXPECT_FALSE(s.noise);
+  c.network.feature_noise_std = 0;
+  DqnLearner quiet(c);
+  fillOneStepEpisodes(quiet, 50, 3, 1.0f, rng);
+  EXPECT_FALSE(quiet.update().noise);
+}
+
+TEST(Precision, Bfloat16QValuesAgreeWithFloat32AndWeightsLoadAcross) {
+  for (bool improved : {false, true}) {
+    LearnerConfig c = small(improved);
+    c.network.input_size = 103, c.network.num_actions = 25, c.network.lstm_units = 512, c.network.fc_units = 1024;
+    c.network.precision = "float32";
+    DqnLearner f32(c);
+    std::mt19937_64 rng(6);
+    std::vector<uint8_t> px(103 * 103 * 3);
+    for (uint32_t e = 0; e < 40; ++e)
+      for (uint32_t t = 0; t < 3; ++t) {
+        for (auto& v : px) v = static_cast<uint8_t>(rng());
+        ObservationRecord o;
+        o.episode = e, o.step = t, o.pixels = px.data(), o.action = t < 2 ? static_cast<int>(rng() % 25) : -1;
+        o.reward = 0.5f, o.terminal = t == 2;
+        f32.observe(o);
+      }
+    for (int u = 0; u < 5; ++u) f32.update();
+    // The same weights in both precisions, on the same frames.
+    const std::string weights = f32.exportPolicy();
+    NetworkConfig nb = c.network;
+    nb.precision = "bfloat16";
+    Policy pf(c.network, 0), pb(nb, 0);
+    pf.loadWeights(weights);
+    pb.loadWeights(weights);  // a policy written in float32 loads in bfloat16
+    double max_err = 0, max_q = 0;
+    int same_action = 0;
+    for (int i = 0; i < 20; ++i) {
+      for (auto& v : px) v = static_cast<uint8_t>(rng());
+      RecurrentState sf, sb;
+      const ActResult a = pf.act(px.data(), sf, 1.0, false), b = pb.act(px.data(), sb, 1.0, false);
+      for (size_t k = 0; k < a.q.size(); ++k) {
+        max_err = std::max(max_err, std::abs(static_cast<double>(a.q[k] - b.q[k])));
+        max_q = std::max(max_q, std::abs(static_cast<double>(a.q[k])));
+      }
+      same_action += a.action == b.action;
+    }
+    std::printf("%s: bfloat16 vs float32 Q-values: max |error| %.4f of max |Q| %.4f; same greedy action %d/20\n",
+                improved ? "improved" : "traditional", max_err, max_q, same_action);
+    // Stated tolerance: bfloat16 keeps 8 significant bits (relative error 2^-8 per rounding).
+    EXPECT_LE(max_err, 0.03 * max_q + 1e-3);
+    // A checkpoint written in bfloat16 loads in float32 and continues.
+    LearnerConfig cb = c;
+    cb.network.precision = "bfloat16";
+    DqnLearner b16(cb);
+    b16.loadCheckpoint([&] {
+      const std::string path = tmpFile(improved ? "f32_i.ckpt" : "f32_t.ckpt");
+      f32.saveCheckpoint(path, true);
+      return path;
+    }());
+    EXPECT_EQ(b16.updates(), 5);
+    EXPECT_TRUE(std::isfinite(b16.update().loss));
+    const std::string path = tmpFile(improved ? "b16_i.ckpt" : "b16_t.ckpt");
+    b16.saveCheckpoint(path, true);
+    DqnLearner back(c);
+    back.loadCheckpoint(path);
+    EXPECT_EQ(back.updates(), 6);
+  }
 }
 
 TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
@@ -255,9 +455,12 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   EXPECT_LT(a.exportPolicy().size(), 8u << 20);
 }
 
-TEST(Determinism, SameSeedSameWeights) {
-  auto run = [] {
-    DqnLearner l(small(true));
+TEST(Determinism, SameSeedSamePrecisionSameWeights) {
+  for (const char* precision : {"float32", "bfloat16"}) {
+  auto run = [precision] {
+    LearnerConfig c = small(true);
+    c.network.precision = precision;
+    DqnLearner l(c);
     std::mt19937_64 rng(4);
     fillOneStepEpisodes(l, 80, 2, 0.5f, rng);
     for (int u = 0; u < 10; ++u) l.update();
@@ -268,5 +471,6 @@ TEST(Determinism, SameSeedSameWeights) {
     }
     return w;
   };
-  EXPECT_EQ(run(), run());
+  EXPECT_EQ(run(), run()) << precision;
+  }
 }

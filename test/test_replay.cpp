@@ -120,6 +120,9 @@ TEST(Config, PresetsLoadAndTyposAreErrors) {
     std::vector<bool> expected(4, false);
     expected[i] = true;
     EXPECT_EQ(improvements(a), expected) << ablations[i];
+    if (a.network.recurrent)  // the LSTM improvement includes how it is trained
+      EXPECT_EQ(std::make_tuple(a.replay.sequence_length, a.replay.burn_in, a.update.batch_size),
+                std::make_tuple(improved.replay.sequence_length, improved.replay.burn_in, improved.update.batch_size));
     EXPECT_EQ(a.name, ablations[i]);
   }
   auto error = [](const std::string& yaml) {

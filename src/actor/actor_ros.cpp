@@ -27,6 +27,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   else if (kind == "reactive") kind_ = PolicyKind::kReactive;
   else if (kind != "network")
     throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
+  actor::ActorConfig core;
+  core.kind = kind_ == PolicyKind::kNetwork  ? actor::PolicyKind::kNetwork
+              : kind_ == PolicyKind::kRandom ? actor::PolicyKind::kRandom
+                                             : actor::PolicyKind::kReference;
   // A reference policy is a fixed rule: greedy, no exploration schedule, no learner.
   greedy_ = kind_ != PolicyKind::kNetwork || p.flag("greedy", false);
   publish_experience_ = p.flag("publish_experience", !greedy_);
@@ -38,10 +42,13 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
+  // Validation: episode i (counting the episodes this actor finished) starts at the sim's draw i,
+  // so that flight i starts at the same pose for every policy, whatever resets came before.
+  drawn_starts_ = p.flag("drawn_starts", false);
+  distance_cap_m_ = limits_.distance_cap_m;
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
-  rng_.seed(static_cast<uint64_t>(seed) * 104729 + 3);
   const std::string checkpoint = p.text("checkpoint", "");
   if (kind_ == PolicyKind::kNetwork && checkpoint.empty() && p.flag("require_checkpoint", false))
     throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (checkpoint:=RUN/"
@@ -61,10 +68,13 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   }
   learner::tuneProcess(1);
 
-  if (kind_ == PolicyKind::kNetwork)
-    policy_ = std::make_unique<learner::Policy>(algorithm_.network, static_cast<uint64_t>(seed) * 7919 + 17);
+  core.greedy = greedy_;
+  core.experience = publish_experience_;
+  core.limits = limits_;
+  core.seed = static_cast<uint64_t>(seed);
+  core_ = std::make_unique<actor::ActorCore>(algorithm_, core);
   if (!checkpoint.empty()) {
-    policy_->loadCheckpointWeights(checkpoint);
+    core_->loadCheckpoint(checkpoint);
     have_weights_ = true;
     ROS_INFO("actor %s: acting with the weights of %s", agent_.c_str(), checkpoint.c_str());
   }
@@ -92,8 +102,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
     sync_->registerCallback(&ActorRos::onStepWithoutDepth, this);
   }
   if (kind_ == PolicyKind::kNetwork)
-    ROS_INFO("actor %s: %s policy (%s), %s, episodes of at most %d steps", agent_.c_str(), algorithm_.name.c_str(),
-             algorithm_.network.signature().c_str(), greedy_ ? "greedy" : "exploring", limits_.max_steps);
+    ROS_INFO("actor %s: %s policy (%s, %s arithmetic), %s, episodes of at most %d steps", agent_.c_str(),
+             algorithm_.name.c_str(), algorithm_.network.signature().c_str(),
+             learner::precisionName(learner::resolvePrecision(algorithm_.network.precision)),
+             greedy_ ? "greedy" : "exploring", limits_.max_steps);
   else
     ROS_INFO("actor %s: %s reference policy, episodes of at most %d steps", agent_.c_str(), kind.c_str(),
              limits_.max_steps);
@@ -155,7 +167,8 @@ bool ActorRos::start() {
 bool ActorRos::reset() {
   last_progress_ = ros::WallTime::now();
   ResetEpisode srv;
-  srv.request.start_index = start_index_;
+  srv.request.start_index = drawn_starts_ ? ResetEpisode::Request::DRAWN_START : start_index_;
+  srv.request.draw = core_->episodes();
   if (!reset_.isValid()) reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   if (!reset_.call(srv) || !srv.response.success) {
     ROS_ERROR_THROTTLE(1.0, "actor %s: reset failed: %s", agent_.c_str(),
@@ -163,8 +176,11 @@ bool ActorRos::reset() {
     reset_ = ros::ServiceClient();  // reconnect next time
     return false;
   }
-  state_ = learner::RecurrentState{};  // the LSTM starts every episode from zeros
-  in_episode_ = false;                 // until its first observation arrives
+  // A flight ends as a success at the distance cap, or where the world ends for this start.
+  core_->limits().distance_cap_m = distance_cap_m_;
+  if (distance_cap_m_ > 0 && srv.response.reach_m > 0)
+    core_->limits().distance_cap_m = std::min(distance_cap_m_, srv.response.reach_m);
+  core_->startEpisode();  // the LSTM starts every episode from zeros, at the next step-0 observation
   return true;
 }
 
@@ -194,17 +210,10 @@ bool ActorRos::throttled() const {
   if (!sync_with_learner_ || !have_stats_ || learner_gone_) return false;
   if (max_iterations_ > 0 && static_cast<int64_t>(last_stats_.env_steps) >= max_iterations_) return true;  // done
   const auto& u = algorithm_.update;
-  const int64_t env = static_cast<int64_t>(last_stats_.env_steps + (iteration_ - iteration_at_stats_));
+  const int64_t env = static_cast<int64_t>(last_stats_.env_steps + (core_->iterations() - iteration_at_stats_));
   const int64_t allowed = algorithm_.exploration.wait_before_train +
                           static_cast<int64_t>(last_stats_.updates) * u.train_interval + max_lead_;
   return env >= allowed;
-}
-
-double ActorRos::greedyProbability() const {
-  if (greedy_) return 1.0;
-  const int64_t t = have_weights_ ? static_cast<int64_t>(weights_env_steps_ + (iteration_ - iteration_at_weights_))
-                                  : static_cast<int64_t>(iteration_);
-  return learner::greedyProbability(algorithm_.exploration, t);
 }
 
 void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {
@@ -214,20 +223,18 @@ void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {
     return;
   }
   try {
-    policy_->loadWeights(std::string(msg->data.begin(), msg->data.end()));
+    core_->loadWeights(std::string(msg->data.begin(), msg->data.end()), msg->env_steps);
   } catch (const std::exception& e) {
     ROS_ERROR("actor %s: ignoring policy weights version %u: %s", agent_.c_str(), msg->version, e.what());
     return;
   }
   policy_version_ = msg->version;
-  weights_env_steps_ = msg->env_steps;
-  iteration_at_weights_ = iteration_;
   have_weights_ = true;
 }
 
 void ActorRos::onTrainStats(const TrainStats::ConstPtr& msg) {
   last_stats_ = *msg;
-  iteration_at_stats_ = iteration_;
+  iteration_at_stats_ = core_->iterations();
   have_stats_ = true;
   if (pending_image_ && !throttled()) process();
 }
@@ -255,25 +262,29 @@ void ActorRos::process() {
   const sensor_msgs::Image::ConstPtr depth = pending_depth_;
   pending_image_.reset(), pending_reward_.reset(), pending_odom_.reset(), pending_depth_.reset();
   last_progress_ = ros::WallTime::now();
+
+  actor::Observation o;
+  o.episode = r->episode, o.step = r->step;
+  o.rgb = image->data.data(), o.rgb_bytes = image->data.size();
+  o.width = static_cast<int>(image->width), o.height = static_cast<int>(image->height);
+  o.row_bytes = static_cast<int>(image->step);
+  o.reward = r->reward, o.crash = r->crash, o.collision = r->collision;
   const auto& pos = odom->pose.pose.position;
-  const Eigen::Vector3d position(pos.x, pos.y, pos.z);
-  const double now = ros::WallTime::now().toSec();
-
-  if (r->step == 0) {
-    tracker_.start(r->episode, position, now);
-    in_episode_ = true;
-  } else if (!in_episode_ || r->episode != tracker_.episode()) {
-    return;  // an observation of an episode this actor did not start (e.g. before its reset)
+  o.position = Eigen::Vector3d(pos.x, pos.y, pos.z);
+  o.wall_time_s = ros::WallTime::now().toSec();
+  actor::Decision d;
+  try {
+    if (kind_ == PolicyKind::kReactive) o.reference_action = referenceAction(*depth);
+    d = core_->step(o);
+  } catch (const std::exception& e) {
+    ROS_ERROR_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
+    reset();
+    return;
   }
-  actor::EndReason end = actor::EndReason::kNone;
-  if (r->step > 0) end = tracker_.observe(r->reward, r->crash, r->collision, position, limits_);
+  if (d.kind == actor::Decision::Kind::kIgnore) return;
 
-  if (policy_ || publish_experience_)  // the network's input; a reference policy alone needs none
-    actor::resizeRgb(image->data.data(), image->data.size(), image->width, image->height, image->step,
-                     algorithm_.network.input_size, pixels_);
   Experience exp;
-  const bool recurrent = policy_ && algorithm_.network.recurrent;
-  if (publish_experience_) {
+  if (d.has_experience) {
     exp.header = r->header;
     exp.agent = agent_;
     exp.episode = r->episode;
@@ -282,48 +293,41 @@ void ActorRos::process() {
     exp.observation.encoding = sensor_msgs::image_encodings::RGB8;
     exp.observation.width = exp.observation.height = algorithm_.network.input_size;
     exp.observation.step = algorithm_.network.input_size * 3;
-    exp.observation.data = pixels_;
-    exp.reward = r->step == 0 ? 0.0f : r->reward;
-    exp.terminal = end == actor::EndReason::kCrash || end == actor::EndReason::kCollision;
-    exp.truncated = end == actor::EndReason::kTimeout || end == actor::EndReason::kDistance;
+    exp.observation.data = *d.frame;
+    exp.reward = d.reward;
+    exp.terminal = d.terminal;
+    exp.truncated = d.truncated;
     exp.policy_version = policy_version_;
-    if (recurrent && state_.defined()) {
-      const torch::Tensor h = state_.h.flatten().contiguous(), c = state_.c.flatten().contiguous();
-      exp.recurrent_h.assign(h.data_ptr<float>(), h.data_ptr<float>() + h.numel());
-      exp.recurrent_c.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-    } else if (recurrent) {
-      exp.recurrent_h.assign(algorithm_.network.lstm_units, 0.0f);
-      exp.recurrent_c.assign(algorithm_.network.lstm_units, 0.0f);
-    }
+    exp.recurrent_h = d.h;
+    exp.recurrent_c = d.c;
+    exp.greedy_probability = static_cast<float>(d.greedy_probability);
   }
 
-  if (end != actor::EndReason::kNone) {
-    if (publish_experience_) {
+  if (d.kind == actor::Decision::Kind::kEnd) {
+    if (d.has_experience) {
       exp.action = Experience::NO_ACTION;
-      exp.greedy_probability = static_cast<float>(greedyProbability());
       experience_pub_.publish(exp);
     }
     EpisodeStats s;
     s.header = r->header;
     s.agent = agent_;
     s.episode = r->episode;
-    s.steps = tracker_.steps();
-    s.iteration = iteration_;
-    s.cumulative_reward = tracker_.cumulativeReward();
-    s.safe_flight_distance_m = tracker_.distance();
-    s.end_reason = end == actor::EndReason::kCrash       ? EpisodeStats::END_CRASH
-                   : end == actor::EndReason::kCollision ? EpisodeStats::END_COLLISION
-                   : end == actor::EndReason::kTimeout   ? EpisodeStats::END_TIMEOUT
-                                                         : EpisodeStats::END_DISTANCE;
-    s.wall_time_s = tracker_.wallTime(now);
-    s.time_per_metre_s = tracker_.timePerMetre(now);
-    s.greedy_probability = static_cast<float>(greedyProbability());
+    s.steps = d.steps;
+    s.iteration = core_->iterations();
+    s.cumulative_reward = d.cumulative_reward;
+    s.safe_flight_distance_m = d.distance_m;
+    s.end_reason = d.end == actor::EndReason::kCrash       ? EpisodeStats::END_CRASH
+                   : d.end == actor::EndReason::kCollision ? EpisodeStats::END_COLLISION
+                   : d.end == actor::EndReason::kTimeout   ? EpisodeStats::END_TIMEOUT
+                                                           : EpisodeStats::END_DISTANCE;
+    s.wall_time_s = d.wall_time_s;
+    s.time_per_metre_s = d.time_per_metre_s;
+    s.greedy_probability = static_cast<float>(d.greedy_probability);
     s.policy_version = policy_version_;
     s.memory_rss_bytes = residentBytes();
     stats_pub_.publish(s);
-    ++episodes_done_;
-    if (max_episodes_ > 0 && static_cast<int>(episodes_done_) >= max_episodes_) {
-      ROS_INFO("actor %s: %u episodes flown; done", agent_.c_str(), episodes_done_);
+    if (max_episodes_ > 0 && static_cast<int>(core_->episodes()) >= max_episodes_) {
+      ROS_INFO("actor %s: %u episodes flown; done", agent_.c_str(), core_->episodes());
       done_ = true;
       if (exit_when_done_) ros::shutdown();
       return;
@@ -332,43 +336,24 @@ void ActorRos::process() {
     return;
   }
 
-  const double p_greedy = greedyProbability();
   Action a;
   a.header = r->header;
   a.episode = r->episode;
   a.step = r->step;
-  if (policy_) {
-    const bool noise = algorithm_.network.noise_when_acting && !greedy_ &&
-                       static_cast<int64_t>(weights_env_steps_) < algorithm_.network.feature_noise_until;
-    const learner::ActResult act = policy_->act(pixels_.data(), state_, p_greedy, noise);
-    a.index = static_cast<uint16_t>(act.action);
-    a.source = act.greedy ? Action::SOURCE_GREEDY : Action::SOURCE_RANDOM;
-    a.q_value = act.q_value;
-  } else {
-    try {
-      a.index = static_cast<uint16_t>(referenceAction(depth.get()));
-    } catch (const std::exception& e) {
-      ROS_ERROR_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
-      reset();
-      return;
-    }
-    a.source = kind_ == PolicyKind::kRandom ? Action::SOURCE_RANDOM : Action::SOURCE_SCRIPTED;
-    a.q_value = std::numeric_limits<float>::quiet_NaN();
-  }
+  a.index = static_cast<uint16_t>(d.action);
+  a.source = kind_ == PolicyKind::kReactive ? Action::SOURCE_SCRIPTED
+             : d.greedy                     ? Action::SOURCE_GREEDY
+                                            : Action::SOURCE_RANDOM;
+  a.q_value = d.q_value;
   action_pub_.publish(a);
-  ++iteration_;
-  if (publish_experience_) {
+  if (d.has_experience) {
     exp.action = a.index;
     exp.action_source = a.source;
-    exp.greedy_probability = static_cast<float>(p_greedy);
     experience_pub_.publish(exp);
   }
 }
 
-int ActorRos::referenceAction(const sensor_msgs::Image* depth_image) {
-  if (kind_ == PolicyKind::kRandom)
-    return std::uniform_int_distribution<int>(0, algorithm_.network.num_actions - 1)(rng_);
-  const sensor_msgs::Image& depth = *depth_image;  // kReactive joins the depth image to every step
+int ActorRos::referenceAction(const sensor_msgs::Image& depth) const {
   if (depth.encoding != sensor_msgs::image_encodings::TYPE_32FC1)
     throw std::invalid_argument("the depth image's encoding '" + depth.encoding + "' is not 32FC1");
   if (depth.step < depth.width * 4 || depth.data.size() < static_cast<size_t>(depth.step) * depth.height)

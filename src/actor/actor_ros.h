@@ -19,7 +19,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 
-#include "actor/episode.h"
+#include "actor/actor_core.h"
 #include "learner/dqn.h"
 #include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/StepReward.h"
@@ -45,41 +45,36 @@ class ActorRos {
               const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth);
   void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
                           const nav_msgs::Odometry::ConstPtr& odom);
-  // The action of a reference policy for this step's observation.
-  int referenceAction(const sensor_msgs::Image* depth);
+  // The reactive reference policy's action for this step's depth image; throws std::invalid_argument.
+  int referenceAction(const sensor_msgs::Image& depth) const;
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
   void onTrainStats(const TrainStats::ConstPtr& msg);
   void onTimer();
   bool reset();
   bool throttled() const;
-  double greedyProbability() const;
 
   ros::NodeHandle nh_;
   std::string agent_;
   learner::LearnerConfig algorithm_;
   PolicyKind kind_ = PolicyKind::kNetwork;
-  std::unique_ptr<learner::Policy> policy_;  // only for kNetwork
+  std::unique_ptr<actor::ActorCore> core_;  // the policy, the schedule and the episode's bookkeeping
   std::vector<double> climb_deg_, yaw_deg_;  // the sim's action grid (kReactive)
   float reactive_max_depth_m_ = 10.0f;
-  std::mt19937_64 rng_;
-  learner::RecurrentState state_;
-  actor::EpisodeTracker tracker_;
   actor::EpisodeLimits limits_;
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
+  bool drawn_starts_ = false;   // episode i starts at the sim's draw i (validation flights)
+  double distance_cap_m_ = 0;   // the configured cap; limits_ holds this episode's (the start's reach)
   bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
   // Before the first episode, wait for a recorder of action, experience and episode_stats, and for
   // this many more subscribers of episode_stats (an evaluation's report), so that they see it whole.
   bool wait_for_recorder_ = false;
   int episode_stats_listeners_ = 0;
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
-  uint32_t episodes_done_ = 0;
 
-  uint64_t iteration_ = 0;        // actions taken by this agent
   uint32_t policy_version_ = 0;   // 0: this actor's own initial weights
-  uint64_t weights_env_steps_ = 0, iteration_at_weights_ = 0;
   bool have_weights_ = false, have_stats_ = false, learner_gone_ = false;
   TrainStats last_stats_;
   uint64_t iteration_at_stats_ = 0;
@@ -90,7 +85,6 @@ class ActorRos {
   nav_msgs::Odometry::ConstPtr pending_odom_;
   sensor_msgs::Image::ConstPtr pending_depth_;
   ros::WallTime last_progress_;
-  bool in_episode_ = false;
 
   ros::Publisher action_pub_, experience_pub_, stats_pub_;
   ros::Subscriber weights_sub_, train_stats_sub_;
@@ -103,7 +97,6 @@ class ActorRos {
   message_filters::Subscriber<sensor_msgs::Image> depth_sub_;
   std::unique_ptr<Sync> sync_;
   std::unique_ptr<SyncDepth> sync_depth_;
-  std::vector<uint8_t> pixels_;
 };
 
 }  // namespace uav_dqn

@@ -1,5 +1,7 @@
 // bag_eval: the paper's training metrics (Eqs. 14-17) from recorded runs.
-//   rosrun uav_dqn bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N] [--labels A[,B]]
+//   rosrun uav_dqn bag_eval RUN [OTHER] [--out DIR] [--stable-from N] [--labels A[,B]]
+// RUN and OTHER: a bag, or a run directory whose train_0.bag, train_1.bag, ... (a resumed run) are
+// read as one run.
 // Per run: episodes, the stable phase, R_ave, D_ave (top and bottom 5 % dropped), R_max, D_max, peak
 // memory; with two runs a table in the shape of the paper's Tables 2-3 with the improvement in
 // percent; with --out DIR, a CSV of the per-episode series and of the metrics of each run, and PNG
@@ -39,12 +41,8 @@ struct Run {
   RunMetrics metrics;
 };
 
-Run readRun(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error(path + ": no such bag");
-  Run run;
-  run.path = path;
-  const fs::path p = fs::absolute(path);
-  run.label = p.parent_path().filename().string() + "_" + p.stem().string();
+// One bag's episodes and learner statistics, appended to `run`.
+void readBagInto(const std::string& path, Run& run) {
   rosbag::Bag bag;
   try {
     bag.open(path, rosbag::bagmode::Read);
@@ -68,6 +66,27 @@ Run readRun(const std::string& path) {
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error(path + ": the bag is damaged: " + e.what());
   }
+}
+
+// A bag, or a run directory: its train_0.bag, train_1.bag, ... (a resumed run) read as one run.
+Run readRun(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error(path + ": no such bag or run directory");
+  Run run;
+  run.path = path;
+  const fs::path p = fs::absolute(path);
+  if (fs::is_directory(p)) {
+    run.label = p.filename().string();
+    int n = 0;
+    for (; fs::exists(p / ("train_" + std::to_string(n) + ".bag")); ++n)
+      readBagInto((p / ("train_" + std::to_string(n) + ".bag")).string(), run);
+    if (fs::exists(p / ("train_" + std::to_string(n) + ".bag.active")))
+      throw std::runtime_error(path + ": train_" + std::to_string(n) + ".bag.active was left by a stopped recorder: "
+                               "rosbag reindex it and drop .active (scripts/reproduce.sh does) before reading the run");
+    if (n == 0) throw std::runtime_error(path + ": the run directory holds no train_0.bag");
+  } else {
+    run.label = p.parent_path().filename().string() + "_" + p.stem().string();
+    readBagInto(path, run);
+  }
   if (run.episodes.empty()) throw std::runtime_error(path + ": the bag holds no finished episode");
   return run;
 }
@@ -81,19 +100,19 @@ void write(const fs::path& file, const std::string& text) {
 void writeCsvs(const Run& run, const fs::path& out) {
   std::ostringstream f;
   f << "index,agent,episode,iteration,end_time_s,steps,cumulative_reward,safe_flight_distance_m,end_reason,"
-       "time_per_metre_s,memory_bytes\n";
+       "time_per_metre_s,memory_bytes,greedy_probability\n";
   for (size_t i = 0; i < run.episodes.size(); ++i) {
     const EpisodeRecord& e = run.episodes[i];
     f << i << ',' << e.agent << ',' << e.episode << ',' << e.iteration << ',' << e.end_time_s << ',' << e.steps << ','
       << e.cumulative_reward << ',' << e.distance_m << ',' << e.end_reason << ',' << e.time_per_metre_s << ','
-      << e.memory_bytes << '\n';
+      << e.memory_bytes << ',' << e.greedy_probability << '\n';
   }
   write(out / (run.label + "_episodes.csv"), f.str());
   const RunMetrics& m = run.metrics;
   std::ostringstream g;
-  g << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes\n"
+  g << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes,greedy_probability\n"
     << run.path << ',' << m.episodes << ',' << m.stable_from << ',' << m.r_ave << ',' << m.d_ave << ',' << m.r_max
-    << ',' << m.d_max << ',' << m.peak_memory_bytes << '\n';
+    << ',' << m.d_max << ',' << m.peak_memory_bytes << ',' << m.greedy_probability << '\n';
   write(out / (run.label + "_metrics.csv"), g.str());
 }
 
@@ -158,8 +177,9 @@ int main(int argc, char** argv) {
     else bags.clear(), i = argc;
   }
   if (bags.empty() || bags.size() > 2 || (!labels.empty() && labels.size() != bags.size())) {
-    std::fprintf(stderr, "usage: bag_eval RUN.bag [OTHER.bag] [--out DIR] [--stable-from N] [--labels A[,B]]\n"
-                         "  labels (one per bag) name the runs in the table, plots and files; default RUNDIR_BAG\n");
+    std::fprintf(stderr, "usage: bag_eval RUN [OTHER] [--out DIR] [--stable-from N] [--labels A[,B]]\n"
+                         "  RUN, OTHER: a bag, or a run directory (its train_N.bag read as one run)\n"
+                         "  labels (one per run) name the runs in the table, plots and files; default RUNDIR_BAG\n");
     return 2;
   }
   try {

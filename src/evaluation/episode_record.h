@@ -11,6 +11,7 @@ inline EpisodeRecord toRecord(const uav_dqn::EpisodeStats& s) {
   r.agent = s.agent, r.episode = s.episode, r.iteration = s.iteration, r.end_time_s = s.header.stamp.toSec();
   r.steps = s.steps, r.cumulative_reward = s.cumulative_reward, r.distance_m = s.safe_flight_distance_m;
   r.end_reason = s.end_reason, r.time_per_metre_s = s.time_per_metre_s, r.memory_bytes = s.memory_rss_bytes;
+  r.greedy_probability = s.greedy_probability;
   return r;
 }
 

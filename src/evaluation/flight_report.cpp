@@ -81,13 +81,15 @@ class FlightReport {
     const std::string distance = spreadText(f.distance_m, "m", 2), time = spreadText(f.time_per_metre_s, "s", 4);
     md << "\nFlight distance: " << distance << "  \nProcessing time per metre: " << time << "  \nEnded by: "
        << f.crashes << " crash, " << f.collisions << " collision, " << f.timeouts << " timeout, " << f.capped
-       << " distance cap\n";
+       << " distance cap\nSuccess rate: " << f.capped << "/" << f.flights
+       << " (reached the distance cap, or the end of the world from that start, without crashing)\n";
     uav_dqn::writeFileAtomically(dir_ + "/flights.csv", csv.str());
     uav_dqn::writeFileAtomically(dir_ + "/flights.md", md.str());
     ROS_INFO("flight_report: %s over %zu flights\n  flight distance: %s\n  processing time per metre: %s\n"
-             "  ended by: %zu crash, %zu collision, %zu timeout, %zu distance cap\n  wrote %s/flights.{csv,md}",
+             "  ended by: %zu crash, %zu collision, %zu timeout, %zu distance cap\n  success rate: %zu/%zu\n"
+             "  wrote %s/flights.{csv,md}",
              label_.c_str(), f.flights, distance.c_str(), time.c_str(), f.crashes, f.collisions, f.timeouts, f.capped,
-             dir_.c_str());
+             f.capped, f.flights, dir_.c_str());
     // The recorder got the last EpisodeStats with this node; give it a moment to write it.
     ros::WallDuration(1.0).sleep();
     ros::shutdown();

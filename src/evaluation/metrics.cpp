@@ -25,14 +25,16 @@ RunMetrics computeMetrics(const std::vector<EpisodeRecord>& e, size_t stable_fro
   m.episodes = e.size();
   m.stable_from = stable_from;
   std::vector<double> r, d;
+  double greedy = 0;
   m.r_max = -std::numeric_limits<double>::infinity();
   m.d_max = 0;
   for (size_t i = 0; i < e.size(); ++i) {
     m.r_max = std::max(m.r_max, e[i].cumulative_reward);
     m.d_max = std::max(m.d_max, e[i].distance_m);
     m.peak_memory_bytes = std::max(m.peak_memory_bytes, e[i].memory_bytes);
-    if (i >= stable_from) r.push_back(e[i].cumulative_reward), d.push_back(e[i].distance_m);
+    if (i >= stable_from) r.push_back(e[i].cumulative_reward), d.push_back(e[i].distance_m), greedy += e[i].greedy_probability;
   }
+  m.greedy_probability = greedy / static_cast<double>(r.size());
   m.r_ave = trimmedMean(r, trim);
   m.d_ave = trimmedMean(d, trim);
   return m;

@@ -21,11 +21,13 @@ struct EpisodeRecord {
   int end_reason = 0;
   double time_per_metre_s = 0;
   uint64_t memory_bytes = 0;
+  double greedy_probability = 0;  // the exploration schedule's greedy probability at the episode's end
 };
 
 struct RunMetrics {
   size_t episodes = 0, stable_from = 0;  // index of the first episode of the stable phase
   double r_ave = 0, d_ave = 0, r_max = 0, d_max = 0;
+  double greedy_probability = 0;  // mean over the stable phase: the metrics were earned acting this greedily
   uint64_t peak_memory_bytes = 0;
 };
 

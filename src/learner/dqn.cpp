@@ -59,6 +59,15 @@ QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string&
 
 }  // namespace
 
+torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
+                           const torch::Tensor& weights, bool huber) {
+  namespace F = torch::nn::functional;
+  const torch::Tensor per_step = huber ? F::smooth_l1_loss(q_sa, targets, F::SmoothL1LossFuncOptions().reduction(torch::kNone))
+                                       : (q_sa - targets).pow(2);
+  const torch::Tensor per_sequence = (per_step * valid).sum(0) / valid.sum(0).clamp_min(1.0);  // [N]
+  return (weights * per_sequence).mean();
+}
+
 ReplayConfig replayLayout(const LearnerConfig& c) {
   ReplayConfig r = c.replay;
   if (!c.network.recurrent) r.sequence_length = c.update.n_step, r.burn_in = 0;  // chains of n transitions
@@ -150,13 +159,8 @@ UpdateStats DqnLearner::update() {
     valid = mask;
   }
   const torch::Tensor td = q_sa - targets;
-  const torch::Tensor per_step = config_.update.huber
-                                     ? torch::nn::functional::smooth_l1_loss(
-                                           q_sa, targets, torch::nn::functional::SmoothL1LossFuncOptions().reduction(torch::kNone))
-                                     : td.pow(2);
   const torch::Tensor steps = valid.sum(0).clamp_min(1.0);
-  const torch::Tensor per_sequence = (per_step * valid).sum(0) / steps;  // [N]
-  const torch::Tensor loss = (weights * per_sequence).mean();             // IS-weighted (Eq. 8)
+  const torch::Tensor loss = weightedLoss(q_sa, targets, valid, weights, config_.update.huber);
 
   optimizer_->zero_grad();
   loss.backward();
@@ -182,6 +186,7 @@ UpdateStats DqnLearner::update() {
   s.mean_abs_td = (abs_td.sum() / valid.sum()).item<double>();
   s.beta = beta_now;
   s.feature_std = online_->lastFeatureStd();
+  s.sampled_slots = b.starts;
   s.noise = noise;
   return s;
 }

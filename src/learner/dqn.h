@@ -29,7 +29,14 @@ struct UpdateStats {
   double loss = 0, mean_q = 0, max_q = 0, mean_abs_td = 0, beta = 1;
   double feature_std = 0;  // std of the backbone's features on the batch (the noise's unit)
   bool noise = false;      // the feature noise was on
+  std::vector<size_t> sampled_slots;  // the replay slots the batch started from (their priorities were updated)
 };
+
+// The loss of an update: per transition MSE (Eq. 4) or Huber, averaged over each sample's valid
+// transitions, weighted by the samples' importance-sampling weights (Eq. 8), averaged over the
+// batch. q_sa, targets, valid: [K, N]; weights: [N].
+torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
+                           const torch::Tensor& weights, bool huber);
 
 // The replay's layout for a configuration: the configured sequences for a recurrent network, and
 // chains of update.n_step transitions (the n-step return) for a non-recurrent one.

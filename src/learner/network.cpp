@@ -138,16 +138,22 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
   if (grad_from > 0) parts.push_back(featuresOf(0, grad_from, false));
   if (grad_until > grad_from) parts.push_back(featuresOf(grad_from, grad_until, true));
   if (T > grad_until) parts.push_back(featuresOf(grad_until, T, false));
-  const torch::Tensor f = parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
-  if (!config_.recurrent) return head(f.flatten(0, 1)).view({T, N, -1});
+  const torch::Tensor f_any = parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
+  if (!config_.recurrent) return head(f_any.flatten(0, 1)).view({T, N, -1});
+  const torch::Tensor f = f_any.to(torch::kFloat32);
 
-  // The recurrent state stays float32 between calls (it is stored in the replay as float32).
+  // The LSTM runs in float32 whatever the precision (in bfloat16 it fails the memory task of
+  // test_learner); its state stays float32 between calls (it is stored in the replay as float32).
+  auto lstm = [this](const torch::Tensor& in, const torch::Tensor& h, const torch::Tensor& c) {
+    const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
+    return lstm_(in, std::make_tuple(h, c));
+  };
   const int64_t U = config_.lstm_units;
   const auto zeros = torch::zeros({1, N, U}, f.options().dtype(torch::kFloat32));
   torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
   auto f32 = [](const torch::Tensor& t) { return t.to(torch::kFloat32); };
   if (!reset.defined() && all_grad) {
-    auto [y, hc] = lstm_(f, std::make_tuple(h, c));  // one fused unroll
+    auto [y, hc] = lstm(f, h, c);  // one fused unroll
     state = {f32(std::get<0>(hc)), f32(std::get<1>(hc))};
     return head(y.flatten(0, 1)).view({T, N, -1});
   }
@@ -161,7 +167,7 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
     }
     if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
     torch::AutoGradMode mode(t >= grad_from && t < grad_until && torch::GradMode::is_enabled());
-    auto [y, hc] = lstm_(f[t].unsqueeze(0), std::make_tuple(h, c));
+    auto [y, hc] = lstm(f[t].unsqueeze(0), h, c);
     h = f32(std::get<0>(hc)), c = f32(std::get<1>(hc));
     out.push_back(y);
   }

@@ -69,6 +69,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   cfg.body_radius_m = p.number("body_radius_m", cfg.body_radius_m, 0.01, 5.0);
   cfg.step_duration_s = p.number("step_duration_s", cfg.step_duration_s, 0.001, 10.0);
   cfg.seed = static_cast<uint64_t>(p.integer("seed", 0, 0, std::numeric_limits<int>::max()));
+  cfg.start_jitter_m = p.number("start_jitter_m", 0.0, 0.0, 100.0);
+  cfg.start_jitter_yaw_deg = p.number("start_jitter_yaw_deg", 0.0, 0.0, 180.0);
   const std::vector<double> offset = p.numbers("camera_offset_m", {0.1, 0.0, 0.0});
   if (offset.size() != 3) throw ParamError("parameter " + p.fullName("camera_offset_m") + " must be [x, y, z]");
   cfg.camera_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);
@@ -228,12 +230,19 @@ void SimRos::onAction(const Action::ConstPtr& msg) {
 bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   try {
     if (req.use_pose) {
-      const auto& q = req.pose.orientation;
-      const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+      Eigen::Quaterniond q(req.pose.orientation.w, req.pose.orientation.x, req.pose.orientation.y,
+                           req.pose.orientation.z);
+      if (!q.coeffs().allFinite() || q.norm() < 1e-6)
+        throw std::invalid_argument("reset pose orientation is a zero or non-finite quaternion");
+      q.normalize();
+      const double yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
       sim_->resetTo({Eigen::Vector3d(req.pose.position.x, req.pose.position.y, req.pose.position.z), yaw});
+    } else if (req.start_index == ResetEpisode::Request::DRAWN_START) {
+      sim_->resetDrawn(req.draw);
     } else {
       if (req.start_index < ResetEpisode::Request::RANDOM_START)
-        throw std::out_of_range("start_index " + std::to_string(req.start_index) + " is negative (use RANDOM_START = -1)");
+        throw std::out_of_range("start_index " + std::to_string(req.start_index) +
+                                " is negative (use RANDOM_START = -1 or DRAWN_START = -2)");
       sim_->reset(req.start_index);
     }
   } catch (const std::exception& e) {
@@ -249,6 +258,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   res.header.stamp = ros::Time(sim_->simTime());
   res.header.frame_id = world_frame_;
   res.pose = toPose(sim_->basePose());
+  res.reach_m = sim_->reach();
   res.message = "episode " + std::to_string(res.episode) + " started";
   publishObservation();
   return true;

@@ -15,10 +15,14 @@ void SimConfig::validate() const {
     throw std::invalid_argument("step_duration_s must be in (0, 10], got " + std::to_string(step_duration_s));
   if (!camera_offset_m.allFinite()) throw std::invalid_argument("camera_offset_m must be finite");
   if (generated_starts < 1) throw std::invalid_argument("generated_starts must be >= 1");
+  if (!(start_jitter_m >= 0.0 && start_jitter_m <= 100.0))
+    throw std::invalid_argument("start_jitter_m must be in [0, 100], got " + std::to_string(start_jitter_m));
+  if (!(start_jitter_yaw_deg >= 0.0 && start_jitter_yaw_deg <= 180.0))
+    throw std::invalid_argument("start_jitter_yaw_deg must be in [0, 180], got " + std::to_string(start_jitter_yaw_deg));
 }
 
 Simulator::Simulator(World world, SimConfig config)
-    : world_(std::move(world)), config_(std::move(config)), rng_(config_.seed) {
+    : world_(std::move(world)), config_(std::move(config)) {
   config_.validate();
   if (!world_.tree) throw WorldError("simulator: world '" + world_.name + "' has no OctoMap");
   mesh_ = std::make_shared<VoxelMesh>(VoxelMesh::build(*world_.tree));
@@ -55,9 +59,39 @@ const DroneState& Simulator::reset(int start_index) {
   if (start_index >= static_cast<int>(starts_.size()))
     throw std::out_of_range("start_index " + std::to_string(start_index) + " is out of range: the world has " +
                             std::to_string(starts_.size()) + " start poses");
-  if (start_index < 0)
-    start_index = static_cast<int>(std::uniform_int_distribution<size_t>(0, starts_.size() - 1)(rng_));
-  return resetTo(starts_[start_index]);
+  if (start_index < 0) return resetDrawn(state_.episode + 1ull);
+  resetTo(starts_[start_index]);
+  reach_m_ = starts_[start_index].reach_m;
+  return state_;
+}
+
+StartPose Simulator::drawStart(uint64_t draw) const {
+  // SplitMix64 of (seed, draw): independent streams per draw, no state carried between resets.
+  uint64_t z = config_.seed * 0x9E3779B97F4A7C15ull + (draw + 1) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  std::mt19937_64 gen(z ^ (z >> 31));
+  const StartPose& base = starts_[std::uniform_int_distribution<size_t>(0, starts_.size() - 1)(gen)];
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double yaw_jitter = config_.start_jitter_yaw_deg * M_PI / 180.0;
+  for (int tries = 0; tries < 100 && (config_.start_jitter_m > 0 || yaw_jitter > 0); ++tries) {
+    Eigen::Vector2d d;
+    do d = {unit(gen), unit(gen)};
+    while (d.squaredNorm() > 1.0);
+    StartPose p = base;
+    p.position.head<2>() += config_.start_jitter_m * d;
+    p.yaw_rad += yaw_jitter * unit(gen);
+    p.reach_m = base.reach_m > 0 ? std::max(0.1, base.reach_m - config_.start_jitter_m) : 0.0;
+    if (world_.bounds.contains(p.position) && !collision_->blocked(p.position)) return p;
+  }
+  return base;
+}
+
+const DroneState& Simulator::resetDrawn(uint64_t draw) {
+  const StartPose p = drawStart(draw);
+  resetTo(p);
+  reach_m_ = p.reach_m;
+  return state_;
 }
 
 const DroneState& Simulator::resetTo(const StartPose& pose) {
@@ -72,6 +106,7 @@ const DroneState& Simulator::resetTo(const StartPose& pose) {
   state_.yaw_rad = std::remainder(pose.yaw_rad, 2.0 * M_PI);
   state_.episode = episode;
   state_.tick = tick;
+  reach_m_ = 0.0;  // a given pose: unknown (reset and resetDrawn set it from the start)
   return state_;
 }
 

@@ -23,6 +23,12 @@ struct SimConfig {
   Eigen::Vector3d camera_offset_m{0.1, 0.0, 0.0};  // camera_link in base_link
   uint64_t seed = 0;
   int generated_starts = 8;  // start poses sampled for worlds that have none (OctoMap files)
+  // Drawn starts (reset(-1), resetDrawn) perturb the world's start pose by up to this much: a
+  // uniform offset in the horizontal plane within start_jitter_m and a yaw within
+  // +-start_jitter_yaw_deg (0: the start poses exactly). Validation flights use it so that every
+  // flight is its own sample.
+  double start_jitter_m = 0.0;
+  double start_jitter_yaw_deg = 0.0;
 
   void validate() const;  // throws std::invalid_argument naming the bad parameter
 };
@@ -43,9 +49,16 @@ class Simulator {
  public:
   Simulator(World world, SimConfig config);  // throws WorldError / std::invalid_argument
 
-  // Starts a new episode at start pose `start_index` of the world, or one picked by the seeded
-  // generator when it is negative. Throws std::out_of_range for a bad index.
+  // Starts a new episode at start pose `start_index` of the world, or, when it is negative, at
+  // the start drawn for the new episode's counter: resetDrawn(episode). Throws std::out_of_range
+  // for a bad index.
   const DroneState& reset(int start_index = -1);
+  // Starts a new episode at the start of draw `draw`: a function of (seed, draw) alone, so the
+  // same seed and draw give the same pose whatever happened before. The pose is one of the
+  // world's starts with the configured jitter (a jittered pose that touches the world is drawn
+  // again; after 100 tries the start itself is used).
+  const DroneState& resetDrawn(uint64_t draw);
+  StartPose drawStart(uint64_t draw) const;
   // Starts a new episode at the given pose; throws std::invalid_argument (state unchanged) when the
   // pose is outside the bounds or the body there touches the world.
   const DroneState& resetTo(const StartPose& pose);
@@ -62,6 +75,9 @@ class Simulator {
   static Eigen::Isometry3d opticalInCameraLink();
   const World& world() const { return world_; }
   const std::vector<StartPose>& starts() const { return starts_; }
+  // How far a flight from the current episode's start can get (0: no end): the start's reach_m,
+  // less the jitter.
+  double reach() const { return reach_m_; }
   const SimConfig& config() const { return config_; }
   const VoxelMesh& mesh() const { return *mesh_; }
   const CollisionWorld& collision() const { return *collision_; }
@@ -73,8 +89,8 @@ class Simulator {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<CollisionWorld> collision_;
   std::vector<StartPose> starts_;
-  std::mt19937_64 rng_;
   DroneState state_;
+  double reach_m_ = 0.0;
 };
 
 }  // namespace uav_dqn::sim

@@ -236,6 +236,8 @@ WorldSpec parseWorldYaml(const std::string& text, const std::string& source) {
         StartPose p;
         p.position = readVec<3>(s, "position", source);
         p.yaw_rad = readDouble(s, "yaw_deg", source, 0.0) * M_PI / 180.0;
+        p.reach_m = readDouble(s, "reach_m", source, 0.0);
+        if (!(p.reach_m >= 0.0)) throw WorldError(at(source, s) + ": reach_m must be >= 0 (0: the world has no end)");
         spec.starts.push_back(p);
       }
     }
@@ -312,6 +314,7 @@ std::string worldToYaml(const WorldSpec& spec) {
     YAML::Node n;
     n["position"] = vecNode(s.position.data(), 3);
     n["yaw_deg"] = std::round(s.yaw_rad * 180.0 / M_PI * 1e4) / 1e4;
+    if (s.reach_m > 0) n["reach_m"] = s.reach_m;
     n.SetStyle(YAML::EmitterStyle::Flow);
     root["starts"].push_back(n);
   }

@@ -46,6 +46,7 @@ struct Solid {
 struct StartPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // metres, world frame
   double yaw_rad = 0.0;                                // REP 103: counter-clockwise from +x
+  double reach_m = 0.0;  // how far a flight from here can get before the world ends (0: no end)
 };
 
 // A world as a description. Later solids paint over earlier ones.

@@ -12,8 +12,8 @@ network:
 replay:
   capacity: 10000
   prioritized: false
-  sequence_length: 1
-  burn_in: 0
+  sequence_length: 8    # trained through time as in improved.yaml
+  burn_in: 4
 exploration:
   schedule: linear
   eps_min: 0.1
@@ -21,7 +21,7 @@ exploration:
   wait_before_train: 5000
   saturation: 100000
 update:
-  batch_size: 32
+  batch_size: 4         # sequences: 4 x 8 = 32 transitions, as in improved.yaml
   gamma: 0.99
   learning_rate: 1.0e-4
   loss: mse
