@@ -9,13 +9,14 @@ name: long_corridor
 resolution_m: 0.1
 bounds: {min: [-0.2, -2.4, -0.2], max: [70.2, 22.2, 3.2]}
 # reach_m: how far a flight from the start can get before the corridor ends: the centre line to the
-# east end wall, less 1 m for the body and 1.5 m for each corner still ahead (a validation flight
-# that gets this far without crashing is a success).
+# east end wall, less 2 m there (the reward's crash distance, 0.07 x 20 m = 1.4 m, and a margin)
+# and 2.5 m for each corner still ahead (a flight cuts corners). A validation flight that gets
+# this far without crashing is a success.
 starts:
-  - {position: [9.94, -0.95, 2.2], yaw_deg: -21, reach_m: 77}  # 28.8 + 21.6 + 31.3 m of centre line
-  - {position: [3.0, -0.9, 1.5], yaw_deg: 0, reach_m: 84}      # 35.7 + 21.6 + 31.3
-  - {position: [38.7, 6.5, 1.5], yaw_deg: 90, reach_m: 43}     # 14.2 + 31.3
-  - {position: [44.0, 20.7, 1.5], yaw_deg: 0, reach_m: 25}     # 26.0
+  - {position: [9.94, -0.95, 2.2], yaw_deg: -21, reach_m: 74}  # 28.8 + 21.6 + 31.3 m of centre line
+  - {position: [3.0, -0.9, 1.5], yaw_deg: 0, reach_m: 81}      # 35.7 + 21.6 + 31.3
+  - {position: [38.7, 6.5, 1.5], yaw_deg: 90, reach_m: 41}     # 14.2 + 31.3
+  - {position: [44.0, 20.7, 1.5], yaw_deg: 0, reach_m: 24}     # 26.0
 materials:
   wall: {color: [214, 204, 178], color2: [170, 160, 140], texture: stripes, texture_scale_m: 0.5}
   floor: {color: [120, 100, 80], color2: [80, 66, 52], texture: checker, texture_scale_m: 0.6}
