@@ -78,6 +78,7 @@ add_executable(learner_node src/learner/learner_node.cpp)
 add_executable(scripted_actor src/tools/scripted_actor.cpp)
 add_executable(run_recorder src/tools/run_recorder.cpp)
 add_executable(world_tool src/tools/world_tool.cpp)
+add_executable(export_policy src/tools/export_policy.cpp)
 add_executable(bag_eval src/evaluation/bag_eval.cpp)
 add_executable(flight_report src/evaluation/flight_report.cpp)
 target_link_libraries(flight_report uav_dqn_evaluation uav_dqn_params)
@@ -96,6 +97,7 @@ foreach(node sim_node reward_node actor_node learner_node scripted_actor run_rec
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
 target_link_libraries(world_tool uav_dqn_sim)
+target_link_libraries(export_policy uav_dqn_learner)
 
 # ---- Benchmarks (print figures; not tests) ------------------------------------------------------
 add_executable(render_bench bench/render_bench.cpp)
@@ -111,7 +113,7 @@ install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool bag_eval flight_report
+install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report
   replay_node render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

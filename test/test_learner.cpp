@@ -451,8 +451,34 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   Policy wrong(small(false).network, 0);
   EXPECT_THROW(wrong.loadWeights(a.exportPolicy()), CheckpointError);
   EXPECT_THROW(wrong.loadWeights("junk"), CheckpointError);
-  // An exported policy is small enough for a ROS message.
-  EXPECT_LT(a.exportPolicy().size(), 8u << 20);
+}
+
+TEST(Export, PresetPolicySizesAndCompactBfloat16Policies) {
+  // What PolicyWeights carries every 50 updates and what a committed policy weighs (README).
+  const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/";
+  for (const char* preset : {"traditional", "improved", "tuned"}) {
+    LearnerConfig c = loadLearnerConfig(dir + preset + ".yaml");
+    c.replay.capacity = 100;
+    DqnLearner l(c);
+    const std::string full = l.exportPolicy(), compact = l.exportPolicy(true);
+    std::printf("%s policy: %.2f MB (float32), %.2f MB (bfloat16 weights)\n", preset, full.size() / 1e6,
+                compact.size() / 1e6);
+    EXPECT_LT(full.size(), 20u * 1000 * 1000) << preset;  // README: improved ~16 MB, the others ~5 MB
+    EXPECT_NEAR(static_cast<double>(compact.size()) / full.size(), 0.5, 0.05) << preset;
+    // The compact policy acts like the full one, within bfloat16's rounding of the weights.
+    Policy pf(c.network, 0), pc(c.network, 0);
+    pf.loadWeights(full);
+    pc.loadWeights(compact);
+    std::mt19937_64 rng(1);
+    std::vector<uint8_t> px(103 * 103 * 3);
+    for (auto& v : px) v = static_cast<uint8_t>(rng());
+    RecurrentState sf, sc;
+    const auto qf = pf.act(px.data(), sf, 1.0, false).q, qc = pc.act(px.data(), sc, 1.0, false).q;
+    double max_q = 0, err = 0;
+    for (size_t k = 0; k < qf.size(); ++k)
+      max_q = std::max(max_q, std::abs(double(qf[k]))), err = std::max(err, std::abs(double(qf[k] - qc[k])));
+    EXPECT_LE(err, 0.03 * max_q + 1e-3) << preset;
+  }
 }
 
 TEST(Determinism, SameSeedSamePrecisionSameWeights) {

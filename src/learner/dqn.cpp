@@ -51,9 +51,13 @@ QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string&
     throw CheckpointError(source + ": architecture mismatch: it holds a network '" + signature +
                           "', the configuration needs '" + config.signature() + "'");
   QNetwork net(config);
+  c10::IValue weights;
+  if (archive.try_read("meta/weights", weights) && weights.isString() && weights.toStringRef() == "bfloat16")
+    net->to(torch::kBFloat16);  // the archive's dtype, for loading
   torch::serialize::InputArchive sub;
   if (!archive.try_read(key, sub)) throw CheckpointError(source + ": no '" + key + "' network in it");
   net->load(sub);
+  net->restoreLayout();  // weights stored in bfloat16 (a compact policy) compute from float32 again
   return net;
 }
 
@@ -191,13 +195,23 @@ UpdateStats DqnLearner::update() {
   return s;
 }
 
-std::string DqnLearner::exportPolicy() const {
+std::string DqnLearner::exportPolicy(bool bfloat16_weights) const {
   torch::serialize::OutputArchive archive;
   archive.write("meta/format", c10::IValue(std::string(kPolicyFormat)));
   archive.write("meta/signature", c10::IValue(config_.network.signature()));
   archive.write("meta/algorithm", c10::IValue(config_.name));
+  archive.write("meta/weights", c10::IValue(std::string(bfloat16_weights ? "bfloat16" : "float32")));
   torch::serialize::OutputArchive net;
-  online_->save(net);
+  if (bfloat16_weights) {
+    // Half the bytes: every parameter rounded to bfloat16 (after loading, the network computes from
+    // float32 weights again, in its configured precision).
+    QNetwork compact(config_.network);
+    copyWeights(const_cast<QNetwork&>(online_), compact);
+    compact->to(torch::kBFloat16);
+    compact->save(net);
+  } else {
+    online_->save(net);
+  }
   archive.write("online", net);
   std::ostringstream out;
   archive.save_to(out);

@@ -60,8 +60,9 @@ class DqnLearner {
   QNetwork& online() { return online_; }
   QNetwork& target() { return target_; }
 
-  // The online network for acting alone: a LibTorch archive of its weights and its signature.
-  std::string exportPolicy() const;
+  // The online network for acting alone: a LibTorch archive of its weights and its signature;
+  // bfloat16_weights stores them rounded to bfloat16 (half the size, e.g. for git).
+  std::string exportPolicy(bool bfloat16_weights = false) const;
 
   // One file, written atomically (temporary file, fsync, rename). with_replay adds the buffer.
   void saveCheckpoint(const std::string& path, bool with_replay) const;

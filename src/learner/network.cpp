@@ -97,6 +97,14 @@ QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c), precision_(reso
   if (c.dueling) value_ = register_module("value", nn::Linear(c.fc_units, 1));
 }
 
+void QNetworkImpl::restoreLayout() {
+  torch::NoGradGuard no_grad;
+  for (auto& p : parameters())
+    if (p.scalar_type() != torch::kFloat32) p.set_data(p.to(torch::kFloat32));
+  for (auto* conv : {&conv1_, &conv2_, &conv3_})
+    (*conv)->weight.set_data((*conv)->weight.contiguous(at::MemoryFormat::ChannelsLast));
+}
+
 torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
   namespace F = torch::nn::functional;
   torch::Tensor y = F::max_pool2d(torch::relu(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast))),

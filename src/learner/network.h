@@ -49,6 +49,8 @@ class QNetworkImpl : public torch::nn::Module {
   int64_t featureSize() const { return feature_size_; }
   const NetworkConfig& config() const { return config_; }
   Precision precision() const { return precision_; }
+  // After loading weights: every parameter float32, the convolutions' weights channels-last.
+  void restoreLayout();
   // The std of the backbone's features over the frames with gradient of the last forward (NaN before).
   double lastFeatureStd() const { return last_feature_std_; }
 

@@ -1,0 +1,43 @@
+// export_policy: a training run's policy as a file of its own, for flying it elsewhere.
+//   rosrun uav_dqn export_policy RUN/checkpoint.pt OUT.pt [--float32]
+// Writes OUT.pt (the online network, weights in bfloat16 unless --float32: half the size) and
+// OUT's directory's algorithm.yaml (the run's, from beside the checkpoint), atomically.
+// evaluate.launch flies it: checkpoint:=OUT.pt.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "learner/dqn.h"
+
+namespace fs = std::filesystem;
+using namespace uav_dqn::learner;
+
+int main(int argc, char** argv) {
+  if (argc < 3 || argc > 4 || (argc == 4 && std::string(argv[3]) != "--float32")) {
+    std::fprintf(stderr, "usage: export_policy RUN/checkpoint.pt OUT.pt [--float32]\n");
+    return 2;
+  }
+  try {
+    const fs::path checkpoint = argv[1], out = fs::absolute(argv[2]);
+    const fs::path algorithm = checkpoint.parent_path() / "algorithm.yaml";
+    LearnerConfig config = loadLearnerConfig(algorithm.string());
+    DqnLearner learner(config);
+    learner.loadCheckpoint(checkpoint.string());
+    const std::string bytes = learner.exportPolicy(argc == 3);
+    fs::create_directories(out.parent_path());
+    std::ifstream in(algorithm);
+    std::stringstream yaml;
+    yaml << in.rdbuf();
+    uav_dqn::writeFileAtomically(out.string(), bytes);
+    const fs::path yaml_out = out.parent_path() / "algorithm.yaml";
+    if (fs::absolute(yaml_out) != fs::absolute(algorithm)) uav_dqn::writeFileAtomically(yaml_out.string(), yaml.str());
+    std::printf("export_policy: %s (%s, %zu bytes, %s weights) and %s\n", out.c_str(), config.network.signature().c_str(),
+                bytes.size(), argc == 3 ? "bfloat16" : "float32", yaml_out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "export_policy: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
