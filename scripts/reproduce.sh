@@ -7,10 +7,13 @@
 #   bash scripts/reproduce.sh [--iterations N] [--seeds "0 1 2"] [--worlds "long_corridor compact_living_room"]
 #                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
 #                             [--distance-cap M] [--unseen-world random:SEED|none] [--agents N] [--out DIR]
+#                             [--results DIR]
 # Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
 # was stopped continues from its last checkpoint (resume:=true; a bag left .active is reindexed).
 # So an interrupted reproduction continues where it stopped when run again with the same --out,
 # and a later call with other --seeds, --worlds or --algorithms adds them to the same report.
+# --results DIR copies what is worth committing (report, settings, commands, timings, metrics CSVs,
+# plots, flights.csv/md; no bags, no checkpoints) into DIR.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -19,6 +22,7 @@ SEEDS="0 1 2"
 WORLDS="long_corridor compact_living_room"
 ALGORITHMS="traditional improved tuned"
 UNSEEN="random:7"
+RESULTS=""
 FLIGHTS=10
 DISTANCE_CAP=100
 AGENTS=1
@@ -36,7 +40,8 @@ while [ $# -gt 0 ]; do
     --agents) AGENTS="$2"; shift 2 ;;
     --unseen-world) UNSEEN="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    --results) RESULTS="$2"; shift 2 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -170,3 +175,10 @@ done
 
 /usr/bin/python3 "$ROOT/scripts/report.py" "$OUT"
 echo "report: $OUT/report.md"
+if [ -n "$RESULTS" ]; then
+  mkdir -p "$RESULTS"
+  (cd "$OUT" && find . \( -name report.md -o -name settings.txt -o -name commands.txt -o -name timings.csv \
+      -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv -o -name flights.md \) -type f \
+      -exec cp --parents {} "$(cd "$RESULTS" && pwd)" \;)
+  echo "results: $RESULTS"
+fi

@@ -29,5 +29,6 @@ failures=$(echo "$line" | sed -E 's/.* ([0-9]+) failures.*/\1/')
 skipped=$(echo "$line" | sed -E 's/.* ([0-9]+) skipped.*/\1/')
 if [ -z "$line" ] || [ "${tests:-0}" -eq 0 ]; then echo "0 passed, 1 failed"; exit 1; fi
 failed=$((errors + failures))
+[ "${skipped:-0}" -gt 0 ] && echo "$skipped test(s) skipped (neither passed nor failed): see build/test_results"
 echo "$((tests - failed - skipped)) passed, $failed failed"
 [ "$failed" -eq 0 ]

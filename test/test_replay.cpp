@@ -184,8 +184,8 @@ TEST(Replay, SequencesNeverCrossAnEpisodesEnd) {
     for (int i = 0; i < b.n; ++i) {
       auto frame = [&](int t) { return &b.frames[(static_cast<size_t>(t) * b.n + i) * 12]; };
       int first = 0;
-      while (!b.reset[static_cast<size_t>(first) * b.n + i]) ++first;
-      ASSERT_LE(first, b.burn_in);
+      while (first <= b.burn_in && !b.reset[static_cast<size_t>(first) * b.n + i]) ++first;
+      ASSERT_LE(first, b.burn_in) << "no reset frame in the burn-in of sample " << i;
       const uint8_t* f0 = frame(first);
       int len = 0;
       for (int k = 0; k < b.length; ++k) len += b.mask[static_cast<size_t>(k) * b.n + i] > 0;

@@ -133,9 +133,11 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   // A bad action: an error, no motion, no observation; the node keeps running.
   act(99);
   EXPECT_FALSE(waitObservation(r.episode, 2, 1.0));
-  EXPECT_EQ(odom_->pose.pose.position.x, p1.x);
   act(12);
   ASSERT_TRUE(waitObservation(r.episode, 2)) << "the sim did not take a valid action after a bad one";
+  // The bad action did not move the drone: the valid one after it moved it exactly one step.
+  const auto p2 = odom_->pose.pose.position;
+  EXPECT_NEAR(std::hypot(p2.x - p1.x, p2.y - p1.y, p2.z - p1.z), 0.4, 1e-6);
 
   // Reset to a requested pose; a bad start index is refused with a message.
   uav_dqn::ResetEpisode srv;
