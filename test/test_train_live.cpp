@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <functional>
 #include <mutex>
+#include <string>
+
+#include <unistd.h>
 
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
@@ -22,6 +25,8 @@ namespace {
 TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   ros::NodeHandle nh;
   std::atomic<uint64_t> experiences{0}, updates{0}, env_steps{0};
+  std::atomic<int64_t> first_updates_after_restart{-1};
+  std::atomic<bool> restarted{false};
   std::atomic<uint32_t> policy_version{0};
   std::mutex m;
   std::vector<std::string> actor_errors;
@@ -32,6 +37,7 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   ros::Subscriber stats = nh.subscribe<uav_dqn::TrainStats>("/learner/train_stats", 10, [&](const auto& s) {
     updates = s->updates;
     env_steps = s->env_steps;
+    if (restarted && first_updates_after_restart < 0) first_updates_after_restart = static_cast<int64_t>(s->updates);
   });
   ros::Subscriber log = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [&](const auto& l) {
     if (l->name == "/uav0/actor" && l->level == rosgraph_msgs::Log::ERROR) {
@@ -55,44 +61,54 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   bad.width = bad.height = 103;
   bad.step = 206;
   bad.data.resize(206 * 103);
-  camera.publish(bad);
-  ros::WallDuration(1.2).sleep();  // the actor's error messages are throttled to one a second
-  bad.encoding = "rgb8";
-  bad.step = 309;
-  bad.data.resize(100);
-  camera.publish(bad);
-  ASSERT_TRUE(waitFor([&] {
+  auto errorSeen = [&](const char* what) {
     std::lock_guard<std::mutex> lock(m);
-    bool encoding = false, size = false;
-    for (const auto& e : actor_errors) {
-      encoding |= e.find("is not rgb8") != std::string::npos;
-      size |= e.find("fewer than step x height") != std::string::npos;
-    }
-    return encoding && size;
-  }, 10.0)) << "the actor did not report both bad images; its errors: " << [&] {
+    for (const auto& e : actor_errors)
+      if (e.find(what) != std::string::npos) return true;
+    return false;
+  };
+  auto allErrors = [&] {
     std::lock_guard<std::mutex> lock(m);
     std::string all;
     for (const auto& e : actor_errors) all += "[" + e + "] ";
     return all;
-  }();
+  };
+  // Each bad image again until its error is reported (the actor throttles its error messages).
+  int polls = 0;
+  auto publishEvery20th = [&] {
+    if (polls++ % 20 == 0) camera.publish(bad);  // 10 Hz
+  };
+  ASSERT_TRUE(waitFor([&] { return publishEvery20th(), errorSeen("is not rgb8"); }, 20.0))
+      << "no error for an image of the wrong encoding; the actor's errors: " << allErrors();
+  bad.encoding = "rgb8";
+  bad.step = 309;
+  bad.data.resize(100);
+  ASSERT_TRUE(waitFor([&] { return publishEvery20th(), errorSeen("fewer than step x height"); }, 20.0))
+      << "no error for an image with too few bytes; the actor's errors: " << allErrors();
   const uint64_t before = experiences;
   EXPECT_TRUE(waitFor([&] { return experiences > before + 20; }, 30.0)) << "the pipeline stopped after bad input";
 
   // The learner killed: the actor keeps acting (on its last policy).
+  struct KillLearnerAtExit {  // no learner outlives the test, whatever fails
+    ~KillLearnerAtExit() { std::system("rosnode kill /learner > /dev/null 2>&1"); }
+  } kill_at_exit;
   const uint64_t updates_at_kill = updates;
   ASSERT_EQ(std::system("rosnode kill /learner > /dev/null 2>&1"), 0);
-  ASSERT_TRUE(waitFor([&] { return exp.getNumPublishers() > 0; }, 1.0));
-  ros::WallDuration(1.0).sleep();
+  ASSERT_TRUE(waitFor([&] { return stats.getNumPublishers() == 0; }, 20.0)) << "the learner did not go";
   const uint64_t after_kill = experiences;
   EXPECT_TRUE(waitFor([&] { return experiences > after_kill + 50; }, 30.0)) << "the actor stopped with the learner";
 
-  // Restarted with resume: it continues from the checkpoint it wrote at shutdown.
+  // Restarted with resume: it continues from the checkpoint it wrote at shutdown, so its very first
+  // report already counts the updates before the kill (a fresh learner would start from 0).
   ros::param::set("/learner/resume", true);
-  updates = 0;
-  ASSERT_EQ(std::system("rosrun uav_dqn learner_node __name:=learner > /tmp/uav_dqn_learner_restart.log 2>&1 &"), 0);
-  EXPECT_TRUE(waitFor([&] { return updates > updates_at_kill; }, 120.0))
-      << "the resumed learner is at " << updates << " updates, it had " << updates_at_kill;
-  std::system("rosnode kill /learner > /dev/null 2>&1");
+  restarted = true;
+  const std::string log = testing::TempDir() + "uav_dqn_learner_restart_" + std::to_string(::getpid()) + ".log";
+  ASSERT_EQ(std::system(("rosrun uav_dqn learner_node __name:=learner > " + log + " 2>&1 &").c_str()), 0);
+  ASSERT_TRUE(waitFor([&] { return first_updates_after_restart >= 0; }, 120.0)) << "no report from the resumed learner";
+  EXPECT_GE(first_updates_after_restart, static_cast<int64_t>(updates_at_kill))
+      << "the resumed learner started from " << first_updates_after_restart << " updates, it had " << updates_at_kill;
+  EXPECT_TRUE(waitFor([&] { return updates > static_cast<uint64_t>(first_updates_after_restart); }, 120.0))
+      << "the resumed learner does not train";
 }
 
 }  // namespace

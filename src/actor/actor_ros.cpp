@@ -5,6 +5,7 @@
 
 #include "actor/reference_policy.h"
 #include "common/params.h"
+#include "common/wall_throttle.h"
 #include "common/process.h"
 #include "uav_dqn/Action.h"
 #include "uav_dqn/EpisodeStats.h"
@@ -126,7 +127,7 @@ std::string ActorRos::checkImage(const sensor_msgs::Image& img, int expected_wid
 void ActorRos::onImage(const sensor_msgs::Image::ConstPtr& image) {
   const std::string problem = checkImage(*image, expected_width_, expected_height_);
   if (!problem.empty()) {
-    ROS_ERROR_THROTTLE(1.0, "actor %s: skipping camera image of stamp %.3f: %s", agent_.c_str(),
+    ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: skipping camera image of stamp %.3f: %s", agent_.c_str(),
                        image->header.stamp.toSec(), problem.c_str());
     return;
   }
@@ -171,7 +172,7 @@ bool ActorRos::reset() {
   srv.request.draw = core_->episodes();
   if (!reset_.isValid()) reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   if (!reset_.call(srv) || !srv.response.success) {
-    ROS_ERROR_THROTTLE(1.0, "actor %s: reset failed: %s", agent_.c_str(),
+    ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: reset failed: %s", agent_.c_str(),
                        srv.response.message.empty() ? "the service call failed" : srv.response.message.c_str());
     reset_ = ros::ServiceClient();  // reconnect next time
     return false;
@@ -200,7 +201,7 @@ void ActorRos::onTimer() {
   // Lock-step has no clock of its own: without an observation for 1 s (and not waiting for the
   // learner), something was missed; start a new episode.
   if (!pending_image_ && (ros::WallTime::now() - last_progress_).toSec() > 1.0) {
-    ROS_WARN_THROTTLE(5.0, "actor %s: no observation for 1 s (is the sim running and its camera published?); "
+    ROS_WARN_WALL_THROTTLE(5.0, "actor %s: no observation for 1 s (is the sim running and its camera published?); "
                            "resetting", agent_.c_str());
     reset();
   }
@@ -218,7 +219,7 @@ bool ActorRos::throttled() const {
 
 void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {
   if (msg->architecture != algorithm_.network.signature()) {
-    ROS_ERROR_THROTTLE(10.0, "actor %s: ignoring policy weights of architecture '%s'; this actor runs '%s'",
+    ROS_ERROR_WALL_THROTTLE(10.0, "actor %s: ignoring policy weights of architecture '%s'; this actor runs '%s'",
                        agent_.c_str(), msg->architecture.c_str(), algorithm_.network.signature().c_str());
     return;
   }
@@ -277,7 +278,7 @@ void ActorRos::process() {
     if (kind_ == PolicyKind::kReactive) o.reference_action = referenceAction(*depth);
     d = core_->step(o);
   } catch (const std::exception& e) {
-    ROS_ERROR_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
+    ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
     reset();
     return;
   }

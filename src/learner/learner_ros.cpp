@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.h"
 #include "common/params.h"
+#include "common/wall_throttle.h"
 #include "common/run_dir.h"
 #include "common/process.h"
 #include "uav_dqn/PolicyWeights.h"
@@ -269,7 +270,7 @@ void LearnerRos::intake(int id, const Experience& msg) {
   Agent& a = *agents_[id];
   const std::string problem = checkExperience(msg, learner_->config().network);
   if (!problem.empty()) {
-    ROS_ERROR_THROTTLE(1.0, "learner: skipping experience of %s (episode %u step %u): %s", a.name.c_str(),
+    ROS_ERROR_WALL_THROTTLE(1.0, "learner: skipping experience of %s (episode %u step %u): %s", a.name.c_str(),
                        msg.episode, msg.step, problem.c_str());
     return;
   }

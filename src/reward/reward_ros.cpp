@@ -3,6 +3,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "common/params.h"
+#include "common/wall_throttle.h"
 #include "uav_dqn/StepReward.h"
 
 namespace uav_dqn {
@@ -45,7 +46,7 @@ std::string RewardRos::checkImage(const sensor_msgs::Image& image, const reward:
 void RewardRos::onStep(const sensor_msgs::Image::ConstPtr& depth, const StepInfo::ConstPtr& info) {
   const std::string problem = checkImage(*depth, reward_->config());
   if (!problem.empty()) {
-    ROS_ERROR_THROTTLE(1.0, "reward: skipping depth image of episode %u step %u: %s", info->episode, info->step,
+    ROS_ERROR_WALL_THROTTLE(1.0, "reward: skipping depth image of episode %u step %u: %s", info->episode, info->step,
                        problem.c_str());
     return;
   }

@@ -10,6 +10,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "common/params.h"
+#include "common/wall_throttle.h"
 #include "uav_dqn/StepInfo.h"
 
 namespace uav_dqn {
@@ -205,12 +206,12 @@ void SimRos::publishMarkers() {
 void SimRos::onAction(const Action::ConstPtr& msg) {
   const sim::DroneState& s = sim_->state();
   if (s.episode == 0) {
-    ROS_ERROR_THROTTLE(1.0, "sim: action received before the first reset; call %s first",
+    ROS_ERROR_WALL_THROTTLE(1.0, "sim: action received before the first reset; call %s first",
                        reset_srv_.getService().c_str());
     return;
   }
   if (msg->episode != s.episode || msg->step != s.step) {
-    ROS_WARN_THROTTLE(1.0, "sim: ignoring a stale action for episode %u step %u (now at episode %u step %u)",
+    ROS_WARN_WALL_THROTTLE(1.0, "sim: ignoring a stale action for episode %u step %u (now at episode %u step %u)",
                       msg->episode, msg->step, s.episode, s.step);
     return;
   }
