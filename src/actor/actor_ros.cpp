@@ -25,13 +25,11 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   limits_.distance_cap_m = p.number("distance_cap_m", 0.0, 0.0, 1e7);
   const std::string kind = p.text("policy", "network");
   if (kind == "random") kind_ = PolicyKind::kRandom;
-  else if (kind == "reactive") kind_ = PolicyKind::kReactive;
+  else if (kind == "reactive") kind_ = PolicyKind::kReference;  // the reactive rule on the depth image
   else if (kind != "network")
     throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
   actor::ActorConfig core;
-  core.kind = kind_ == PolicyKind::kNetwork  ? actor::PolicyKind::kNetwork
-              : kind_ == PolicyKind::kRandom ? actor::PolicyKind::kRandom
-                                             : actor::PolicyKind::kReference;
+  core.kind = kind_;
   // A reference policy is a fixed rule: greedy, no exploration schedule, no learner.
   greedy_ = kind_ != PolicyKind::kNetwork || p.flag("greedy", false);
   publish_experience_ = p.flag("publish_experience", !greedy_);
@@ -57,16 +55,20 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (kind_ != PolicyKind::kNetwork) {
     if (!checkpoint.empty())
       throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
-    const Params sim(ros::NodeHandle(nh, "sim"));
-    climb_deg_ = sim.numbers("actions/climb_angles_deg", {});
-    yaw_deg_ = sim.numbers("actions/yaw_angles_deg", {});
-    if (climb_deg_.size() * yaw_deg_.size() != static_cast<size_t>(algorithm_.network.num_actions))
-      throw ParamError("the sim's action grid (" + sim.fullName("actions/climb_angles_deg") + " x " +
-                       sim.fullName("actions/yaw_angles_deg") + ": " + std::to_string(climb_deg_.size()) + " x " +
-                       std::to_string(yaw_deg_.size()) + ") does not give the algorithm's " +
-                       std::to_string(algorithm_.network.num_actions) + " actions");
     reactive_max_depth_m_ = static_cast<float>(p.number("reactive_max_depth_m", 10.0, 0.1, 1000.0));
   }
+  // The sim's action grid must give the network's (or the reference rule's) actions. A reference
+  // policy needs the grid; a network checks it where a sim publishes one (a real drone has none).
+  const Params sim(ros::NodeHandle(nh, "sim"));
+  climb_deg_ = sim.numbers("actions/climb_angles_deg", {});
+  yaw_deg_ = sim.numbers("actions/yaw_angles_deg", {});
+  const bool grid_known = !climb_deg_.empty() || !yaw_deg_.empty();
+  if ((kind_ != PolicyKind::kNetwork || grid_known) &&
+      climb_deg_.size() * yaw_deg_.size() != static_cast<size_t>(algorithm_.network.num_actions))
+    throw ParamError("the sim's action grid (" + sim.fullName("actions/climb_angles_deg") + " x " +
+                     sim.fullName("actions/yaw_angles_deg") + ": " + std::to_string(climb_deg_.size()) + " x " +
+                     std::to_string(yaw_deg_.size()) + ") does not give the algorithm's " +
+                     std::to_string(algorithm_.network.num_actions) + " actions");
   learner::tuneProcess(1);
 
   core.greedy = greedy_;
@@ -94,7 +96,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   image_sub_.registerCallback(&ActorRos::onImage, this);
   reward_sub_.subscribe(nh_, "reward", 5, hints);
   odom_sub_.subscribe(nh_, "odom", 5, hints);
-  if (kind_ == PolicyKind::kReactive) {
+  if (kind_ == PolicyKind::kReference) {
     depth_sub_.subscribe(nh_, "camera/depth/image_raw", 5, hints);
     sync_depth_ = std::make_unique<SyncDepth>(valid_images_, reward_sub_, odom_sub_, depth_sub_, 10);
     sync_depth_->registerCallback(&ActorRos::onStep, this);
@@ -122,6 +124,29 @@ std::string ActorRos::checkImage(const sensor_msgs::Image& img, int expected_wid
   if (img.step < img.width * 3 || img.data.size() < static_cast<size_t>(img.step) * img.height)
     return "data holds " + std::to_string(img.data.size()) + " bytes, fewer than step x height";
   return {};
+}
+
+Experience ActorRos::experienceOf(const actor::Decision& d, const StepReward& r, const sensor_msgs::Image& image,
+                                  const std::string& agent, int input_size, uint32_t policy_version) {
+  Experience exp;
+  exp.header = r.header;
+  exp.agent = agent;
+  exp.episode = r.episode;
+  exp.step = r.step;
+  exp.observation.header = image.header;
+  exp.observation.encoding = sensor_msgs::image_encodings::RGB8;
+  exp.observation.width = exp.observation.height = input_size;
+  exp.observation.step = input_size * 3;
+  exp.observation.data = *d.frame;
+  exp.reward = d.reward;
+  exp.terminal = d.terminal;
+  exp.truncated = d.truncated;
+  exp.policy_version = policy_version;
+  exp.recurrent_h = d.h;
+  exp.recurrent_c = d.c;
+  exp.greedy_probability = static_cast<float>(d.greedy_probability);
+  exp.action = d.kind == actor::Decision::Kind::kAct ? static_cast<uint16_t>(d.action) : Experience::NO_ACTION;
+  return exp;
 }
 
 void ActorRos::onImage(const sensor_msgs::Image::ConstPtr& image) {
@@ -275,7 +300,7 @@ void ActorRos::process() {
   o.wall_time_s = ros::WallTime::now().toSec();
   actor::Decision d;
   try {
-    if (kind_ == PolicyKind::kReactive) o.reference_action = referenceAction(*depth);
+    if (kind_ == PolicyKind::kReference) o.reference_action = referenceAction(*depth);
     d = core_->step(o);
   } catch (const std::exception& e) {
     ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
@@ -285,30 +310,10 @@ void ActorRos::process() {
   if (d.kind == actor::Decision::Kind::kIgnore) return;
 
   Experience exp;
-  if (d.has_experience) {
-    exp.header = r->header;
-    exp.agent = agent_;
-    exp.episode = r->episode;
-    exp.step = r->step;
-    exp.observation.header = image->header;
-    exp.observation.encoding = sensor_msgs::image_encodings::RGB8;
-    exp.observation.width = exp.observation.height = algorithm_.network.input_size;
-    exp.observation.step = algorithm_.network.input_size * 3;
-    exp.observation.data = *d.frame;
-    exp.reward = d.reward;
-    exp.terminal = d.terminal;
-    exp.truncated = d.truncated;
-    exp.policy_version = policy_version_;
-    exp.recurrent_h = d.h;
-    exp.recurrent_c = d.c;
-    exp.greedy_probability = static_cast<float>(d.greedy_probability);
-  }
+  if (d.has_experience) exp = experienceOf(d, *r, *image, agent_, algorithm_.network.input_size, policy_version_);
 
   if (d.kind == actor::Decision::Kind::kEnd) {
-    if (d.has_experience) {
-      exp.action = Experience::NO_ACTION;
-      experience_pub_.publish(exp);
-    }
+    if (d.has_experience) experience_pub_.publish(exp);
     EpisodeStats s;
     s.header = r->header;
     s.agent = agent_;
@@ -342,13 +347,12 @@ void ActorRos::process() {
   a.episode = r->episode;
   a.step = r->step;
   a.index = static_cast<uint16_t>(d.action);
-  a.source = kind_ == PolicyKind::kReactive ? Action::SOURCE_SCRIPTED
+  a.source = kind_ == PolicyKind::kReference ? Action::SOURCE_SCRIPTED
              : d.greedy                     ? Action::SOURCE_GREEDY
                                             : Action::SOURCE_RANDOM;
   a.q_value = d.q_value;
   action_pub_.publish(a);
   if (d.has_experience) {
-    exp.action = a.index;
     exp.action_source = a.source;
     experience_pub_.publish(exp);
   }

@@ -21,6 +21,7 @@
 
 #include "actor/actor_core.h"
 #include "learner/dqn.h"
+#include "uav_dqn/Experience.h"
 #include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/StepReward.h"
 #include "uav_dqn/TrainStats.h"
@@ -32,11 +33,15 @@ class ActorRos {
   ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh);  // throws ParamError / ConfigError / CheckpointError
   bool start();                                       // waits for the sim's reset service, starts episode 1
 
+  // The Experience message of a decision (kAct or kEnd with has_experience) for this step.
+  static Experience experienceOf(const actor::Decision& d, const StepReward& r, const sensor_msgs::Image& image,
+                                 const std::string& agent, int input_size, uint32_t policy_version);
+
   // What is wrong with an image for the policy, or an empty string.
   static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
 
  private:
-  enum class PolicyKind { kNetwork, kRandom, kReactive };
+  using PolicyKind = actor::PolicyKind;  // kReference: the reactive rule
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry>;
   using SyncDepth =
       message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry, sensor_msgs::Image>;

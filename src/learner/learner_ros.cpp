@@ -60,6 +60,20 @@ std::string LearnerRos::checkExperience(const Experience& e, const learner::Netw
   return {};
 }
 
+learner::ObservationRecord LearnerRos::recordOf(int agent, const Experience& msg) {
+  learner::ObservationRecord o;
+  o.agent = agent;
+  o.episode = msg.episode;
+  o.step = msg.step;
+  o.pixels = msg.observation.data.data();
+  o.reward = msg.reward;
+  o.terminal = msg.terminal;
+  o.truncated = msg.truncated;
+  o.action = msg.action == Experience::NO_ACTION ? -1 : msg.action;
+  if (!msg.recurrent_h.empty()) o.h = msg.recurrent_h.data(), o.c = msg.recurrent_c.data();
+  return o;
+}
+
 LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   const Params p(pnh);
   learner::LearnerConfig cfg = learner::loadLearnerConfig(
@@ -276,16 +290,7 @@ void LearnerRos::intake(int id, const Experience& msg) {
   }
   if (a.seen && msg.episode == a.last_episode && msg.step != a.last_step + 1) ++a.gaps;
   a.seen = true, a.last_episode = msg.episode, a.last_step = msg.step;
-  learner::ObservationRecord o;
-  o.agent = id;
-  o.episode = msg.episode;
-  o.step = msg.step;
-  o.pixels = msg.observation.data.data();
-  o.reward = msg.reward;
-  o.terminal = msg.terminal;
-  o.truncated = msg.truncated;
-  o.action = msg.action == Experience::NO_ACTION ? -1 : msg.action;
-  if (!msg.recurrent_h.empty()) o.h = msg.recurrent_h.data(), o.c = msg.recurrent_c.data();
+  const learner::ObservationRecord o = recordOf(id, msg);
   learner_->observe(o);
 }
 

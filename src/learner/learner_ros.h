@@ -33,6 +33,8 @@ class LearnerRos {
 
   // What is wrong with an Experience for this learner, or an empty string.
   static std::string checkExperience(const Experience& e, const learner::NetworkConfig& net);
+  // An Experience as the replay's observation of agent `agent` (its pointers point into msg).
+  static learner::ObservationRecord recordOf(int agent, const Experience& msg);
 
  private:
   struct Agent {

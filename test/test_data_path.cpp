@@ -1,0 +1,156 @@
+// The path that turns flights into training data, end to end on the cores and the message
+// conversions (no master): scripted episodes with known rewards, a crash, a collision and a
+// timeout go through the actor's core (ActorCore), the Experience message the actor node publishes
+// (ActorRos::experienceOf), the learner node's intake conversion (LearnerRos::recordOf) and the
+// learner's replay; what the replay samples must be exactly what happened.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "actor/actor_core.h"
+#include "actor/actor_ros.h"
+#include "learner/learner_ros.h"
+
+using namespace uav_dqn;
+
+namespace {
+
+constexpr int kInput = 64, kCamera = 128;
+
+// A camera image of one colour that names (agent, episode, step): the frame's first pixel after
+// the resize must carry the same colour.
+std::vector<uint8_t> cameraImage(int agent, uint32_t episode, uint32_t step) {
+  std::vector<uint8_t> px(static_cast<size_t>(kCamera) * kCamera * 3);
+  for (size_t i = 0; i < px.size(); i += 3)
+    px[i] = static_cast<uint8_t>(40 * agent + 1), px[i + 1] = static_cast<uint8_t>(episode), px[i + 2] = static_cast<uint8_t>(step);
+  return px;
+}
+
+struct Step {
+  float reward;       // earned by the previous action, arriving with this observation
+  bool crash, collision;
+};
+
+struct Truth {
+  float reward_into_next = 0;  // the reward stored with the next frame
+  bool terminal = false;       // the next frame ends the episode by a crash or collision
+  bool has_next = false;
+  std::vector<float> h;        // the LSTM state before this frame
+};
+
+learner::LearnerConfig config() {
+  learner::LearnerConfig c;
+  c.network.input_size = kInput, c.network.num_actions = 25, c.network.lstm_units = 16, c.network.fc_units = 32;
+  c.network.feature_noise_std = 0;
+  c.replay.capacity = 200, c.replay.prioritized = false, c.replay.stored_state = true;
+  c.replay.sequence_length = 1, c.replay.burn_in = 0;
+  c.update.batch_size = 8;
+  c.exploration.wait_before_train = 0, c.exploration.saturation = 10;
+  return c;
+}
+
+}  // namespace
+
+TEST(DataPath, ActorCoreToReplayKeepsRewardsFlagsAndStates) {
+  const learner::LearnerConfig cfg = config();
+  learner::DqnLearner learner(cfg);
+  std::map<std::tuple<int, uint32_t, uint32_t>, Truth> truth;  // (agent, episode, step)
+  // Two agents, each: episode 1 crashes at step 3, episode 2 collides at step 1, episode 3 times
+  // out at step 4 (max_steps 4: truncated, bootstrapped), episode 4 reaches the distance cap.
+  const std::vector<std::vector<Step>> episodes = {
+      {{0, false, false}, {0.5f, false, false}, {0.25f, false, false}, {-1.0f, true, false}},
+      {{0, false, false}, {0.75f, false, true}},
+      {{0, false, false}, {0.1f, false, false}, {0.2f, false, false}, {0.3f, false, false}, {0.4f, false, false}},
+      {{0, false, false}, {0.6f, false, false}, {0.7f, false, false}}};
+  for (int agent = 0; agent < 2; ++agent) {
+    actor::ActorConfig ac;
+    ac.limits.max_steps = 4;
+    ac.seed = static_cast<uint64_t>(agent);
+    actor::ActorCore core(cfg, ac);
+    for (uint32_t e = 0; e < episodes.size(); ++e) {
+      const uint32_t episode = e + 1;
+      core.limits().distance_cap_m = episode == 4 ? 0.75 : 0.0;  // two steps of 0.4 m reach it
+      core.startEpisode();
+      for (uint32_t t = 0; t < episodes[e].size(); ++t) {
+        const std::vector<uint8_t> px = cameraImage(agent, episode, t);
+        actor::Observation o;
+        o.episode = episode, o.step = t, o.rgb = px.data(), o.rgb_bytes = px.size();
+        o.width = o.height = kCamera, o.row_bytes = kCamera * 3;
+        o.reward = episodes[e][t].reward, o.crash = episodes[e][t].crash, o.collision = episodes[e][t].collision;
+        o.position = Eigen::Vector3d(0.4 * t, 0, 1);
+        Truth& now = truth[{agent, episode, t}];
+        if (core.state().defined()) {
+          const torch::Tensor h = core.state().h.flatten().contiguous();
+          now.h.assign(h.data_ptr<float>(), h.data_ptr<float>() + h.numel());
+        } else {
+          now.h.assign(cfg.network.lstm_units, 0.0f);  // zero at an episode's start
+        }
+        const actor::Decision d = core.step(o);
+        ASSERT_NE(d.kind, actor::Decision::Kind::kIgnore);
+        ASSERT_TRUE(d.has_experience);
+        if (t > 0) {
+          Truth& before = truth[{agent, episode, t - 1}];
+          before.has_next = true, before.reward_into_next = episodes[e][t].reward;
+          before.terminal = episodes[e][t].crash || episodes[e][t].collision;
+        }
+        // Where the episode ends, as scripted.
+        const bool last = t + 1 == episodes[e].size();
+        ASSERT_EQ(d.kind == actor::Decision::Kind::kEnd, last) << "episode " << episode << " step " << t;
+        if (last) {
+          const actor::EndReason expected = e == 0   ? actor::EndReason::kCrash
+                                            : e == 1 ? actor::EndReason::kCollision
+                                            : e == 2 ? actor::EndReason::kTimeout
+                                                     : actor::EndReason::kDistance;
+          EXPECT_EQ(d.end, expected) << "episode " << episode;
+          EXPECT_EQ(d.terminal, e <= 1) << "episode " << episode;
+          EXPECT_EQ(d.truncated, e >= 2) << "episode " << episode;
+        }
+        // Through the messages, as the nodes do.
+        StepReward r;
+        r.episode = episode, r.step = t;
+        sensor_msgs::Image image;
+        const Experience msg = ActorRos::experienceOf(d, r, image, "uav" + std::to_string(agent), kInput, 0);
+        EXPECT_EQ(msg.action == Experience::NO_ACTION, last);
+        EXPECT_EQ(msg.recurrent_h, now.h) << "the state sent with a frame is the state before it";
+        EXPECT_TRUE(LearnerRos::checkExperience(msg, cfg.network).empty()) << LearnerRos::checkExperience(msg, cfg.network);
+        learner.observe(LearnerRos::recordOf(agent, msg));
+      }
+    }
+  }
+
+  // Every sampled transition is what happened: its reward, its terminal flag, its start state.
+  std::mt19937_64 rng(3);
+  std::set<std::tuple<int, uint32_t, uint32_t>> seen;
+  std::set<int> agents;
+  const size_t frame_bytes = static_cast<size_t>(kInput) * kInput * 3;
+  for (int draw = 0; draw < 200; ++draw) {
+    const learner::SequenceBatch b = learner.replay().sample(8, 1.0, rng);
+    for (int i = 0; i < b.n; ++i) {
+      const uint8_t* f = &b.frames[static_cast<size_t>(i) * frame_bytes];  // frame 0: the start
+      const uint8_t* g = &b.frames[(static_cast<size_t>(b.n) + i) * frame_bytes];  // frame 1: the next
+      const int agent = (f[0] - 1) / 40;
+      const std::tuple<int, uint32_t, uint32_t> key{agent, f[1], f[2]};
+      ASSERT_TRUE(truth.count(key)) << "a frame that was never observed";
+      const Truth& t = truth.at(key);
+      ASSERT_TRUE(t.has_next) << "an episode's last frame was sampled as a start";
+      EXPECT_EQ(g[1], f[1]) << "a transition crosses episodes";
+      EXPECT_EQ(g[2], f[2] + 1) << "the next frame is not the next step";
+      // The resize keeps the colour exactly (a plain image), on every pixel.
+      for (size_t k = 0; k < frame_bytes; k += 997) EXPECT_EQ(f[k], f[k % 3]);
+      EXPECT_FLOAT_EQ(b.rewards[i], t.reward_into_next);
+      EXPECT_EQ(b.terminals[i] > 0, t.terminal);
+      EXPECT_EQ(b.mask[i], 1.0f);
+      const std::vector<float> h0(b.h0.begin() + i * b.state_size, b.h0.begin() + (i + 1) * b.state_size);
+      EXPECT_EQ(h0, t.h) << "the update starts from another state than the one stored";
+      seen.insert(key);
+      agents.insert(agent);
+    }
+  }
+  // All 2 x (3 + 1 + 4 + 2) transitions were sampled; the replay holds both agents'.
+  EXPECT_EQ(seen.size(), 20u);
+  EXPECT_EQ(agents, (std::set<int>{0, 1}));
+  // And they train: an update runs on them.
+  EXPECT_TRUE(std::isfinite(learner.update().loss));
+}
