@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
     std::string name, file;
     int seq, burn_in;  // -1: as in the preset
     std::string backbone;
+    int batch = -1;    // -1: as in the preset
   };
   struct Measured {
     double ups, act_ms, gflops;
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
     if (k.seq > 0) c.replay.sequence_length = k.seq;
     if (k.burn_in >= 0) c.replay.burn_in = k.burn_in;
     if (!k.backbone.empty()) c.network.backbone = k.backbone;
+    if (k.batch > 0) c.update.batch_size = k.batch;
     c.network.precision = precision;
     c.replay.capacity = 2000;
     c.torch_threads = threads;
@@ -142,14 +144,14 @@ int main(int argc, char** argv) {
 
   std::map<std::string, double> baseline;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, "same5"},
-                        Case{"improved_L1", "improved", 1, 0, "same5"}}) {
+                        Case{"improved_L1", "improved", 1, 0, "same5", 32}}) {
     const Measured m = measure(k, "float32");
     baseline[k.name] = m.ups;
     std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms\n",
                 k.name.c_str(), m.ups, m.act_ms);
   }
   double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9;
-  for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, ""},
+  for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
                         Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
     const Measured f = measure(k, "float32");
     const Measured b = bf16 ? measure(k, "bfloat16") : Measured{0, 0, 0};

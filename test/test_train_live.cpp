@@ -102,8 +102,8 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   // report already counts the updates before the kill (a fresh learner would start from 0).
   ros::param::set("/learner/resume", true);
   restarted = true;
-  const std::string log = testing::TempDir() + "uav_dqn_learner_restart_" + std::to_string(::getpid()) + ".log";
-  ASSERT_EQ(std::system(("rosrun uav_dqn learner_node __name:=learner > " + log + " 2>&1 &").c_str()), 0);
+  const std::string restart_log = testing::TempDir() + "uav_dqn_learner_restart_" + std::to_string(::getpid()) + ".log";
+  ASSERT_EQ(std::system(("rosrun uav_dqn learner_node __name:=learner > " + restart_log + " 2>&1 &").c_str()), 0);
   ASSERT_TRUE(waitFor([&] { return first_updates_after_restart >= 0; }, 120.0)) << "no report from the resumed learner";
   EXPECT_GE(first_updates_after_restart, static_cast<int64_t>(updates_at_kill))
       << "the resumed learner started from " << first_updates_after_restart << " updates, it had " << updates_at_kill;
