@@ -150,37 +150,54 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
   if (!config_.recurrent) return head(f_any.flatten(0, 1)).view({T, N, -1});
   const torch::Tensor f = f_any.to(torch::kFloat32);
 
-  // The LSTM runs in float32 whatever the precision (in bfloat16 it fails the memory task of
-  // test_learner); its state stays float32 between calls (it is stored in the replay as float32).
-  auto lstm = [this](const torch::Tensor& in, const torch::Tensor& h, const torch::Tensor& c) {
-    const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
-    return lstm_(in, std::make_tuple(h, c));
-  };
+  // The LSTM's recurrence runs in float32 whatever the precision (in bfloat16 it fails the memory
+  // task of test_learner); its state stays float32 between calls (it is stored in the replay as
+  // float32).
   const int64_t U = config_.lstm_units;
   const auto zeros = torch::zeros({1, N, U}, f.options().dtype(torch::kFloat32));
   torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
-  auto f32 = [](const torch::Tensor& t) { return t.to(torch::kFloat32); };
-  if (!reset.defined() && all_grad) {
-    auto [y, hc] = lstm(f, h, c);  // one fused unroll
-    state = {f32(std::get<0>(hc)), f32(std::get<1>(hc))};
+  if (!reset.defined() && all_grad) {  // acting: one fused unroll of LibTorch's LSTM
+    const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
+    auto [y, hc] = lstm_(f, std::make_tuple(h, c));
+    state = {std::get<0>(hc), std::get<1>(hc)};
     return head(y.flatten(0, 1)).view({T, N, -1});
   }
+  // Training: the input projection of every frame in one matmul (with gradient only for the frames
+  // that have it), then the recurrence step by step, all in float32 (a bfloat16 projection fails
+  // the memory task too). The same weights and gate order (i, f, g, o) as LibTorch's LSTM, which
+  // the fused path above runs.
+  const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
+  const auto& params = lstm_->named_parameters();
+  const torch::Tensor &w_ih = params["weight_ih_l0"], &w_hh = params["weight_hh_l0"];
+  const torch::Tensor &b_ih = params["bias_ih_l0"], &b_hh = params["bias_hh_l0"];
+  std::vector<torch::Tensor> projected;
+  auto project = [&](int64_t t0, int64_t t1, bool grad) {
+    if (t1 <= t0) return;
+    torch::AutoGradMode mode(grad && torch::GradMode::is_enabled());
+    projected.push_back(torch::linear(f.slice(0, t0, t1), w_ih, b_ih));
+  };
+  project(0, grad_from, false);
+  project(grad_from, grad_until, true);
+  project(grad_until, T, false);
+  const torch::Tensor xp = projected.size() == 1 ? projected[0] : torch::cat(projected, 0);  // [T, N, 4U]
   const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
+  h = h[0], c = c[0];  // [N, U]
   std::vector<torch::Tensor> out;
   for (int64_t t = 0; t < T; ++t) {
     if (reset.defined()) {
-      const torch::Tensor r = reset[t].view({1, N, 1});
-      h = torch::where(r, h0, h);
-      c = torch::where(r, c0, c);
+      const torch::Tensor r = reset[t].view({N, 1});
+      h = torch::where(r, h0[0], h);
+      c = torch::where(r, c0[0], c);
     }
     if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
     torch::AutoGradMode mode(t >= grad_from && t < grad_until && torch::GradMode::is_enabled());
-    auto [y, hc] = lstm(f[t].unsqueeze(0), h, c);
-    h = f32(std::get<0>(hc)), c = f32(std::get<1>(hc));
-    out.push_back(y);
+    const std::vector<torch::Tensor> g = (xp[t] + torch::linear(h, w_hh, b_hh)).chunk(4, 1);
+    c = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
+    h = torch::sigmoid(g[3]) * torch::tanh(c);
+    out.push_back(h);
   }
-  state = {h, c};
-  return head(torch::cat(out, 0).flatten(0, 1)).view({T, N, -1});
+  state = {h.unsqueeze(0), c.unsqueeze(0)};
+  return head(torch::stack(out, 0).flatten(0, 1)).view({T, N, -1});
 }
 
 torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
