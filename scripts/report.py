@@ -171,7 +171,8 @@ def verdict_lines(lines, found, goal):
         ok, n = f.success()
         v = verdict(d, rd, f.seeds(), True)
         text = (f"- {name}: {d[0]:.2f} m against the reactive policy's {rd[0]:.2f} m "
-                f"({(d[0] / rd[0] - 1) * 100:+.0f} %), success {ok}/{n} against {rok}/{rn}: **{v}** the reactive policy.")
+                f"({(d[0] / rd[0] - 1) * 100:+.0f} %), success {ok}/{n} against {rok}/{rn}; against the reactive "
+                f"policy: **{v}**.")
         if goal:
             met = v == "beats" and d[0] >= 1.25 * rd[0] and ok / n > rok / rn
             text += " Goal (+25 %, intervals apart, higher success rate): " + ("met." if met else "not met.")
@@ -224,8 +225,8 @@ def main(out):
                               for k in ("r_ave", "d_ave_m", "r_max", "d_max_m", "greedy_probability")}
         if algos:
             base = algos[0]
-            lines += ["| metric | " + " | ".join(algos) + " | " + " | ".join(f"{a} vs {base}" for a in algos[1:]) + " |",
-                      "|---" * (2 * len(algos)) + "|"]
+            columns = algos + [f"{a} vs {base}" for a in algos[1:]]
+            lines += ["| metric | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]
             for key, name in (("r_ave", "R_ave"), ("d_ave_m", "D_ave (m)"), ("r_max", "R_max"), ("d_max_m", "D_max (m)"),
                               ("greedy_probability", "greedy probability")):
                 cells = [fmt(per_algo[a][key]) for a in algos]

@@ -215,15 +215,15 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(report.find("| reactive (reference) | - | 6.00 ± 0.00 (n=2) | 0/2 (0 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| improved | 3 | 8.00 ± 0.00 (n=3) | 3/6 (50 %) | 8.00 ± 0.00 (n=6) |"), std::string::npos)
       << report;
-  EXPECT_NE(report.find("- traditional: 4.00 m against the reactive policy's 6.00 m (-33 %), success 0/6 against 0/2: "
-                        "**does not beat (it flies less far, intervals apart)**"),
+  EXPECT_NE(report.find("- traditional: 4.00 m against the reactive policy's 6.00 m (-33 %), success 0/6 against 0/2; "
+                        "against the reactive policy: **does not beat (it flies less far, intervals apart)**."),
             std::string::npos) << report;
-  EXPECT_NE(report.find("- improved: 8.00 m against the reactive policy's 6.00 m (+33 %), success 3/6 against 0/2: "
-                        "**beats** the reactive policy. Goal (+25 %, intervals apart, higher success rate): met."),
+  EXPECT_NE(report.find("- improved: 8.00 m against the reactive policy's 6.00 m (+33 %), success 3/6 against 0/2; "
+                        "against the reactive policy: **beats**. Goal (+25 %, intervals apart, higher success rate): met."),
             std::string::npos) << report;
   // One seed: no verdict, however far it flies.
-  EXPECT_NE(report.find("- tuned: 12.00 m against the reactive policy's 6.00 m (+100 %), success 0/2 against 0/2: "
-                        "**undecided (one seed: no interval across seeds)**"),
+  EXPECT_NE(report.find("- tuned: 12.00 m against the reactive policy's 6.00 m (+100 %), success 0/2 against 0/2; "
+                        "against the reactive policy: **undecided (one seed: no interval across seeds)**."),
             std::string::npos) << report;
   EXPECT_NE(report.find("- improved - traditional flight distance: +4.00 ± 0.00 m"), std::string::npos) << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
