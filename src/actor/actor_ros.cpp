@@ -44,7 +44,6 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // Validation: episode i (counting the episodes this actor finished) starts at the sim's draw i,
   // so that flight i starts at the same pose for every policy, whatever resets came before.
   drawn_starts_ = p.flag("drawn_starts", false);
-  distance_cap_m_ = limits_.distance_cap_m;
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
@@ -203,9 +202,9 @@ bool ActorRos::reset() {
     return false;
   }
   // A flight ends as a success at the distance cap, or where the world ends for this start.
-  core_->limits().distance_cap_m = distance_cap_m_;
-  if (distance_cap_m_ > 0 && srv.response.reach_m > 0)
-    core_->limits().distance_cap_m = std::min(distance_cap_m_, srv.response.reach_m);
+  // limits_ keeps the configured cap; the core's limits are this episode's.
+  const double cap = limits_.distance_cap_m;
+  core_->limits().distance_cap_m = cap > 0 && srv.response.reach_m > 0 ? std::min(cap, srv.response.reach_m) : cap;
   core_->startEpisode();  // the LSTM starts every episode from zeros, at the next step-0 observation
   return true;
 }
