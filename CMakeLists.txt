@@ -34,7 +34,7 @@ include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_
 
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
-  src/sim/world.cpp src/sim/voxel_mesh.cpp src/sim/renderer.cpp src/sim/collision.cpp
+  src/sim/world.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
   src/sim/action_model.cpp src/sim/simulator.cpp)
 target_link_libraries(uav_dqn_sim ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
 
@@ -96,7 +96,7 @@ foreach(node sim_node reward_node actor_node learner_node scripted_actor run_rec
   target_link_libraries(${node} ${catkin_LIBRARIES})
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
-target_link_libraries(world_tool uav_dqn_sim)
+target_link_libraries(world_tool uav_dqn_sim ${OpenCV_LIBRARIES})
 target_link_libraries(export_policy uav_dqn_learner)
 
 # ---- Benchmarks (print figures; not tests) ------------------------------------------------------

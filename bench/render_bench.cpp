@@ -1,5 +1,6 @@
 // Render benchmark: frames per second of the project's renderer and of OctoMap's castRay over the
-// same poses in each embedded world, at 103x103 and 320x180, on one core.
+// same poses in each embedded world, at 103x103 and 320x180 (and 320x180 with 2x2 supersampled RGB),
+// on one core.
 // Usage: rosrun uav_dqn render_bench [worlds_dir]
 #include <chrono>
 #include <cmath>
@@ -69,7 +70,7 @@ double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Iso
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
-  double fps103_sum = 0, fps320_sum = 0, cast_sum = 0;
+  double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0;
   int worlds = 0;
   for (const std::string name : {"long_corridor", "compact_living_room"}) {
     SimConfig cfg;
@@ -81,14 +82,19 @@ int main(int argc, char** argv) {
     pedra.width = 320, pedra.height = 180;
     const double f103 = rendererFps(renderer, ps, small, 2.0);
     const double f320 = rendererFps(renderer, ps, pedra, 2.0);
+    CameraModel pedra_ss = pedra;
+    pedra_ss.supersample = 2;
+    const double f320ss = rendererFps(renderer, ps, pedra_ss, 2.0);
     const double c103 = castRayFps(*sim.world().tree, ps, small, 60);
-    std::printf("%-20s rects=%zu renderer: %8.0f fps at 103x103, %7.0f fps at 320x180; castRay: %6.1f fps at "
-                "103x103; ratio %.0fx\n",
-                name.c_str(), sim.mesh().rects.size(), f103, f320, c103, f103 / c103);
-    fps103_sum += f103, fps320_sum += f320, cast_sum += c103;
+    std::printf("%-20s rects=%zu renderer: %8.0f fps at 103x103, %7.0f fps at 320x180, %7.0f with 2x2 supersampling; "
+                "castRay: %6.1f fps at 103x103; ratio %.0fx\n",
+                name.c_str(), sim.mesh().rects.size(), f103, f320, f320ss, c103, f103 / c103);
+    fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103;
     ++worlds;
   }
-  std::printf("render_bench: fps_103=%.0f fps_320=%.0f castray_fps_103=%.1f ratio=%.1f\n", fps103_sum / worlds,
-              fps320_sum / worlds, cast_sum / worlds, fps103_sum / cast_sum);
+  std::printf("render_bench: fps_103=%.0f fps_320=%.0f fps_320_ss2=%.0f supersample_cost=%.2fx castray_fps_103=%.1f "
+              "ratio=%.1f\n",
+              fps103_sum / worlds, fps320_sum / worlds, fps320ss_sum / worlds, fps320_sum / fps320ss_sum,
+              cast_sum / worlds, fps103_sum / cast_sum);
   return 0;
 }

@@ -6,3 +6,16 @@ actions:
 body_radius_m: 0.2          # collision sphere of the drone
 step_duration_s: 0.1        # sim time per lock-step
 camera_offset_m: [0.1, 0.0, 0.0]   # camera_link in base_link
+# How the room is lit and how the camera exposes it (src/sim/appearance.h). No term depends on the
+# distance to the camera or the viewing angle: "dark = far" is not something a real room teaches.
+appearance:
+  light_azimuth_deg: 35.0     # key light, counter-clockwise from +x; a fill light (0.35 of it) opposite
+  light_elevation_deg: 60.0
+  light_intensity: 0.5        # diffuse; the baked ambient occlusion darkens corners on top
+  ambient: 0.42
+  exposure: 1.0               # linear gain
+  gamma: 1.0
+  noise_std: 0.0              # Gaussian pixel noise, fraction of full scale
+  blur_sigma_px: 0.0
+# Domain randomisation: config/appearance/*.yaml (fixed, randomized for training, unseen for
+# evaluation under looks never trained on).

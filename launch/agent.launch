@@ -5,6 +5,7 @@
   <arg name="count" default="1"/>
   <arg name="world"/>
   <arg name="camera"/>
+  <arg name="appearance"/>
   <arg name="seed"/>
   <arg name="algorithm_file"/>
   <arg name="max_episode_steps"/>
@@ -16,6 +17,7 @@
     <arg name="ns" value="$(arg ns)"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="appearance" value="$(arg appearance)"/>
     <arg name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
     <arg name="publish_clock" value="$(eval arg('index') == 0)"/>
   </include>
@@ -34,6 +36,7 @@
     <arg name="count" value="$(arg count)"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="appearance" value="$(arg appearance)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>

@@ -12,7 +12,8 @@
   <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive (reference policies)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
   <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
-  <arg name="camera" default="small"/>
+  <arg name="camera" default="pedra" doc="pedra (the paper's 320x180) or small; the one the policy was trained with"/>
+  <arg name="appearance" default="fixed" doc="fixed | unseen (looks never drawn in training) | randomized"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
   <arg name="flights" default="5"/>
   <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far (or to the world's end) ends as a success"/>
@@ -33,6 +34,7 @@
     <arg name="ns" value="uav0"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="appearance" value="$(arg appearance)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="start_jitter_m" value="$(arg start_jitter_m)"/>

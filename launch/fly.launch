@@ -2,7 +2,7 @@
      roslaunch uav_dqn fly.launch steps:=200 -->
 <launch>
   <arg name="world" default="long_corridor"/>
-  <arg name="camera" default="small"/>
+  <arg name="camera" default="pedra" doc="pedra (320x180) or small (103x103)"/>
   <arg name="steps" default="80"/>
   <arg name="actions" default="[12, 12, 12, 11, 12, 13, 12, 7, 12, 17]" doc="cycled action indices"/>
   <arg name="start_index" default="1" doc="start pose of the world (0 is the paper's), -1 for seeded random"/>

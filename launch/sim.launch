@@ -2,7 +2,8 @@
      roslaunch uav_dqn sim.launch world:=compact_living_room rviz:=true -->
 <launch>
   <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
-  <arg name="camera" default="small" doc="camera preset in config/camera: small (103x103) or pedra (320x180)"/>
+  <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180) or small (103x103, faster)"/>
+  <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
   <arg name="seed" default="0"/>
   <arg name="publish_clock" default="true" doc="only one sim of a ROS graph may publish /clock"/>
@@ -17,6 +18,7 @@
     <node pkg="uav_dqn" type="sim_node" name="sim" output="screen" required="true">
       <rosparam command="load" file="$(find uav_dqn)/config/sim.yaml"/>
       <rosparam command="load" file="$(find uav_dqn)/config/camera/$(arg camera).yaml" ns="/$(arg ns)"/>
+      <rosparam command="load" file="$(find uav_dqn)/config/appearance/$(arg appearance).yaml"/>
       <param name="world" value="$(arg world)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="publish_clock" value="$(arg publish_clock)"/>

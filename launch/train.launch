@@ -8,7 +8,8 @@
   <arg name="seed" default="0"/>
   <arg name="max_iterations" default="150000" doc="env steps over all agents; 0: no limit"/>
   <arg name="max_episode_steps" default="1000" doc="time limit of an episode (a truncation)"/>
-  <arg name="camera" default="small" doc="camera preset: small (103x103) or pedra (320x180)"/>
+  <arg name="camera" default="pedra" doc="camera preset: pedra (the paper's 320x180, resized to 103x103 for the network) or small (103x103, faster)"/>
+  <arg name="appearance" default="randomized" doc="config/appearance: randomized (a look per episode) | fixed"/>
   <arg name="record" default="true"/>
   <arg name="images_in_bag" default="false" doc="also record uav0's camera, throttled to 1 Hz of sim time"/>
   <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
@@ -26,6 +27,7 @@
     <arg name="count" value="$(arg agents)"/>
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="appearance" value="$(arg appearance)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>

@@ -185,7 +185,9 @@ def main(out):
     runs = os.path.join(out, "runs")
     worlds = subdirs(runs)
     lines = ["# Reproduction report", "",
-             f"Budget: {int(s['iterations']):,} iterations per training run ({s['agents']} agent(s)); "
+             f"Budget: {int(s['iterations']):,} iterations per training run ({s['agents']} agent(s)), camera "
+             f"{s.get('camera', 'small (before the camera was recorded)')}, training looks "
+             f"{s.get('appearance', 'fixed (before looks were randomised)')}; "
              f"{s['flights']} validation flights per policy, capped at {s['distance_cap_m']} m or where the world ends "
              "for that start (a flight that gets there without crashing is a success). Flight i starts at the sim's "
              "draw i (a world start moved and turned at random, seeded), the same for every policy, so the flights "
@@ -242,6 +244,17 @@ def main(out):
             lines += ["### Plots (first seed)", ""]
             lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, out)})" for p in plots]
             lines.append("")
+    if s.get("unseen_looks", "no") == "yes":
+        for world in worlds:
+            lines += [f"## {world} under looks never trained on (config/appearance/unseen.yaml)", ""]
+            flights = {}
+            for algo in sorted(subdirs(os.path.join(runs, world)), key=algo_key):
+                paths = sorted(glob.glob(os.path.join(runs, world, algo, "seed*", "unseen_looks_flights",
+                                                      "flights.csv")))
+                if paths:
+                    flights[algo] = paths
+            found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), [])
+            verdict_lines(lines, found, goal=False)
     unseen = s.get("unseen_world", "none")
     if unseen != "none":
         lines += [f"## Generalisation: {unseen}, a generated world no policy was trained in", ""]

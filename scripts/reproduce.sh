@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # The paper's comparison, end to end: trains every algorithm on every world for every seed, flies
 # the validation flights of each trained policy and of the two reference policies (random,
-# reactive) in its world and in a generated world none of them saw, computes the training metrics
+# reactive) in its world, in its world under looks never drawn in training (config/appearance/
+# unseen.yaml) and in a generated world none of them saw, computes the training metrics
 # from the bags, and writes OUT/report.md with the Tables 2-5 analogues (mean and 95 % confidence
 # interval), the verdicts and the plots.
 #   bash scripts/reproduce.sh [--iterations N] [--seeds "0 1 2"] [--worlds "long_corridor compact_living_room"]
 #                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
-#                             [--distance-cap M] [--unseen-world random:SEED|none] [--agents N] [--out DIR]
+#                             [--distance-cap M] [--unseen-world random:SEED|none] [--unseen-looks yes|no]
+#                             [--camera pedra|small] [--appearance randomized|fixed] [--agents N] [--out DIR]
 #                             [--results DIR]
+# Defaults: the paper's camera (320x180 rendered, 103x103 for the network) and a randomised look per
+# training episode.
 # Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
 # was stopped continues from its last checkpoint (resume:=true; a bag left .active is reindexed).
 # So an interrupted reproduction continues where it stopped when run again with the same --out,
@@ -22,6 +26,9 @@ SEEDS="0 1 2"
 WORLDS="long_corridor compact_living_room"
 ALGORITHMS="traditional improved tuned"
 UNSEEN="random:7"
+UNSEEN_LOOKS=yes
+CAMERA=pedra
+APPEARANCE=randomized
 RESULTS=""
 FLIGHTS=10
 DISTANCE_CAP=100
@@ -39,9 +46,12 @@ while [ $# -gt 0 ]; do
     --distance-cap) DISTANCE_CAP="$2"; shift 2 ;;
     --agents) AGENTS="$2"; shift 2 ;;
     --unseen-world) UNSEEN="$2"; shift 2 ;;
+    --unseen-looks) UNSEEN_LOOKS="$2"; shift 2 ;;
+    --camera) CAMERA="$2"; shift 2 ;;
+    --appearance) APPEARANCE="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -95,13 +105,16 @@ BUDGET="iterations=$ITERATIONS
 flights=$FLIGHTS
 distance_cap_m=$DISTANCE_CAP
 agents=$AGENTS
-unseen_world=$UNSEEN"
+unseen_world=$UNSEEN
+unseen_looks=$UNSEEN_LOOKS
+camera=$CAMERA
+appearance=$APPEARANCE"
 if [ -f "$OUT/settings.txt" ] && [ "$(cat "$OUT/settings.txt")" != "$BUDGET" ]; then
   echo "reproduce.sh: $OUT was made with other settings:" >&2; cat "$OUT/settings.txt" >&2
   echo "(use those, or another --out)" >&2; exit 2
 fi
 echo "$BUDGET" > "$OUT/settings.txt"
-echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --agents $AGENTS --out $OUT" >> "$OUT/commands.txt"
+echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --unseen-looks $UNSEEN_LOOKS --camera $CAMERA --appearance $APPEARANCE --agents $AGENTS --out $OUT" >> "$OUT/commands.txt"
 
 # Rosbag's reindex for a bag its recorder left .active (the run was stopped): afterwards it reads.
 reindex_bags() {  # RUN_DIR
@@ -121,7 +134,7 @@ fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they
   echo "== fly $label on $world: $FLIGHTS validation flights"
   rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
   timed fly "$world" "$label" - launch "$log" evaluate.launch world:="$world" label:="$label" seed:="$EVAL_SEED" \
-    flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" record_observations:=false run_dir:="$dir" "$@" \
+    flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" record_observations:=false run_dir:="$dir" camera:="$CAMERA" "$@" \
     || { echo "validation flights failed; see $log" >&2; exit 1; }
   [ -f "$dir/flights.csv" ] || { echo "no flights.csv; see $log" >&2; exit 1; }
 }
@@ -143,11 +156,13 @@ for world in $WORLDS; do
         fi
         timed train "$world" "$algo" "$seed" launch "$run/train_$(ls "$run" | grep -c '^train_[0-9]*\.bag$').log" \
           train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
-          max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" \
+          max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
           || { echo "training failed; see the newest $run/train_*.log" >&2; exit 1; }
         touch "$run/done"
       fi
       fly "$run/flights" "$run/flights.log" "$world" "$algo" checkpoint:="$run/checkpoint.pt"
+      [ "$UNSEEN_LOOKS" = no ] || fly "$run/unseen_looks_flights" "$run/unseen_looks_flights.log" "$world" "$algo" \
+        checkpoint:="$run/checkpoint.pt" appearance:=unseen
       [ "$UNSEEN" = none ] || fly "$run/unseen_flights" "$run/unseen_flights.log" "$UNSEEN" "$algo" \
         checkpoint:="$run/checkpoint.pt"
       mkdir -p "$OUT/metrics/$world/$algo"
@@ -157,6 +172,8 @@ for world in $WORLDS; do
   done
   for policy in random reactive; do
     fly "$OUT/reference/$world/$policy" "$OUT/reference/$world/$policy.log" "$world" "$policy" policy:="$policy"
+    [ "$UNSEEN_LOOKS" = no ] || fly "$OUT/reference/unseen_looks/$world/$policy" \
+      "$OUT/reference/unseen_looks/$world/$policy.log" "$world" "$policy" policy:="$policy" appearance:=unseen
     [ "$UNSEEN" = none ] || fly "$OUT/reference/unseen/$policy" "$OUT/reference/unseen/$policy.log" "$UNSEEN" \
       "$policy" policy:="$policy"
   done

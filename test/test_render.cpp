@@ -1,9 +1,14 @@
 // Renderer: exact against OctoMap's own castRay, planar depth to the voxel face, NaN beyond range,
-// camera intrinsics, shading.
+// camera intrinsics; images that do not give the distance away (lighting without distance or view
+// terms, RGB beyond the depth range, texture at the hit point, ambient occlusion), supersampling,
+// and the per-episode domain randomisation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 
 #include "sim/simulator.h"
 
@@ -92,6 +97,18 @@ solids: [{box: {min: [5.0, -6, -6], max: [5.2, 6, 6]}, material: m}]
   return buildWorld(spec);
 }
 
+// The same wall in one flat colour, without jitter: any change of its pixels is lighting.
+World plainWallWorld() {
+  return buildWorld(parseWorldYaml(R"(
+name: plain_wall
+resolution_m: 0.1
+bounds: {min: [-1, -10, -10], max: [7, 10, 10]}
+starts: [{position: [0, 0, 0], yaw_deg: 0}]
+materials: {m: {color: [160, 120, 80], noise: 0}}
+solids: [{box: {min: [5.0, -6, -6], max: [5.2, 6, 6]}, material: m}]
+)", "plain_wall"));
+}
+
 Eigen::Isometry3d lookingAlongX(const Eigen::Vector3d& at) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = at;
@@ -118,24 +135,23 @@ TEST(Render, PlanarDepthToTheVoxelFace) {
   for (size_t i = 0; i < rgb.size(); i += 3) (rgb[i] < 100 ? dark : light)++;
   EXPECT_GT(dark, 20);
   EXPECT_GT(light, 20);
-  // Nearer surfaces are brighter than farther ones (distance shading): same wall from 4 m closer.
-  std::vector<uint8_t> near(rgb.size());
-  r.render(lookingAlongX({4.0, 0.0, 0.0}), cam, depth.data(), near.data());
-  EXPECT_NEAR(depth[cam.width * (cam.height / 2) + cam.width / 2], 1.0f, 1e-4f);
-  long sum_far = 0, sum_near = 0;
-  for (size_t i = 0; i < rgb.size(); ++i) sum_far += rgb[i], sum_near += near[i];
-  EXPECT_GT(sum_near, sum_far);
 }
 
-TEST(Render, NanBeyondMaxRange) {
-  const World w = wallWorld();
+TEST(Render, NanBeyondMaxRangeButColourToTheWorldsEnd) {
+  const World w = plainWallWorld();
   Renderer r(std::make_shared<VoxelMesh>(VoxelMesh::build(*w.tree)));
   CameraModel cam;
   cam.width = cam.height = 8;
   cam.max_range_m = 4.0;
   std::vector<float> depth(64);
-  r.render(lookingAlongX({0.0, 0.0, 0.0}), cam, depth.data(), nullptr);
+  std::vector<uint8_t> rgb(64 * 3), in_range(64 * 3);
+  r.render(lookingAlongX({0.0, 0.0, 0.0}), cam, depth.data(), rgb.data());
   for (float d : depth) EXPECT_TRUE(std::isnan(d));
+  // The wall 5 m away is past the depth range, yet the RGB image shows it as it does from within
+  // range (no constant "far" colour for a policy to read).
+  r.render(lookingAlongX({3.0, 0.0, 0.0}), cam, depth.data(), in_range.data());
+  for (float d : depth) EXPECT_NEAR(d, 2.0f, 1e-4f);
+  EXPECT_EQ(rgb, in_range);
   // Looking away from the wall: nothing at all.
   cam.max_range_m = 30.0;
   Eigen::Isometry3d back = lookingAlongX({0.0, 0.0, 0.0});
@@ -157,4 +173,212 @@ TEST(Render, CameraIntrinsics) {
   // of pixel 0 is at -0.5).
   cam.hfov_rad = 80.0 * M_PI / 180.0;
   EXPECT_NEAR(std::atan((cam.cx() + 0.5) / cam.fx()), 40.0 * M_PI / 180.0, 1e-12);
+}
+
+// No term of a pixel's colour depends on the distance to the camera or on the viewing angle: the
+// same wall from 5 m, 1 m and at an angle gives the same colour.
+TEST(Render, BrightnessIndependentOfDistanceAndViewingAngle) {
+  const World w = plainWallWorld();
+  Renderer r(std::make_shared<VoxelMesh>(VoxelMesh::build(*w.tree)));
+  CameraModel cam;
+  cam.width = cam.height = 16;
+  std::vector<uint8_t> far(16 * 16 * 3), near(far.size()), oblique(far.size());
+  r.render(lookingAlongX({0.0, 0.0, 0.0}), cam, nullptr, far.data());
+  r.render(lookingAlongX({4.0, 0.0, 0.0}), cam, nullptr, near.data());
+  Eigen::Isometry3d turned = lookingAlongX({1.0, 0.0, 0.0});
+  turned.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()) * turned.linear();
+  r.render(turned, cam, nullptr, oblique.data());
+  EXPECT_EQ(far, near);
+  EXPECT_EQ(far, oblique);
+  // And it is the lit material: 160, 120, 80 under the -x face's light.
+  const std::array<float, 6> light = Appearance{}.faceLight();
+  EXPECT_NEAR(far[0], 160 * light[0], 1.0);
+  EXPECT_NEAR(far[1], 120 * light[0], 1.0);
+}
+
+// Faces towards the key light are brighter than faces away from it; the light, not the camera,
+// decides.
+TEST(Render, DirectionalLightAndAmbient) {
+  Appearance a;
+  a.light_azimuth_deg = 0.0, a.light_elevation_deg = 60.0, a.light_intensity = 0.5, a.ambient = 0.4;
+  const std::array<float, 6> l = a.faceLight();  // index axis * 2 + (sign > 0)
+  EXPECT_GT(l[1], l[0]);  // +x face (towards the light at azimuth 0) over -x
+  EXPECT_GT(l[5], l[4]);  // floor tops (+z) over ceilings (-z)
+  EXPECT_NEAR(l[4], 0.4, 1e-6);  // a ceiling sees only ambient light
+  EXPECT_NEAR(l[5], 0.4 + 0.5 * std::sin(M_PI / 3) * (1 + Appearance::kFillRatio), 1e-6);
+  EXPECT_NEAR(l[2], l[3], 1e-6);  // y faces: the light is in the x-z plane
+}
+
+// Ambient occlusion is baked per face cell when the mesh is built: the floor next to a wall is
+// darker than the open floor.
+TEST(Render, AmbientOcclusionDarkensCorners) {
+  const World w = buildWorld(parseWorldYaml(R"(
+name: corner
+resolution_m: 0.1
+bounds: {min: [-2, -2, -1], max: [3, 2, 3]}
+starts: [{position: [0, 0, 1], yaw_deg: 0}]
+materials: {m: {color: [200, 200, 200], noise: 0}}
+solids:
+  - {box: {min: [-2, -2, -1], max: [3, 2, -0.02]}, material: m}
+  - {box: {min: [2, -2, -0.02], max: [2.5, 2, 3]}, material: m}
+)", "corner"));
+  const VoxelMesh mesh = VoxelMesh::build(*w.tree);
+  int corner = -1, open = -1;
+  for (const FaceRect& r : mesh.rects) {
+    if (r.axis != 2 || r.sign != 1) continue;  // floor tops
+    const int ua = 0, va = 1;
+    for (int j = 0; j < r.h; ++j)
+      for (int i = 0; i < r.w; ++i) {
+        std::array<int, 3> vox{};
+        vox[2] = r.slice, vox[ua] = r.u0 + i, vox[va] = r.v0 + j;
+        const double x = mesh.voxelCenter(vox).x();
+        const uint8_t ao = mesh.occlusion[r.color_offset + static_cast<size_t>(j) * r.w + i];
+        if (std::abs(x - 1.95) < 0.01 && std::abs(mesh.voxelCenter(vox).y()) < 0.5) corner = ao;
+        if (std::abs(x - 0.05) < 0.01 && std::abs(mesh.voxelCenter(vox).y()) < 0.5) open = ao;
+      }
+  }
+  ASSERT_GE(corner, 0);
+  ASSERT_GE(open, 0);
+  EXPECT_EQ(open, 255);
+  EXPECT_LT(corner, 255 * 0.95);
+}
+
+// The texture is evaluated at the hit point: a checker finer than the voxels shows inside one voxel's
+// face (evaluated at voxel centres, each voxel would be one colour).
+TEST(Render, TextureAtTheHitPoint) {
+  const World w = buildWorld(parseWorldYaml(R"(
+name: fine
+resolution_m: 0.1
+bounds: {min: [-1, -10, -10], max: [7, 10, 10]}
+starts: [{position: [0, 0, 0], yaw_deg: 0}]
+materials: {m: {color: [220, 220, 220], color2: [30, 30, 30], texture: checker, texture_scale_m: 0.025, noise: 0}}
+solids: [{box: {min: [5.0, -6, -6], max: [5.2, 6, 6]}, material: m}]
+)", "fine"));
+  auto mesh = std::make_shared<VoxelMesh>(VoxelMesh::build(*w.tree));
+  mesh->assignMaterials(*w.spec);
+  ASSERT_EQ(mesh->materials.size(), 1u);
+  ASSERT_EQ(std::count(mesh->material.begin(), mesh->material.end(), VoxelMesh::kNoMaterial), 0);
+  Renderer r(mesh);
+  CameraModel cam;
+  cam.width = cam.height = 64;
+  cam.hfov_rad = 10.0 * M_PI / 180.0;  // about 0.5 m of wall: several pixels per voxel
+  std::vector<uint8_t> rgb(64 * 64 * 3);
+  std::vector<PixelHit> hits(64 * 64);
+  r.render(lookingAlongX({2.0, 0.05, 0.05}), cam, nullptr, rgb.data(), hits.data());
+  const auto [lo, hi] = std::minmax_element(rgb.begin(), rgb.end());
+  const int middle = (*lo + *hi) / 2;
+  std::map<std::array<int, 3>, std::pair<int, int>> per_voxel;  // dark, light pixels
+  for (size_t i = 0; i < hits.size(); ++i) {
+    ASSERT_TRUE(hits[i].hit);
+    auto& c = per_voxel[hits[i].voxel];
+    (rgb[3 * i] < middle ? c.first : c.second)++;
+  }
+  int mixed = 0;
+  for (const auto& [voxel, c] : per_voxel) mixed += c.first > 0 && c.second > 0;
+  EXPECT_GT(mixed, static_cast<int>(per_voxel.size()) / 2);
+}
+
+// 2x2 supersampling averages four RGB rays per pixel (edges of a fine texture get mixed values);
+// depth stays the centre ray's.
+TEST(Render, SupersamplingAveragesRgbOnly) {
+  const World w = wallWorld();
+  auto mesh = std::make_shared<VoxelMesh>(VoxelMesh::build(*w.tree));
+  mesh->assignMaterials(*w.spec);
+  Renderer r(mesh);
+  CameraModel cam;
+  cam.width = cam.height = 40;
+  std::vector<float> d1(40 * 40), d2(d1.size());
+  std::vector<uint8_t> c1(40 * 40 * 3), c2(c1.size());
+  r.render(lookingAlongX({0.3, 0.01, 0.02}), cam, d1.data(), c1.data());
+  cam.supersample = 2;
+  r.render(lookingAlongX({0.3, 0.01, 0.02}), cam, d2.data(), c2.data());
+  EXPECT_EQ(d1, d2);
+  auto levels = [](const std::vector<uint8_t>& c) {
+    std::set<int> s;
+    for (size_t i = 0; i < c.size(); i += 3) s.insert(c[i] / 8);
+    return s.size();
+  };
+  EXPECT_GT(levels(c2), levels(c1));
+  cam.supersample = 3;
+  EXPECT_THROW(cam.validate(), std::invalid_argument);
+}
+
+// Domain randomisation: each draw's look is a function of (seed, draw) within the ranges; off, every
+// episode looks the same.
+TEST(Render, RandomisedLooksPerEpisode) {
+  AppearanceRanges ranges;
+  ranges.enabled = true;
+  ranges.exposure = {0.75, 1.3};
+  ranges.light_elevation_deg = {25.0, 80.0};
+  ranges.material_gain = {0.75, 1.25};
+  ranges.noise_std = {0.0, 0.03};
+  const Appearance fixed;
+  const Appearance a = drawAppearance(fixed, ranges, 3, 7, 4), b = drawAppearance(fixed, ranges, 3, 7, 4);
+  const Appearance c = drawAppearance(fixed, ranges, 3, 8, 4);
+  EXPECT_EQ(a.exposure, b.exposure);
+  EXPECT_EQ(a.material_gain, b.material_gain);
+  EXPECT_NE(a.exposure, c.exposure);
+  EXPECT_GE(a.exposure, 0.75);
+  EXPECT_LE(a.exposure, 1.3);
+  EXPECT_EQ(a.material_gain.size(), 4u);
+  EXPECT_EQ(a.light_intensity, fixed.light_intensity);  // a range lo == hi keeps the value
+  ranges.enabled = false;
+  EXPECT_EQ(drawAppearance(fixed, ranges, 3, 7, 4).exposure, fixed.exposure);
+  ranges.gamma = {2.0, 1.0};
+  EXPECT_THROW(ranges.validate(), std::invalid_argument);
+
+  // In the simulator: draw 5 looks the same whenever it is drawn, whatever came before; the same
+  // pose in another episode looks different; without randomisation all episodes look alike.
+  SimConfig cfg;
+  cfg.camera.width = cfg.camera.height = 32;
+  cfg.randomization = AppearanceRanges{};
+  cfg.randomization.enabled = true;
+  cfg.randomization.exposure = {0.6, 1.4};
+  cfg.randomization.material_gain = {0.7, 1.3};
+  Simulator sim(loadWorld("long_corridor", kWorlds), cfg);
+  std::vector<uint8_t> first(32 * 32 * 3), again(first.size());
+  sim.resetDrawn(5);
+  sim.render(nullptr, first.data());
+  const double exposure = sim.appearance().exposure;
+  sim.resetDrawn(6);
+  EXPECT_NE(sim.appearance().exposure, exposure);
+  sim.resetDrawn(5);
+  sim.render(nullptr, again.data());
+  EXPECT_EQ(first, again);
+  const StartPose start = sim.starts()[0];
+  sim.resetTo(start);
+  sim.render(nullptr, first.data());
+  sim.resetTo(start);
+  sim.render(nullptr, again.data());
+  EXPECT_NE(first, again);
+  cfg.randomization.enabled = false;
+  Simulator plain(loadWorld("long_corridor", kWorlds), cfg);
+  plain.resetTo(start);
+  plain.render(nullptr, first.data());
+  plain.resetTo(start);
+  plain.render(nullptr, again.data());
+  EXPECT_EQ(first, again);
+}
+
+TEST(Render, CameraNoiseAndBlur) {
+  std::vector<uint8_t> img(100 * 100 * 3, 128);
+  std::vector<uint8_t> copy = img;
+  addNoise(img.data(), img.size(), 0.03, 42);
+  double sum = 0, sq = 0;
+  for (uint8_t v : img) sum += v - 128.0, sq += (v - 128.0) * (v - 128.0);
+  const double mean = sum / img.size(), sd = std::sqrt(sq / img.size() - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.1);
+  EXPECT_NEAR(sd, 0.03 * 255, 0.03 * 255 * 0.05);
+  std::vector<uint8_t> again = copy;
+  addNoise(again.data(), again.size(), 0.03, 42);
+  EXPECT_EQ(img, again);  // reproducible from its seed
+  blurRgb(copy.data(), 100, 100, 1.0);
+  EXPECT_EQ(copy, std::vector<uint8_t>(copy.size(), 128));  // a flat image stays flat
+  // A one-pixel line spreads out: its peak falls, its neighbours rise.
+  std::vector<uint8_t> line(20 * 20 * 3, 0);
+  for (int y = 0; y < 20; ++y)
+    for (int c = 0; c < 3; ++c) line[(y * 20 + 10) * 3 + c] = 200;
+  blurRgb(line.data(), 20, 20, 1.0);
+  EXPECT_LT(line[(10 * 20 + 10) * 3], 200);
+  EXPECT_GT(line[(10 * 20 + 11) * 3], 0);
 }

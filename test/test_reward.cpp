@@ -12,8 +12,8 @@ using namespace uav_dqn::reward;
 TEST(Reward, CentralWindowTrimmedMean) {
   RewardConfig c;
   c.thresh_m = 10.0;
-  c.window_width_px = 2;
-  c.window_height_px = 2;
+  c.window_width_fraction = 0.5;  // 2 x 2 of 4 x 4
+  c.window_height_fraction = 0.5;
   c.trim_fraction = 0.25;  // 4 values: drop one at each end
   c.crash_threshold = 0.07;
   const DepthReward r(c);
@@ -33,8 +33,8 @@ TEST(Reward, CentralWindowTrimmedMean) {
 TEST(Reward, NanCountsAsThreshAndStrideIsHonoured) {
   RewardConfig c;
   c.thresh_m = 5.0;
-  c.window_width_px = 3;
-  c.window_height_px = 1;
+  c.window_width_fraction = 1.0;  // all of 3 x 1
+  c.window_height_fraction = 1.0;
   c.trim_fraction = 0.0;
   const DepthReward r(c);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -47,7 +47,7 @@ TEST(Reward, NanCountsAsThreshAndStrideIsHonoured) {
 TEST(Reward, CrashBelowThreshold) {
   RewardConfig c;
   c.thresh_m = 20.0;
-  c.window_width_px = c.window_height_px = 3;
+  c.window_width_fraction = c.window_height_fraction = 1.0;
   c.trim_fraction = 0.1;  // floor(0.9) = 0 dropped
   c.crash_threshold = 0.07;
   const DepthReward r(c);
@@ -65,8 +65,8 @@ TEST(Reward, CrashBelowThreshold) {
 TEST(Reward, TrimmingDropsOutliersAtBothEnds) {
   RewardConfig c;
   c.thresh_m = 100.0;
-  c.window_width_px = 10;
-  c.window_height_px = 1;
+  c.window_width_fraction = 1.0;
+  c.window_height_fraction = 1.0;
   c.trim_fraction = 0.2;  // drop 2 at each end of 10
   const DepthReward r(c);
   const std::vector<float> img{50, 0, 100, 40, 60, 1, 99, 45, 55, 50};
@@ -82,7 +82,27 @@ TEST(Reward, BadConfigAndSmallImages) {
   c.thresh_m = std::nan("");
   EXPECT_THROW(DepthReward{c}, std::invalid_argument);
   c = RewardConfig{};
-  const DepthReward r(c);  // 51 x 51 window
+  c.window_width_fraction = 0.0;
+  EXPECT_THROW(DepthReward{c}, std::invalid_argument);
+  c.window_width_fraction = 1.5;
+  EXPECT_THROW(DepthReward{c}, std::invalid_argument);
+  c = RewardConfig{};
+  const DepthReward r(c);
   const std::vector<float> img(40 * 40, 1.0f);
-  EXPECT_THROW(r.compute(img.data(), 40, 40, 40), std::invalid_argument);
+  EXPECT_THROW(r.compute(img.data(), 0, 40, 40), std::invalid_argument);
+  EXPECT_THROW(r.compute(img.data(), 40, 40, 20), std::invalid_argument);
+}
+
+// The window is the same part of the view for every camera: PEDRA's 160x90 of 320x180, the central
+// half of the small camera too.
+TEST(Reward, WindowIsAFractionOfTheImage) {
+  const DepthReward r(RewardConfig{});
+  EXPECT_EQ(r.windowSize(320, 180), std::make_pair(160, 90));
+  EXPECT_EQ(r.windowSize(103, 103), std::make_pair(52, 52));
+  EXPECT_EQ(r.windowSize(1, 1), std::make_pair(1, 1));
+  // Only the central 160x90 of a 320x180 image counts: 1 m there, 0.1 m (a crash) around it.
+  std::vector<float> img(320 * 180, 0.1f);
+  for (int y = 45; y < 135; ++y)
+    for (int x = 80; x < 240; ++x) img[y * 320 + x] = 1.0f;
+  EXPECT_NEAR(r.compute(img.data(), 320, 180, 320).depth_score, 1.0 / 20.0, 1e-6);
 }

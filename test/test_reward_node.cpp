@@ -52,11 +52,11 @@ TEST(RewardNode, ComputesSkipsBadImagesAndKeepsRunning) {
   EXPECT_EQ(got[0].step, 7u);
   EXPECT_FALSE(got[0].crash);
 
-  // Wrong encoding and wrong size: skipped.
+  // Wrong encoding, an empty image and truncated data: skipped.
   sensor_msgs::Image rgb = depthImage(good, 4, 4, 1.6);
   rgb.encoding = "rgb8";
   send(rgb, 8);
-  send(depthImage({1.0f}, 1, 1, 1.7), 9);
+  send(depthImage({}, 0, 0, 1.7), 9);
   sensor_msgs::Image truncated = depthImage(good, 4, 4, 1.8);
   truncated.data.resize(10);
   send(truncated, 10);

@@ -100,17 +100,21 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   EXPECT_EQ(reward_->header.stamp, r.header.stamp);
   EXPECT_EQ(rgb_->encoding, "rgb8");
   EXPECT_EQ(depth_->encoding, "32FC1");
-  EXPECT_EQ(rgb_->width, 103u);
-  EXPECT_EQ(rgb_->height, 103u);
-  EXPECT_EQ(depth_->width, 103u);
+  // The paper's camera is the default (config/camera/pedra.yaml).
+  EXPECT_EQ(rgb_->width, 320u);
+  EXPECT_EQ(rgb_->height, 180u);
+  EXPECT_EQ(depth_->width, 320u);
+  EXPECT_EQ(depth_->height, 180u);
   EXPECT_EQ(rgb_->header.frame_id, "uav0/camera_optical_frame");
   EXPECT_EQ(depth_->header.frame_id, "uav0/camera_optical_frame");
   EXPECT_EQ(odom_->header.frame_id, "map");
   EXPECT_EQ(odom_->child_frame_id, "uav0/base_link");
   ASSERT_TRUE(waitFor([&] { return info_ != nullptr; }, 5.0));
-  EXPECT_EQ(info_->width, 103u);
-  EXPECT_NEAR(info_->K[0], 51.5 / std::tan(40.0 * M_PI / 180.0), 1e-6);
-  EXPECT_NEAR(info_->K[2], 51.0, 1e-9);
+  EXPECT_EQ(info_->width, 320u);
+  EXPECT_NEAR(info_->K[0], 160.0 / std::tan(40.0 * M_PI / 180.0), 1e-6);
+  EXPECT_NEAR(info_->K[4], info_->K[0], 1e-9);  // square pixels: 80 x 47 degrees
+  EXPECT_NEAR(info_->K[2], 159.5, 1e-9);
+  EXPECT_NEAR(info_->K[5], 89.5, 1e-9);
   EXPECT_FALSE(reward_->crash);
   EXPECT_GT(reward_->depth_score, 0.0);
 

@@ -8,7 +8,10 @@ namespace uav_dqn::reward {
 
 std::string RewardConfig::validate() const {
   if (!(thresh_m > 0.0 && std::isfinite(thresh_m))) return "thresh_m must be positive and finite";
-  if (window_width_px < 1 || window_height_px < 1) return "window_width_px and window_height_px must be >= 1";
+  if (!(window_width_fraction > 0.0 && window_width_fraction <= 1.0))
+    return "window_width_fraction must be in (0, 1]";
+  if (!(window_height_fraction > 0.0 && window_height_fraction <= 1.0))
+    return "window_height_fraction must be in (0, 1]";
   if (!(trim_fraction >= 0.0 && trim_fraction < 0.5)) return "trim_fraction (lambda) must be in [0, 0.5)";
   if (!(crash_threshold >= 0.0 && crash_threshold <= 1.0)) return "crash_threshold must be in [0, 1]";
   if (!std::isfinite(crash_reward)) return "crash_reward must be finite";
@@ -20,11 +23,18 @@ DepthReward::DepthReward(RewardConfig config) : config_(config) {
   if (!error.empty()) throw std::invalid_argument("reward: " + error);
 }
 
+std::pair<int, int> DepthReward::windowSize(int width, int height) const {
+  auto px = [](double fraction, int size) {
+    return std::clamp(static_cast<int>(std::lround(fraction * size)), 1, std::max(1, size));
+  };
+  return {px(config_.window_width_fraction, width), px(config_.window_height_fraction, height)};
+}
+
 RewardResult DepthReward::compute(const float* depth, int width, int height, int stride) const {
-  const int ww = config_.window_width_px, wh = config_.window_height_px;
-  if (width < ww || height < wh)
-    throw std::invalid_argument("depth image " + std::to_string(width) + "x" + std::to_string(height) +
-                                " is smaller than the reward window " + std::to_string(ww) + "x" + std::to_string(wh));
+  if (width < 1 || height < 1 || stride < width)
+    throw std::invalid_argument("depth image " + std::to_string(width) + "x" + std::to_string(height) + " (stride " +
+                                std::to_string(stride) + ") is empty or its stride is too small");
+  const auto [ww, wh] = windowSize(width, height);
   const int x0 = (width - ww) / 2, y0 = (height - wh) / 2;
   const float thresh = static_cast<float>(config_.thresh_m);
   window_.resize(static_cast<size_t>(ww) * wh);

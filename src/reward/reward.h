@@ -4,14 +4,17 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace uav_dqn::reward {
 
 struct RewardConfig {
   double thresh_m = 20.0;         // depth clip, metres (NaN and +inf count as thresh)
-  int window_width_px = 51;       // central window, pixels
-  int window_height_px = 51;
+  // Central window as a fraction of the image's width and height, so that every camera means the
+  // same window (PEDRA: the central half of 320x180, 160x90 px).
+  double window_width_fraction = 0.5;
+  double window_height_fraction = 0.5;
   double trim_fraction = 0.1;     // lambda: fraction dropped at each end of the sorted window
   double crash_threshold = 0.07;  // on the normalised D_new
   double crash_reward = -1.0;
@@ -30,9 +33,10 @@ class DepthReward {
  public:
   explicit DepthReward(RewardConfig config);  // throws std::invalid_argument when invalid
 
-  // depth: row-major metres, `stride` floats per row. Throws std::invalid_argument when the image
-  // is smaller than the window.
+  // depth: row-major metres, `stride` floats per row. Throws std::invalid_argument for an empty image.
   RewardResult compute(const float* depth, int width, int height, int stride) const;
+  // The window in pixels for an image of this size: round(fraction * size), at least 1.
+  std::pair<int, int> windowSize(int width, int height) const;
 
   const RewardConfig& config() const { return config_; }
 

@@ -12,8 +12,8 @@ RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
   const Params p(pnh);
   reward::RewardConfig c;
   c.thresh_m = p.number("thresh_m", c.thresh_m, 1e-3, 1e4);
-  c.window_width_px = p.integer("window_width_px", c.window_width_px, 1, 8192);
-  c.window_height_px = p.integer("window_height_px", c.window_height_px, 1, 8192);
+  c.window_width_fraction = p.number("window_width_fraction", c.window_width_fraction, 1e-6, 1.0);
+  c.window_height_fraction = p.number("window_height_fraction", c.window_height_fraction, 1e-6, 1.0);
   c.trim_fraction = p.number("trim_fraction", c.trim_fraction, 0.0, 0.499);
   c.crash_threshold = p.number("crash_threshold", c.crash_threshold, 0.0, 1.0);
   c.crash_reward = StepReward::CRASH_REWARD;
@@ -25,8 +25,8 @@ RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
   step_sub_.subscribe(nh, "step_info", 5, hints);
   sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>>(depth_sub_, step_sub_, 10);
   sync_->registerCallback(&RewardRos::onStep, this);
-  ROS_INFO("reward: thresh %.2f m, window %dx%d px, lambda %.3f, crash below %.3f", c.thresh_m, c.window_width_px,
-           c.window_height_px, c.trim_fraction, c.crash_threshold);
+  ROS_INFO("reward: thresh %.2f m, central window %.2f x %.2f of the image, lambda %.3f, crash below %.3f", c.thresh_m,
+           c.window_width_fraction, c.window_height_fraction, c.trim_fraction, c.crash_threshold);
 }
 
 std::string RewardRos::checkImage(const sensor_msgs::Image& image, const reward::RewardConfig& config) {
@@ -36,10 +36,8 @@ std::string RewardRos::checkImage(const sensor_msgs::Image& image, const reward:
   if (image.step < image.width * 4 || image.step % 4 != 0) return "row step " + std::to_string(image.step) + " is invalid";
   if (image.data.size() < static_cast<size_t>(image.step) * image.height)
     return "data holds " + std::to_string(image.data.size()) + " bytes, fewer than step x height";
-  if (static_cast<int>(image.width) < config.window_width_px || static_cast<int>(image.height) < config.window_height_px)
-    return "size " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-           " is smaller than the reward window " + std::to_string(config.window_width_px) + "x" +
-           std::to_string(config.window_height_px);
+  if (image.width == 0 || image.height == 0)
+    return "size " + std::to_string(image.width) + "x" + std::to_string(image.height) + " is empty";
   return {};
 }
 

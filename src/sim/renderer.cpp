@@ -1,5 +1,6 @@
 #include "sim/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -17,18 +18,22 @@ void CameraModel::validate() const {
     throw std::invalid_argument("camera: hfov_deg must be in (0.6, 179.4) degrees");
   if (!(max_range_m > 0.0 && std::isfinite(max_range_m)))
     throw std::invalid_argument("camera: max_range_m must be positive and finite");
+  if (supersample != 1 && supersample != 2)
+    throw std::invalid_argument("camera: supersample must be 1 or 2, got " + std::to_string(supersample));
 }
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  // Shading by face: index axis*2 + (sign > 0).
-  float face_light[6] = {0.80f, 0.92f, 0.74f, 0.86f, 0.62f, 1.00f};
-  struct RayTable {
-    int width = 0, height = 0;
-    float fx = 0, fy = 0;
-    std::vector<float> x, y, inv_norm;
-  } table;  // cache of the last camera's ray directions
+  // The current look: light per face orientation (index axis*2 + (sign > 0)), gains, and the
+  // exposure and gamma curve from linear [0, 1] to 8 bits.
+  std::array<float, 6> face_light{};
+  std::vector<std::array<float, 3>> material_gain;
+  std::array<float, 3> tint{1, 1, 1};
+  float exposure = 1.0f;
+  static constexpr int kCurve = 4096;
+  std::vector<uint8_t> curve;        // kCurve + 1 entries over linear [0, 1]
+  std::vector<float> linear;         // scratch: width*height*3 accumulated linear RGB
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -41,6 +46,9 @@ Renderer::Renderer(std::shared_ptr<const VoxelMesh> mesh) : mesh_(std::move(mesh
   if (!impl_->device) throw std::runtime_error("renderer: cannot create the Embree device");
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  // Watertight intersection: without it a ray exactly along a quad's diagonal (the seam of its two
+  // triangles) can pass through the face and hit what lies behind it.
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   if (!mesh_->quads.empty()) {
     RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_QUAD);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh_->vertices.data(), 0,
@@ -54,9 +62,21 @@ Renderer::Renderer(std::shared_ptr<const VoxelMesh> mesh) : mesh_(std::move(mesh
   rtcCommitScene(impl_->scene);
   if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
     throw std::runtime_error("renderer: Embree failed to build the scene");
+  setAppearance(Appearance{});
 }
 
 Renderer::~Renderer() = default;
+
+void Renderer::setAppearance(const Appearance& look) {
+  look.validate();
+  impl_->face_light = look.faceLight();
+  impl_->material_gain = look.material_gain;
+  impl_->tint = look.tint;
+  impl_->exposure = static_cast<float>(look.exposure);
+  impl_->curve.resize(Impl::kCurve + 1);
+  for (int i = 0; i <= Impl::kCurve; ++i)
+    impl_->curve[i] = static_cast<uint8_t>(std::lround(255.0 * std::pow(i / double(Impl::kCurve), 1.0 / look.gamma)));
+}
 
 void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float* depth, uint8_t* rgb,
                       PixelHit* hits) const {
@@ -67,29 +87,47 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
   const Eigen::Vector3f o = T.translation().cast<float>();
   const float max_range = static_cast<float>(cam.max_range_m);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
   const VoxelMesh& mesh = *mesh_;
+  Impl& im = *impl_;
   const float origin[3] = {static_cast<float>(mesh.grid.origin.x()), static_cast<float>(mesh.grid.origin.y()),
                            static_cast<float>(mesh.grid.origin.z())};
-  const float inv_res = static_cast<float>(1.0 / mesh.grid.resolution);
+  const float res = static_cast<float>(mesh.grid.resolution), inv_res = 1.0f / res;
   static constexpr int kNext[3] = {1, 2, 0};
+  static constexpr float kSky[3] = {18 / 255.0f, 18 / 255.0f, 26 / 255.0f};  // where a ray leaves a scan
 
-  // Ray directions in the optical frame (unit z, so that t is the planar depth), per camera.
-  Impl::RayTable& table = impl_->table;
-  if (table.width != W || table.height != H || table.fx != fx || table.fy != fy) {
-    table = Impl::RayTable{W, H, fx, fy, {}, {}, {}};
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const float u = (x - cx) / fx, v = (y - cy) / fy;
-        table.x.push_back(u);
-        table.y.push_back(v);
-        table.inv_norm.push_back(1.0f / std::sqrt(u * u + v * v + 1.0f));
-      }
-  }
+  // Linear colour of a hit (prim, planar t along a direction with unit optical z).
+  auto shade = [&](uint32_t prim, float t, float dx, float dy, float dz, float* out) {
+    const FaceRect& r = mesh.rects[prim];
+    float p[3] = {o.x() + t * dx, o.y() + t * dy, o.z() + t * dz};
+    // The cell behind the face: its in-plane cell, clamped to the rectangle (the point lies inside
+    // the grid, so truncation is floor).
+    const int ua = kNext[r.axis], va = kNext[ua];
+    const int u = std::clamp(static_cast<int>((p[ua] - origin[ua]) * inv_res), r.u0, r.u0 + r.w - 1);
+    const int v = std::clamp(static_cast<int>((p[va] - origin[va]) * inv_res), r.v0, r.v0 + r.h - 1);
+    const size_t cell = r.color_offset + static_cast<size_t>(v - r.v0) * r.w + (u - r.u0);
+    const uint16_t m = mesh.material.empty() ? VoxelMesh::kNoMaterial : mesh.material[cell];
+    Rgb c;
+    const float* gain = im.tint.data();
+    if (m != VoxelMesh::kNoMaterial) {
+      // The texture at the hit point, moved half a voxel into the solid so that patterns aligned
+      // with voxel boundaries do not flicker between the two voxels of the face.
+      p[r.axis] -= r.sign * 0.5f * res;
+      c = materialTexture(mesh.materials[m], Eigen::Vector3d(p[0], p[1], p[2]));
+      if (m < im.material_gain.size()) gain = im.material_gain[m].data();
+    } else {
+      c = mesh.colors[cell];
+    }
+    const float light = im.face_light[r.axis * 2 + (r.sign > 0)] * mesh.brightness[cell];
+    for (int k = 0; k < 3; ++k) out[k] += c[k] * (1.0f / 255.0f) * gain[k] * light;
+  };
+
+  const int ss = rgb ? cam.supersample : 1;
+  if (rgb) im.linear.assign(static_cast<size_t>(W) * H * 3, 0.0f);
 
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   size_t pix[16];
@@ -101,58 +139,62 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
     rh.ray.id[i] = static_cast<unsigned>(i);
     rh.ray.flags[i] = 0;
   }
-  for (int ty = 0; ty < H; ty += 4)
-    for (int tx = 0; tx < W; tx += 4) {
-      for (int i = 0; i < 16; ++i) {
-        const int x = tx + (i & 3), y = ty + (i >> 2);
-        valid[i] = (x < W && y < H) ? -1 : 0;
-        if (!valid[i]) continue;
-        const size_t idx = static_cast<size_t>(y) * W + x;
-        pix[i] = idx;
-        const Eigen::Vector3f d = R.col(0) * table.x[idx] + R.col(1) * table.y[idx] + R.col(2);
-        rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
-        rh.ray.tfar[i] = max_range * table.inv_norm[idx];  // Euclidean range limit
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  // Pass 0: the pixel centres (depth, hits, and RGB without supersampling); passes 1..4: the 2x2
+  // sub-pixel rays of supersampled RGB.
+  const int passes = ss == 2 ? 5 : 1;
+  const float weight = ss == 2 ? 0.25f : 1.0f;
+  for (int pass = 0; pass < passes; ++pass) {
+    const bool centre = pass == 0;
+    const bool colour = rgb && (ss == 1 || !centre);
+    if (centre && !depth && !hits && !colour) continue;
+    const float ox = centre ? 0.0f : ((pass - 1) & 1 ? 0.25f : -0.25f);
+    const float oy = centre ? 0.0f : ((pass - 1) & 2 ? 0.25f : -0.25f);
+    for (int ty = 0; ty < H; ty += 4)
+      for (int tx = 0; tx < W; tx += 4) {
+        for (int i = 0; i < 16; ++i) {
+          const int x = tx + (i & 3), y = ty + (i >> 2);
+          valid[i] = (x < W && y < H) ? -1 : 0;
+          if (!valid[i]) continue;
+          pix[i] = static_cast<size_t>(y) * W + x;
+          const Eigen::Vector3f d = R.col(0) * ((x + ox - cx) / fx) + R.col(1) * ((y + oy - cy) / fy) + R.col(2);
+          rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
+          rh.ray.tfar[i] = inf;
+          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+        for (int i = 0; i < 16; ++i) {
+          if (!valid[i]) continue;
+          const size_t idx = pix[i];
+          const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+          const float t = rh.ray.tfar[i];
+          const float dx = rh.ray.dir_x[i], dy = rh.ray.dir_y[i], dz = rh.ray.dir_z[i];
+          if (centre) {
+            // |d| in the optical frame: the Euclidean range is t * |d| (t is planar depth).
+            const float x = (idx % W - cx) / fx, y = (idx / W - cy) / fy;
+            const float range = hit ? t * std::sqrt(x * x + y * y + 1.0f) : inf;
+            if (depth) depth[idx] = range <= max_range ? t : nan;
+            if (hits) {
+              PixelHit h{};
+              if (hit && range <= max_range) {
+                const float p[3] = {o.x() + t * dx, o.y() + t * dy, o.z() + t * dz};
+                h = PixelHit{true, mesh.voxelAt(rh.hit.primID[i], p), range};
+              }
+              hits[idx] = h;
+            }
+          }
+          if (!colour) continue;
+          float c[3] = {0, 0, 0};
+          if (hit) shade(rh.hit.primID[i], t, dx, dy, dz, c);
+          else std::copy(kSky, kSky + 3, c);
+          for (int k = 0; k < 3; ++k) im.linear[3 * idx + k] += weight * c[k];
+        }
       }
-      rtcIntersect16(valid, impl_->scene, &ctx, &rh);
-      for (int i = 0; i < 16; ++i) {
-        if (!valid[i]) continue;
-        const size_t idx = pix[i];
-        const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-        const float t = rh.ray.tfar[i];
-        if (depth) depth[idx] = hit ? t : nan;
-        if (!rgb && !hits) continue;
-        if (!hit) {
-          if (rgb) rgb[3 * idx] = 18, rgb[3 * idx + 1] = 18, rgb[3 * idx + 2] = 26;
-          if (hits) hits[idx] = PixelHit{};
-          continue;
-        }
-        const uint32_t prim = rh.hit.primID[i];
-        const FaceRect& r = mesh.rects[prim];
-        const float dx = rh.ray.dir_x[i], dy = rh.ray.dir_y[i], dz = rh.ray.dir_z[i];
-        const float p[3] = {o.x() + t * dx, o.y() + t * dy, o.z() + t * dz};
-        // The voxel behind the face: its in-plane cell, clamped to the rectangle (the point lies
-        // inside the grid, so truncation is floor).
-        const int ua = kNext[r.axis], va = kNext[ua];
-        const int u = std::clamp(static_cast<int>((p[ua] - origin[ua]) * inv_res), r.u0, r.u0 + r.w - 1);
-        const int v = std::clamp(static_cast<int>((p[va] - origin[va]) * inv_res), r.v0, r.v0 + r.h - 1);
-        const float inv_dn = table.inv_norm[idx];
-        const float range = t / inv_dn;
-        if (hits) {
-          std::array<int, 3> voxel{};
-          voxel[r.axis] = r.slice, voxel[ua] = u, voxel[va] = v;
-          hits[idx] = PixelHit{true, voxel, range};
-        }
-        if (rgb) {
-          const float incidence = std::abs((r.axis == 0 ? dx : r.axis == 1 ? dy : dz) * inv_dn);
-          const float fog = 0.3f + 0.7f / (1.0f + range * (1.0f / 10.0f));
-          const float shade = impl_->face_light[r.axis * 2 + (r.sign > 0)] * (0.55f + 0.45f * incidence) * fog;
-          const Rgb& c = mesh.colors[r.color_offset + static_cast<size_t>(v - r.v0) * r.w + (u - r.u0)];
-          for (int k = 0; k < 3; ++k) rgb[3 * idx + k] = static_cast<uint8_t>(std::min(255.0f, c[k] * shade + 0.5f));
-        }
-      }
-    }
+  }
+  if (!rgb) return;
+  const float scale = im.exposure * Impl::kCurve;
+  for (size_t i = 0; i < im.linear.size(); ++i)
+    rgb[i] = im.curve[static_cast<size_t>(std::clamp(im.linear[i] * scale + 0.5f, 0.0f, float(Impl::kCurve)))];
 }
 
 }  // namespace uav_dqn::sim

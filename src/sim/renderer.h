@@ -1,6 +1,9 @@
-// RGB-D camera by ray casting (Embree) against the exact voxel faces of the world: one ray per
-// pixel gives planar depth (REP 118: metres along the optical axis, NaN beyond max range) and the
-// colour of the voxel hit, shaded by face orientation, incidence and distance.
+// RGB-D camera by ray casting (Embree) against the exact voxel faces of the world. The ray through
+// each pixel centre gives planar depth (REP 118: metres along the optical axis, NaN beyond max
+// range). RGB rays go on to the world's end (range limits only depth): the colour is the material's
+// texture evaluated at the hit point (the voxel's OctoMap colour for scans), lit as a room is lit
+// (see appearance.h: directional and ambient light, baked ambient occlusion; nothing depends on the
+// distance or the viewing angle), optionally averaged over 2x2 rays per pixel.
 #pragma once
 
 #include <array>
@@ -9,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include "sim/appearance.h"
 #include "sim/voxel_mesh.h"
 
 namespace uav_dqn::sim {
@@ -19,6 +23,7 @@ struct CameraModel {
   int height = 103;
   double hfov_rad = 80.0 * M_PI / 180.0;
   double max_range_m = 30.0;
+  int supersample = 1;  // RGB rays per pixel along each axis: 1 or 2 (depth is always the centre ray)
 
   double fx() const { return 0.5 * width / std::tan(0.5 * hfov_rad); }
   double fy() const { return fx(); }
@@ -46,6 +51,10 @@ class Renderer {
   // depth: width*height floats, rgb: width*height*3 bytes, hits: width*height; each may be null.
   void render(const Eigen::Isometry3d& T_world_optical, const CameraModel& camera, float* depth, uint8_t* rgb,
               PixelHit* hits = nullptr) const;
+
+  // The look of the following frames (lights, material gains, exposure, gamma). Noise and blur are
+  // image effects the caller applies (Simulator::render).
+  void setAppearance(const Appearance& look);
 
   const VoxelMesh& mesh() const { return *mesh_; }
 

@@ -64,6 +64,33 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, 4096);
   cfg.camera.hfov_rad = p.number("camera/hfov_deg", 80.0, 1.0, 179.0) * M_PI / 180.0;
   cfg.camera.max_range_m = p.number("camera/max_range_m", cfg.camera.max_range_m, 0.1, 1000.0);
+  cfg.camera.supersample = p.integer("camera/supersample", cfg.camera.supersample, 1, 2);
+  sim::Appearance& look = cfg.appearance;
+  look.light_azimuth_deg = p.number("appearance/light_azimuth_deg", look.light_azimuth_deg, -360.0, 720.0);
+  look.light_elevation_deg = p.number("appearance/light_elevation_deg", look.light_elevation_deg, -90.0, 90.0);
+  look.light_intensity = p.number("appearance/light_intensity", look.light_intensity, 0.0, 4.0);
+  look.ambient = p.number("appearance/ambient", look.ambient, 0.0, 4.0);
+  look.exposure = p.number("appearance/exposure", look.exposure, 0.01, 16.0);
+  look.gamma = p.number("appearance/gamma", look.gamma, 0.1, 10.0);
+  look.noise_std = p.number("appearance/noise_std", look.noise_std, 0.0, 1.0);
+  look.blur_sigma_px = p.number("appearance/blur_sigma_px", look.blur_sigma_px, 0.0, 20.0);
+  sim::AppearanceRanges& dr = cfg.randomization;
+  dr.enabled = p.flag("randomization/enabled", false);
+  auto range = [&](const std::string& key, std::pair<double, double>& r, double fixed) {
+    const std::vector<double> v = p.numbers("randomization/" + key, {fixed, fixed});
+    if (v.size() != 2 || !(v[0] <= v[1]))
+      throw ParamError("parameter " + p.fullName("randomization/" + key) + " must be [lo, hi] with lo <= hi");
+    r = {v[0], v[1]};
+  };
+  range("material_gain", dr.material_gain, 1.0);
+  range("light_azimuth_deg", dr.light_azimuth_deg, look.light_azimuth_deg);
+  range("light_elevation_deg", dr.light_elevation_deg, look.light_elevation_deg);
+  range("light_intensity", dr.light_intensity, look.light_intensity);
+  range("ambient", dr.ambient, look.ambient);
+  range("exposure", dr.exposure, look.exposure);
+  range("gamma", dr.gamma, look.gamma);
+  range("noise_std", dr.noise_std, look.noise_std);
+  range("blur_sigma_px", dr.blur_sigma_px, look.blur_sigma_px);
   cfg.actions.climb_deg = p.numbers("actions/climb_angles_deg", cfg.actions.climb_deg);
   cfg.actions.yaw_deg = p.numbers("actions/yaw_angles_deg", cfg.actions.yaw_deg);
   cfg.actions.step_m = p.number("actions/step_length_m", cfg.actions.step_m, 0.001, 10.0);
@@ -89,11 +116,12 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   const ros::WallTime t0 = ros::WallTime::now();
   sim_ = std::make_unique<sim::Simulator>(sim::loadWorld(world, worlds_dir), cfg);
   ROS_INFO("sim: world '%s' (%s): %zu face rectangles, %zu start poses, bounds [%.1f %.1f %.1f]..[%.1f %.1f %.1f] m, "
-           "camera %dx%d, %d actions; built in %.2f s",
+           "camera %dx%d, %d actions, appearance %s; built in %.2f s",
            sim_->world().name.c_str(), world.c_str(), sim_->mesh().rects.size(), sim_->starts().size(),
            sim_->world().bounds.min().x(), sim_->world().bounds.min().y(), sim_->world().bounds.min().z(),
            sim_->world().bounds.max().x(), sim_->world().bounds.max().y(), sim_->world().bounds.max().z(),
-           cfg.camera.width, cfg.camera.height, cfg.actions.size(), (ros::WallTime::now() - t0).toSec());
+           cfg.camera.width, cfg.camera.height, cfg.actions.size(),
+           cfg.randomization.enabled ? "randomised per episode" : "fixed", (ros::WallTime::now() - t0).toSec());
   const std::string save = p.text("save_octomap", "");
   if (!save.empty()) {
     sim::saveOctree(*sim_->world().tree, save);

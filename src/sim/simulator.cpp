@@ -19,14 +19,19 @@ void SimConfig::validate() const {
     throw std::invalid_argument("start_jitter_m must be in [0, 100], got " + std::to_string(start_jitter_m));
   if (!(start_jitter_yaw_deg >= 0.0 && start_jitter_yaw_deg <= 180.0))
     throw std::invalid_argument("start_jitter_yaw_deg must be in [0, 180], got " + std::to_string(start_jitter_yaw_deg));
+  appearance.validate();
+  randomization.validate();
 }
 
 Simulator::Simulator(World world, SimConfig config)
     : world_(std::move(world)), config_(std::move(config)) {
   config_.validate();
   if (!world_.tree) throw WorldError("simulator: world '" + world_.name + "' has no OctoMap");
-  mesh_ = std::make_shared<VoxelMesh>(VoxelMesh::build(*world_.tree));
+  auto mesh = std::make_shared<VoxelMesh>(VoxelMesh::build(*world_.tree));
+  if (world_.spec) mesh->assignMaterials(*world_.spec);
+  mesh_ = mesh;
   renderer_ = std::make_unique<Renderer>(mesh_);
+  drawLook(0);
   collision_ = std::make_unique<CollisionWorld>(*mesh_, config_.body_radius_m);
 
   starts_ = world_.starts;
@@ -91,7 +96,14 @@ const DroneState& Simulator::resetDrawn(uint64_t draw) {
   const StartPose p = drawStart(draw);
   resetTo(p);
   reach_m_ = p.reach_m;
+  drawLook(draw);
   return state_;
+}
+
+void Simulator::drawLook(uint64_t draw) {
+  look_ = drawAppearance(config_.appearance, config_.randomization, config_.seed, draw, mesh_->materials.size());
+  look_draw_ = draw;
+  renderer_->setAppearance(look_);
 }
 
 const DroneState& Simulator::resetTo(const StartPose& pose) {
@@ -107,6 +119,7 @@ const DroneState& Simulator::resetTo(const StartPose& pose) {
   state_.episode = episode;
   state_.tick = tick;
   reach_m_ = 0.0;  // a given pose: unknown (reset and resetDrawn set it from the start)
+  drawLook(episode);  // resetDrawn draws again from its own index
   return state_;
 }
 
@@ -176,6 +189,10 @@ Eigen::Isometry3d Simulator::opticalPose() const {
 
 void Simulator::render(float* depth, uint8_t* rgb, PixelHit* hits) const {
   renderer_->render(opticalPose(), config_.camera, depth, rgb, hits);
+  if (!rgb) return;
+  blurRgb(rgb, config_.camera.width, config_.camera.height, look_.blur_sigma_px);
+  const uint64_t noise_seed = (config_.seed * 0x9E3779B97F4A7C15ull) ^ (look_draw_ << 20) ^ state_.step;
+  addNoise(rgb, static_cast<size_t>(config_.camera.width) * config_.camera.height * 3, look_.noise_std, noise_seed);
 }
 
 }  // namespace uav_dqn::sim

@@ -29,6 +29,10 @@ struct SimConfig {
   // flight is its own sample.
   double start_jitter_m = 0.0;
   double start_jitter_yaw_deg = 0.0;
+  // The look of the room and the camera (appearance.h); with randomization enabled every episode
+  // draws its own from (seed, draw), the same draw index as its start.
+  Appearance appearance;
+  AppearanceRanges randomization;
 
   void validate() const;  // throws std::invalid_argument naming the bad parameter
 };
@@ -66,7 +70,9 @@ class Simulator {
   // std::logic_error before the first reset. After a collision the drone stays at the contact.
   const DroneState& step(int action);
 
+  // Depth, RGB (with the episode's camera blur and noise) and per-pixel hits; each may be null.
   void render(float* depth, uint8_t* rgb, PixelHit* hits = nullptr) const;
+  const Appearance& appearance() const { return look_; }  // the current episode's
 
   const DroneState& state() const { return state_; }
   double simTime() const { return (1.0 + static_cast<double>(state_.tick)) * config_.step_duration_s; }
@@ -91,6 +97,10 @@ class Simulator {
   std::vector<StartPose> starts_;
   DroneState state_;
   double reach_m_ = 0.0;
+  Appearance look_;
+  uint64_t look_draw_ = 0;
+
+  void drawLook(uint64_t draw);
 };
 
 }  // namespace uav_dqn::sim

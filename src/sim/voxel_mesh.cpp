@@ -7,6 +7,25 @@
 namespace uav_dqn::sim {
 namespace {
 constexpr double kSeam = 1e-3;  // in voxels
+
+// Ambient occlusion of the face of voxel `vox` towards `sign` along `axis`: how many voxels close in
+// the free cell in front of it, in that cell's plane (edges weigh twice corners; the ring two cells
+// out softens the edge). 255: open; about 0.4 of it in an inside corner.
+uint8_t occlusionOf(const VoxelGrid& g, const std::array<int, 3>& vox, int axis, int sign) {
+  const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+  std::array<int, 3> c = vox;
+  c[axis] += sign;
+  auto occ = [&](int du, int dv) {
+    std::array<int, 3> q = c;
+    q[ua] += du, q[va] += dv;
+    return g.occupied(q[0], q[1], q[2]) ? 1.0 : 0.0;
+  };
+  const double edges = occ(1, 0) + occ(-1, 0) + occ(0, 1) + occ(0, -1);
+  const double corners = occ(1, 1) + occ(1, -1) + occ(-1, 1) + occ(-1, -1);
+  const double ring = occ(2, 0) + occ(-2, 0) + occ(0, 2) + occ(0, -2);
+  const double open = 1.0 - 0.08 * edges - 0.04 * corners - 0.04 * ring;
+  return static_cast<uint8_t>(std::lround(255.0 * std::clamp(open, 0.0, 1.0)));
+}
 }  // namespace
 
 bool VoxelGrid::occupiedAt(const Eigen::Vector3d& p) const {
@@ -107,6 +126,8 @@ VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_vox
                 const octomap::ColorOcTreeNode* node = tree.search(g.key(vox));
                 const octomap::ColorOcTreeNode::Color c = node ? node->getColor() : octomap::ColorOcTreeNode::Color();
                 mesh.colors.push_back({c.r, c.g, c.b});
+                mesh.occlusion.push_back(occlusionOf(g, vox, axis, sign));
+                mesh.brightness.push_back(mesh.occlusion.back() / 255.0f);
               }
             // Corners in the face plane, grown by kSeam so that neighbouring rectangles overlap and
             // no ray slips through a shared edge (cheaper than Embree's robust mode).
@@ -128,6 +149,36 @@ VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_vox
     }
   }
   return mesh;
+}
+
+void VoxelMesh::assignMaterials(const WorldSpec& spec) {
+  materials.clear();
+  std::vector<uint16_t> index_of_solid;
+  for (const Solid& s : spec.solids) {
+    size_t m = 0;
+    while (m < spec.materials.size() && spec.materials[m].first != s.material) ++m;
+    if (m == spec.materials.size()) throw WorldError("world '" + spec.name + "': unknown material '" + s.material + "'");
+    index_of_solid.push_back(static_cast<uint16_t>(m));
+  }
+  for (const auto& [name, mat] : spec.materials) materials.push_back(mat);
+  if (materials.size() >= kNoMaterial) throw WorldError("world '" + spec.name + "': too many materials");
+  material.assign(colors.size(), kNoMaterial);
+  for (const FaceRect& r : rects) {
+    const int ua = (r.axis + 1) % 3, va = (r.axis + 2) % 3;
+    for (int j = 0; j < r.h; ++j)
+      for (int i = 0; i < r.w; ++i) {
+        std::array<int, 3> vox{};
+        vox[r.axis] = r.slice, vox[ua] = r.u0 + i, vox[va] = r.v0 + j;
+        const Eigen::Vector3d p = voxelCenter(vox);
+        uint16_t m = kNoMaterial;
+        for (size_t s = 0; s < spec.solids.size(); ++s)
+          if (solidContains(spec.solids[s], p)) m = index_of_solid[s];
+        const size_t cell = r.color_offset + static_cast<size_t>(j) * r.w + i;
+        material[cell] = m;
+        brightness[cell] = occlusion[cell] / 255.0f *
+                           (m != kNoMaterial ? static_cast<float>(materialJitter(materials[m], grid.key(vox))) : 1.0f);
+      }
+  }
 }
 
 std::array<int, 3> VoxelMesh::voxelAt(uint32_t rect, const float* p) const {

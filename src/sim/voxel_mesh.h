@@ -3,6 +3,9 @@
 // into rectangles per plane. Each rectangle keeps the colour of every voxel behind it, so a hit on
 // it gives the exact voxel (and its OctoMap colour) without a tree lookup. Renderer and collision
 // both use this one structure, so the camera and the body see the same geometry as the OctoMap.
+// Per face cell it also bakes ambient occlusion (how much of the free space in front of the face is
+// closed in by neighbouring voxels) and, for worlds described by solids, the material behind it, so
+// that the renderer can evaluate the material's texture at the exact hit point.
 #pragma once
 
 #include <array>
@@ -39,18 +42,26 @@ struct FaceRect {
   int8_t sign;   // +1: the face on the voxel's +axis side, -1: on its -axis side
   int slice;
   int u0, v0, w, h;
-  uint32_t color_offset;  // colours of its w*h voxels in VoxelMesh::colors, row-major over v then u
+  uint32_t color_offset;  // its w*h cells in VoxelMesh::colors (and occlusion, material), row-major over v then u
 };
 
 struct VoxelMesh {
   VoxelGrid grid;
   std::vector<FaceRect> rects;
   std::vector<Rgb> colors;
+  std::vector<uint8_t> occlusion;  // per cell: 255 open, lower where neighbouring voxels close the face in
+  static constexpr uint16_t kNoMaterial = 0xFFFF;
+  std::vector<Material> materials;  // of the world's description; empty for scans
+  std::vector<uint16_t> material;   // per cell: index into materials, or kNoMaterial
+  std::vector<float> brightness;    // per cell: occlusion / 255, times the material's voxel jitter
   std::vector<std::array<float, 4>> vertices;      // 4 per rect (x, y, z, padding)
   std::vector<std::array<uint32_t, 4>> quads;      // vertex indices of each rect
 
   // Throws WorldError when the occupied extent is too large for a dense grid.
   static VoxelMesh build(const octomap::ColorOcTree& tree, size_t max_grid_voxels = size_t(1) << 30);
+  // The material behind every cell, from the solids that voxelised the tree (the last solid that
+  // holds the voxel's centre, as buildOctree paints them).
+  void assignMaterials(const WorldSpec& spec);
 
   // The voxel behind the point p (on or near rect r's plane).
   std::array<int, 3> voxelAt(uint32_t rect, const float* p) const;

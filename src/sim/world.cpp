@@ -125,8 +125,8 @@ Rgb mix(const Rgb& a, const Rgb& b, double t) {
   return out;
 }
 
-// Colour of a voxel (integer key k, centre p) of material m.
-Rgb shadeMaterial(const Material& m, const octomap::OcTreeKey& k, const Eigen::Vector3d& p) {
+// The material's pattern at point p (no per-voxel jitter).
+Rgb textureAt(const Material& m, const Eigen::Vector3d& p) {
   const double s = std::max(m.texture_scale_m, 1e-3);
   Rgb c = m.color;
   switch (m.texture) {
@@ -155,11 +155,14 @@ Rgb shadeMaterial(const Material& m, const octomap::OcTreeKey& k, const Eigen::V
       break;
     }
   }
-  const double jitter = 1.0 + m.noise * (2.0 * hash01(k[0], k[1], k[2], 13) - 1.0);
-  return scale(c, jitter);
+  return c;
 }
 
-bool inside(const Solid& s, const Eigen::Vector3d& p) {
+double jitterOf(const Material& m, const octomap::OcTreeKey& k) {
+  return 1.0 + m.noise * (2.0 * hash01(k[0], k[1], k[2], 13) - 1.0);
+}
+
+bool insideSolid(const Solid& s, const Eigen::Vector3d& p) {
   if (p.z() < s.min.z() || p.z() > s.max.z()) return false;
   if (s.shape == Solid::Shape::kBox)
     return p.x() >= s.min.x() && p.x() <= s.max.x() && p.y() >= s.min.y() && p.y() <= s.max.y();
@@ -363,10 +366,10 @@ std::shared_ptr<octomap::ColorOcTree> buildOctree(const WorldSpec& spec) {
         for (k[2] = lo[2]; k[2] <= hi[2]; ++k[2]) {
           const octomap::point3d c = tree->keyToCoord(k);
           const Eigen::Vector3d p(c.x(), c.y(), c.z());
-          if (!inside(s, p)) continue;
+          if (!insideSolid(s, p)) continue;
           octomap::ColorOcTreeNode* node = tree->updateNode(k, occupied, true);
           node->setLogOdds(occupied);
-          const Rgb rgb = shadeMaterial(mat, k, p);
+          const Rgb rgb = scale(textureAt(mat, p), jitterOf(mat, k));
           node->setColor(rgb[0], rgb[1], rgb[2]);
         }
   }
@@ -374,9 +377,16 @@ std::shared_ptr<octomap::ColorOcTree> buildOctree(const WorldSpec& spec) {
   return tree;
 }
 
+Rgb materialTexture(const Material& m, const Eigen::Vector3d& p) { return textureAt(m, p); }
+
+double materialJitter(const Material& m, const octomap::OcTreeKey& k) { return jitterOf(m, k); }
+
+bool solidContains(const Solid& s, const Eigen::Vector3d& p) { return insideSolid(s, p); }
+
 World buildWorld(const WorldSpec& spec) {
   World w;
   w.name = spec.name;
+  w.spec = std::make_shared<const WorldSpec>(spec);
   w.tree = buildOctree(spec);
   w.bounds = spec.bounds;
   w.starts = spec.starts;

@@ -64,6 +64,7 @@ struct WorldSpec {
 // A world ready to simulate: the OctoMap is the single source of geometry and colour.
 struct World {
   std::string name;
+  std::shared_ptr<const WorldSpec> spec;  // the description it was built from; null for scans
   std::shared_ptr<octomap::ColorOcTree> tree;
   Eigen::AlignedBox3d bounds;
   std::vector<StartPose> starts;
@@ -94,6 +95,13 @@ struct GeneratorConfig {
   double resolution_m = 0.1;
 };
 WorldSpec generateWorld(const GeneratorConfig& config, uint64_t seed);
+
+// A voxel of material m at key k, centre p, has the colour materialTexture(m, p) scaled by
+// materialJitter(m, k) (the per-voxel brightness noise); the renderer evaluates the texture at the
+// hit point instead of the centre.
+Rgb materialTexture(const Material& m, const Eigen::Vector3d& p);
+double materialJitter(const Material& m, const octomap::OcTreeKey& k);
+bool solidContains(const Solid& s, const Eigen::Vector3d& p);
 
 // Voxelises the description: every voxel whose centre lies inside a solid is occupied and coloured
 // by the solid's material (textures are evaluated at the voxel centre).

@@ -2,25 +2,131 @@
 //   world_tool info WORLD              what the world holds
 //   world_tool save-ot WORLD OUT.ot    the world's OctoMap, for octovis
 //   world_tool generate SEED OUT.yaml  a random indoor world as YAML
-// WORLD: an embedded name, random:<seed>, a .yaml, .bt or .ot file.
+//   world_tool snapshot WORLD POSE OUT.png [--small] [--looks N]
+//                                      what the camera sees from POSE: RGB beside depth (turbo
+//                                      colours up to 20 m, black: nothing within range); --looks N
+//                                      adds N rows of training looks (config/appearance/randomized.yaml)
+// WORLD: an embedded name, random:<seed>, a .yaml, .bt or .ot file. POSE: start:I (the world's
+// start I) or x,y,z,yaw_deg (map frame, metres and degrees).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "sim/simulator.h"
 
 using namespace uav_dqn::sim;
 
+namespace {
+
+StartPose parsePose(const Simulator& sim, const std::string& text) {
+  if (text.rfind("start:", 0) == 0) {
+    const size_t i = std::stoul(text.substr(6));
+    if (i >= sim.starts().size())
+      throw std::invalid_argument("pose " + text + ": the world has " + std::to_string(sim.starts().size()) + " starts");
+    return sim.starts()[i];
+  }
+  std::vector<double> v;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) v.push_back(std::stod(item));
+  if (v.size() != 4 || !std::isfinite(v[0] + v[1] + v[2] + v[3]))
+    throw std::invalid_argument("pose '" + text + "' is not start:I or x,y,z,yaw_deg");
+  return StartPose{Eigen::Vector3d(v[0], v[1], v[2]), v[3] * M_PI / 180.0, 0.0};
+}
+
+AppearanceRanges trainingLooks(const std::string& path) {
+  const YAML::Node r = YAML::LoadFile(path)["randomization"];
+  AppearanceRanges ranges;
+  ranges.enabled = r["enabled"].as<bool>();
+  auto read = [&](const char* key, std::pair<double, double>& out) {
+    if (r[key]) out = {r[key][0].as<double>(), r[key][1].as<double>()};
+  };
+  read("material_gain", ranges.material_gain);
+  read("light_azimuth_deg", ranges.light_azimuth_deg);
+  read("light_elevation_deg", ranges.light_elevation_deg);
+  read("light_intensity", ranges.light_intensity);
+  read("ambient", ranges.ambient);
+  read("exposure", ranges.exposure);
+  read("gamma", ranges.gamma);
+  read("noise_std", ranges.noise_std);
+  read("blur_sigma_px", ranges.blur_sigma_px);
+  ranges.validate();
+  return ranges;
+}
+
+// One row: the RGB image beside its depth.
+cv::Mat snapshotRow(Simulator& sim) {
+  const CameraModel& cam = sim.config().camera;
+  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
+  cv::Mat rgb(cam.height, cam.width, CV_8UC3);
+  sim.render(depth.data(), rgb.data);
+  cv::Mat bgr, grey(cam.height, cam.width, CV_8UC1), coloured;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  for (size_t i = 0; i < depth.size(); ++i)
+    grey.data[i] = std::isnan(depth[i]) ? 0 : static_cast<uint8_t>(std::clamp(255.0f * depth[i] / 20.0f, 1.0f, 255.0f));
+  cv::applyColorMap(grey, coloured, cv::COLORMAP_TURBO);
+  coloured.setTo(cv::Scalar(0, 0, 0), grey == 0);
+  cv::Mat row;
+  cv::hconcat(bgr, coloured, row);
+  return row;
+}
+
+int snapshot(const std::string& world, const std::string& dir, const std::string& pose_text, const std::string& out,
+             bool small, int looks) {
+  SimConfig cfg;
+  if (!small) cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml
+  cfg.randomization = trainingLooks(std::string(UAV_DQN_SOURCE_DIR) + "/config/appearance/randomized.yaml");
+  cfg.randomization.enabled = false;
+  Simulator sim(loadWorld(world, dir), cfg);
+  const StartPose pose = parsePose(sim, pose_text);
+  sim.resetTo(pose);
+  std::vector<cv::Mat> rows{snapshotRow(sim)};
+  for (int i = 1; i <= looks; ++i) {
+    SimConfig c = cfg;
+    c.randomization.enabled = true;
+    c.seed = static_cast<uint64_t>(i);
+    Simulator s(sim.world(), c);
+    s.resetTo(pose);
+    rows.push_back(snapshotRow(s));
+  }
+  cv::Mat image;
+  cv::vconcat(rows, image);
+  const std::string tmp = out + ".tmp.png";
+  if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(out + ": cannot write the image");
+  }
+  std::printf("wrote %s (%dx%d: RGB | depth, %d row(s))\n", out.c_str(), image.cols, image.rows, 1 + looks);
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   const std::string usage =
-      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | generate SEED OUT.yaml [--worlds DIR]\n";
+      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | generate SEED OUT.yaml |\n"
+      "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
+  bool small = false;
+  int looks = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
+    else if (std::string(argv[i]) == "--small") small = true;
+    else if (std::string(argv[i]) == "--looks" && i + 1 < argc) looks = std::atoi(argv[++i]);
     else args.push_back(argv[i]);
   }
   try {
+    if (args.size() == 4 && args[0] == "snapshot") {
+      if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
+      return snapshot(args[1], dir, args[2], args[3], small, looks);
+    }
     if (args.size() == 2 && args[0] == "info") {
       Simulator sim(loadWorld(args[1], dir), SimConfig{});
       const World& w = sim.world();

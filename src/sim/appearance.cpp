@@ -1,0 +1,140 @@
+#include "sim/appearance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace uav_dqn::sim {
+namespace {
+
+uint64_t splitMix(uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+void checkRange(const std::pair<double, double>& r, double lo, double hi, const char* name) {
+  if (!(std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second && r.first >= lo && r.second <= hi))
+    throw std::invalid_argument(std::string("appearance randomisation: ") + name + " must be [lo, hi] with " +
+                                std::to_string(lo) + " <= lo <= hi <= " + std::to_string(hi));
+}
+
+void checkValue(double v, double lo, double hi, const char* name) {
+  if (!(std::isfinite(v) && v >= lo && v <= hi))
+    throw std::invalid_argument(std::string("appearance: ") + name + " must be in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got " + std::to_string(v));
+}
+
+}  // namespace
+
+std::array<float, 6> Appearance::faceLight() const {
+  const double az = light_azimuth_deg * M_PI / 180.0, el = light_elevation_deg * M_PI / 180.0;
+  const double key[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+  const double fill[3] = {-key[0], -key[1], key[2]};  // mirrored about the vertical
+  std::array<float, 6> out{};
+  for (int axis = 0; axis < 3; ++axis)
+    for (int positive = 0; positive < 2; ++positive) {
+      const double s = positive ? 1.0 : -1.0;
+      out[axis * 2 + positive] = static_cast<float>(
+          ambient + light_intensity * (std::max(0.0, s * key[axis]) + kFillRatio * std::max(0.0, s * fill[axis])));
+    }
+  return out;
+}
+
+void Appearance::validate() const {
+  checkValue(light_azimuth_deg, -360.0, 720.0, "light_azimuth_deg");
+  checkValue(light_elevation_deg, -90.0, 90.0, "light_elevation_deg");
+  checkValue(light_intensity, 0.0, 4.0, "light_intensity");
+  checkValue(ambient, 0.0, 4.0, "ambient");
+  checkValue(exposure, 0.01, 16.0, "exposure");
+  checkValue(gamma, 0.1, 10.0, "gamma");
+  checkValue(noise_std, 0.0, 1.0, "noise_std");
+  checkValue(blur_sigma_px, 0.0, 20.0, "blur_sigma_px");
+  for (const auto& g : material_gain)
+    for (float c : g) checkValue(c, 0.0, 16.0, "material_gain");
+  for (float c : tint) checkValue(c, 0.0, 16.0, "tint");
+}
+
+void AppearanceRanges::validate() const {
+  checkRange(material_gain, 0.0, 16.0, "material_gain");
+  checkRange(light_azimuth_deg, -360.0, 720.0, "light_azimuth_deg");
+  checkRange(light_elevation_deg, -90.0, 90.0, "light_elevation_deg");
+  checkRange(light_intensity, 0.0, 4.0, "light_intensity");
+  checkRange(ambient, 0.0, 4.0, "ambient");
+  checkRange(exposure, 0.01, 16.0, "exposure");
+  checkRange(gamma, 0.1, 10.0, "gamma");
+  checkRange(noise_std, 0.0, 1.0, "noise_std");
+  checkRange(blur_sigma_px, 0.0, 20.0, "blur_sigma_px");
+}
+
+Appearance drawAppearance(const Appearance& fixed, const AppearanceRanges& ranges, uint64_t seed, uint64_t draw,
+                          size_t materials) {
+  if (!ranges.enabled) return fixed;
+  std::mt19937_64 gen(splitMix(splitMix(seed ^ 0xA99EA2A11CEull) + draw));
+  auto pick = [&gen](const std::pair<double, double>& r) {
+    return r.first + (r.second - r.first) * std::uniform_real_distribution<double>(0.0, 1.0)(gen);
+  };
+  Appearance a = fixed;
+  a.light_azimuth_deg = pick(ranges.light_azimuth_deg);
+  a.light_elevation_deg = pick(ranges.light_elevation_deg);
+  a.light_intensity = pick(ranges.light_intensity);
+  a.ambient = pick(ranges.ambient);
+  a.exposure = pick(ranges.exposure);
+  a.gamma = pick(ranges.gamma);
+  a.noise_std = pick(ranges.noise_std);
+  a.blur_sigma_px = pick(ranges.blur_sigma_px);
+  a.material_gain.assign(materials, {1.0f, 1.0f, 1.0f});
+  for (auto& g : a.material_gain)
+    for (float& c : g) c = static_cast<float>(pick(ranges.material_gain));
+  for (float& c : a.tint) c = static_cast<float>(pick(ranges.material_gain));
+  return a;
+}
+
+void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {
+  if (!(sigma_px > 0.05) || width < 1 || height < 1) return;
+  const int radius = std::max(1, static_cast<int>(std::ceil(2.5 * sigma_px)));
+  std::vector<float> kernel(2 * radius + 1);
+  float sum = 0;
+  for (int i = -radius; i <= radius; ++i) sum += kernel[i + radius] = std::exp(-0.5f * i * i / (sigma_px * sigma_px));
+  for (float& k : kernel) k /= sum;
+  std::vector<float> tmp(static_cast<size_t>(width) * height * 3);
+  // Horizontal pass into tmp, then vertical back into rgb; edges clamp.
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float acc = 0;
+        for (int i = -radius; i <= radius; ++i) {
+          const int xx = std::clamp(x + i, 0, width - 1);
+          acc += kernel[i + radius] * rgb[(static_cast<size_t>(y) * width + xx) * 3 + c];
+        }
+        tmp[(static_cast<size_t>(y) * width + x) * 3 + c] = acc;
+      }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float acc = 0;
+        for (int i = -radius; i <= radius; ++i) {
+          const int yy = std::clamp(y + i, 0, height - 1);
+          acc += kernel[i + radius] * tmp[(static_cast<size_t>(yy) * width + x) * 3 + c];
+        }
+        rgb[(static_cast<size_t>(y) * width + x) * 3 + c] = static_cast<uint8_t>(std::clamp(acc + 0.5f, 0.0f, 255.0f));
+      }
+}
+
+void addNoise(uint8_t* rgb, size_t bytes, double std_fraction, uint64_t noise_seed) {
+  if (!(std_fraction > 0.0)) return;
+  // Sum of four uniforms (a close, cheap approximation of a Gaussian), from a xorshift stream.
+  uint64_t s = splitMix(noise_seed) | 1;
+  const float scale = static_cast<float>(std_fraction * 255.0 * std::sqrt(3.0) / 65536.0);
+  for (size_t i = 0; i < bytes; ++i) {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+    const int sum = static_cast<int>(s & 0xFFFF) + static_cast<int>((s >> 16) & 0xFFFF) +
+                    static_cast<int>((s >> 32) & 0xFFFF) + static_cast<int>((s >> 48) & 0xFFFF) - 2 * 65536;
+    rgb[i] = static_cast<uint8_t>(std::clamp(rgb[i] + sum * scale + 0.5f, 0.0f, 255.0f));
+  }
+}
+
+}  // namespace uav_dqn::sim
