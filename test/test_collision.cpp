@@ -22,6 +22,13 @@ solids: [{box: {min: [2.0, -2, -2], max: [2.1, 2, 2]}, material: m}]
 )", "thin"));
 }
 
+// These worlds put the drone in front of a wall on purpose: no minimum view for their starts.
+SimConfig closeToWalls() {
+  SimConfig cfg;
+  cfg.start_min_view_m = 0.0;
+  return cfg;
+}
+
 }  // namespace
 
 TEST(Collision, SweepThroughThinWallCollides) {
@@ -43,8 +50,9 @@ TEST(Collision, SweepThroughThinWallCollides) {
 }
 
 TEST(Collision, SimulatorStopsAtTheWallAndAtTheBounds) {
-  SimConfig cfg;
+  SimConfig cfg = closeToWalls();
   cfg.body_radius_m = 0.1;
+  cfg.camera_offset_m = {0.05, 0.0, 0.0};  // inside the smaller body
   Simulator sim(thinWall(), cfg);
   EXPECT_THROW(sim.step(12), std::logic_error);  // before the first reset
   sim.reset(0);                                  // x = 1.5, facing the wall
@@ -85,7 +93,7 @@ TEST(ActionModel, GeometryOfEveryAction) {
 }
 
 TEST(ActionModel, OutOfRangeIsRefusedAndTheDroneDoesNotMove) {
-  Simulator sim(thinWall(), SimConfig{});
+  Simulator sim(thinWall(), closeToWalls());
   sim.reset(0);
   const DroneState before = sim.state();
   try {
@@ -107,7 +115,7 @@ TEST(ActionModel, OutOfRangeIsRefusedAndTheDroneDoesNotMove) {
 }
 
 TEST(Simulator, ResetPosesAndSimTime) {
-  Simulator sim(thinWall(), SimConfig{});
+  Simulator sim(thinWall(), closeToWalls());
   const double t0 = sim.simTime();
   sim.reset(1);  // 1 m of free space ahead
   EXPECT_EQ(sim.state().episode, 1u);
@@ -124,14 +132,14 @@ TEST(Simulator, ResetPosesAndSimTime) {
   EXPECT_EQ(sim.state().step, 0u);
   EXPECT_DOUBLE_EQ(sim.state().distance_m, 0.0);
   // Seeded random starts: two simulators with one seed pick the same sequence.
-  SimConfig cfg;
+  SimConfig cfg = closeToWalls();
   cfg.seed = 9;
   Simulator a(thinWall(), cfg), b(thinWall(), cfg);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(a.reset(-1).position, b.reset(-1).position);
 }
 
 TEST(Simulator, DrawnStartsDependOnSeedAndDrawOnly) {
-  SimConfig cfg;
+  SimConfig cfg = closeToWalls();
   cfg.seed = 9;
   cfg.start_jitter_m = 0.5;
   cfg.start_jitter_yaw_deg = 20;
@@ -167,7 +175,7 @@ TEST(Simulator, DrawnStartsDependOnSeedAndDrawOnly) {
   }
   EXPECT_GT(distinct.size(), 45u);  // independent samples, not two poses repeated
   // Without jitter a draw is one of the starts exactly.
-  Simulator e(thinWall(), SimConfig{});
+  Simulator e(thinWall(), closeToWalls());
   const StartPose p = e.drawStart(5);
   EXPECT_TRUE(p.position == e.starts()[0].position || p.position == e.starts()[1].position);
 }
@@ -181,7 +189,7 @@ starts: [{position: [1.5, 0, 0], yaw_deg: 0, reach_m: 12}]
 materials: {m: {color: [90, 90, 90]}}
 solids: [{box: {min: [2.0, -2, -2], max: [2.1, 2, 2]}, material: m}]
 )", "reach"));
-  SimConfig cfg;
+  SimConfig cfg = closeToWalls();
   cfg.start_jitter_m = 0.5;
   Simulator sim(w, cfg);
   sim.reset(0);

@@ -139,7 +139,47 @@ TEST(World, GeneratorIsSeeded) {
   EXPECT_EQ(sim.starts().size(), 6u);
   const World r1 = loadWorld("random:5", kWorlds), r2 = loadWorld("random:5", kWorlds);
   EXPECT_EQ(r1.tree->getNumLeafNodes(), r2.tree->getNumLeafNodes());
-  EXPECT_NE(errorOf([] { loadWorld("random:x", kWorlds); }).find("random:<integer seed>"), std::string::npos);
+  for (const char* bad : {"random:x", "random:-1", "random:", "random:99999999999999999999", "random:7x"})
+    EXPECT_NE(errorOf([bad] { loadWorld(bad, kWorlds); }).find("random:<seed>, a non-negative integer"),
+              std::string::npos)
+        << bad;
+}
+
+// Every start sees at least start_min_view_m ahead: a world start facing a wall is refused with a
+// message naming it; "yaw_deg: auto" turns a start to its most open heading; generated worlds'
+// starts are all open; jittered drawn starts are drawn again until they see far enough.
+TEST(World, StartsThatWouldCrashAtOnceAreRefused) {
+  const std::string facing_wall = R"(
+name: closet
+resolution_m: 0.1
+bounds: {min: [-6, -3, -1], max: [3, 3, 3]}
+starts: [{position: [0, 0, 1], yaw_deg: YAW}]
+materials: {m: {color: [120, 120, 120]}}
+solids:
+  - {box: {min: [1.0, -3, -1], max: [1.2, 3, 3]}, material: m}
+  - {box: {min: [-6, -3, -1], max: [3, 3, -0.9]}, material: m}
+)";
+  auto world = [&](const std::string& yaw) {
+    std::string text = facing_wall;
+    text.replace(text.find("YAW"), 3, yaw);
+    return buildWorld(parseWorldYaml(text, "closet"));
+  };
+  const std::string error = errorOf([&] { Simulator(world("0"), SimConfig{}); });
+  EXPECT_NE(error.find("start 0 at (0.00, 0.00, 1.00), yaw 0.0 deg, sees only"), std::string::npos) << error;
+  Simulator turned(world("auto"), SimConfig{});  // the wall is ahead at +x: auto turns away from it
+  EXPECT_GT(std::abs(turned.starts()[0].yaw_rad), M_PI / 2);
+  EXPECT_GE(turned.viewFrom(turned.starts()[0]).view_m, 2.0);
+  Simulator facing(world("180"), SimConfig{});
+  EXPECT_GE(facing.viewFrom(facing.starts()[0]).view_m, 2.0);
+  EXPECT_EQ(worldToYaml(parseWorldYaml(worldToYaml(*world("auto").spec), "again")), worldToYaml(*world("auto").spec));
+
+  for (const std::string name : {"long_corridor", "compact_living_room", "random:7", "random:11"}) {
+    SimConfig cfg;
+    cfg.camera.width = 320, cfg.camera.height = 180;
+    cfg.start_jitter_m = 0.5, cfg.start_jitter_yaw_deg = 20.0;
+    Simulator sim(loadWorld(name, kWorlds), cfg);  // throws if a start sees less than 2 m
+    for (uint64_t draw = 1; draw <= 20; ++draw) EXPECT_GE(sim.viewFrom(sim.drawStart(draw)).view_m, 2.0) << name;
+  }
 }
 
 TEST(World, EmbeddedWorlds) {

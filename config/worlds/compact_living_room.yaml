@@ -6,9 +6,9 @@ resolution_m: 0.1
 bounds: {min: [-0.2, -0.2, -0.2], max: [10.2, 8.2, 3.2]}
 starts:
   - {position: [2.6, 2.9, 1.4], yaw_deg: 0}
-  - {position: [3.8, 6.0, 1.5], yaw_deg: -90}
+  - {position: [3.8, 6.0, 1.5], yaw_deg: 180}   # sees 3.7 m (at -90 deg it faced the shelf from 1.3 m)
   - {position: [7.5, 3.2, 1.5], yaw_deg: 90}
-  - {position: [7.0, 4.8, 1.5], yaw_deg: 180}
+  - {position: [7.0, 4.8, 1.5], yaw_deg: -45}   # sees 3.6 m (at 180 deg: 1.3 m)
 materials:
   wall: {color: [222, 214, 196], color2: [180, 170, 150], texture: bricks, texture_scale_m: 0.8, noise: 0.04}
   floor: {color: [150, 112, 76], color2: [112, 82, 54], texture: stripes, texture_scale_m: 0.3}

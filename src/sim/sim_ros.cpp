@@ -99,6 +99,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   cfg.seed = static_cast<uint64_t>(p.integer("seed", 0, 0, std::numeric_limits<int>::max()));
   cfg.start_jitter_m = p.number("start_jitter_m", 0.0, 0.0, 100.0);
   cfg.start_jitter_yaw_deg = p.number("start_jitter_yaw_deg", 0.0, 0.0, 180.0);
+  cfg.start_min_view_m = p.number("start_min_view_m", cfg.start_min_view_m, 0.0, 20.0);
   const std::vector<double> offset = p.numbers("camera_offset_m", {0.1, 0.0, 0.0});
   if (offset.size() != 3) throw ParamError("parameter " + p.fullName("camera_offset_m") + " must be [x, y, z]");
   cfg.camera_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);

@@ -1,8 +1,12 @@
 #include "sim/simulator.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
+
+#include "reward/reward.h"
 
 namespace uav_dqn::sim {
 
@@ -14,6 +18,11 @@ void SimConfig::validate() const {
   if (!(step_duration_s > 0.0 && step_duration_s <= 10.0))
     throw std::invalid_argument("step_duration_s must be in (0, 10], got " + std::to_string(step_duration_s));
   if (!camera_offset_m.allFinite()) throw std::invalid_argument("camera_offset_m must be finite");
+  if (!(camera_offset_m.norm() < body_radius_m))
+    throw std::invalid_argument("camera_offset_m must lie inside the body sphere (|offset| < body_radius_m = " +
+                                std::to_string(body_radius_m) + "), else the camera sees through walls the body touches");
+  if (!(start_min_view_m >= 0.0 && start_min_view_m <= 20.0))
+    throw std::invalid_argument("start_min_view_m must be in [0, 20], got " + std::to_string(start_min_view_m));
   if (generated_starts < 1) throw std::invalid_argument("generated_starts must be >= 1");
   if (!(start_jitter_m >= 0.0 && start_jitter_m <= 100.0))
     throw std::invalid_argument("start_jitter_m must be in [0, 100], got " + std::to_string(start_jitter_m));
@@ -35,11 +44,23 @@ Simulator::Simulator(World world, SimConfig config)
   collision_ = std::make_unique<CollisionWorld>(*mesh_, config_.body_radius_m);
 
   starts_ = world_.starts;
-  for (size_t i = 0; i < starts_.size(); ++i)
-    if (collision_->blocked(starts_[i].position))
-      throw WorldError("world '" + world_.name + "': start " + std::to_string(i) + " at (" +
-                       std::to_string(starts_[i].position.x()) + ", " + std::to_string(starts_[i].position.y()) +
-                       ", " + std::to_string(starts_[i].position.z()) + ") is inside or touching an obstacle");
+  for (size_t i = 0; i < starts_.size(); ++i) {
+    StartPose& s = starts_[i];
+    char where[160];
+    std::snprintf(where, sizeof where, "world '%s': start %zu at (%.2f, %.2f, %.2f)", world_.name.c_str(), i,
+                  s.position.x(), s.position.y(), s.position.z());
+    if (collision_->blocked(s.position)) throw WorldError(std::string(where) + " is inside or touching an obstacle");
+    if (std::isnan(s.yaw_rad)) s.yaw_rad = mostOpenYaw(s.position);
+    const double view = viewFrom(s).view_m;
+    if (view < config_.start_min_view_m) {
+      char what[200];
+      std::snprintf(what, sizeof what,
+                    ", yaw %.1f deg, sees only %.2f m ahead (the reward's central view; start_min_view_m = %.2f): "
+                    "its first steps would crash; turn it (yaw_deg: auto picks the most open heading) or move it",
+                    s.yaw_rad * 180.0 / M_PI, view, config_.start_min_view_m);
+      throw WorldError(where + std::string(what));
+    }
+  }
   if (starts_.empty()) {
     // Seeded free poses with clearance of three body radii.
     std::mt19937_64 gen(config_.seed ^ 0x5eedull);
@@ -52,7 +73,10 @@ Simulator::Simulator(World world, SimConfig config)
       bool free = !collision_->blocked(p);
       for (int a = 0; a < 3 && free; ++a)
         for (double s : {-1.0, 1.0}) free = free && !collision_->blocked(p + s * clearance * Eigen::Vector3d::Unit(a));
-      if (free) starts_.push_back({p, std::uniform_real_distribution<double>(-M_PI, M_PI)(gen)});
+      if (!free) continue;
+      (void)std::uniform_real_distribution<double>(-M_PI, M_PI)(gen);  // the heading once drawn here
+      const StartPose start{p, mostOpenYaw(p), 0.0};
+      if (viewFrom(start).view_m >= config_.start_min_view_m) starts_.push_back(start);
     }
     if (starts_.empty()) throw WorldError("world '" + world_.name + "': no free start pose found inside its bounds");
   }
@@ -87,7 +111,9 @@ StartPose Simulator::drawStart(uint64_t draw) const {
     p.position.head<2>() += config_.start_jitter_m * d;
     p.yaw_rad += yaw_jitter * unit(gen);
     p.reach_m = base.reach_m > 0 ? std::max(0.1, base.reach_m - config_.start_jitter_m) : 0.0;
-    if (world_.bounds.contains(p.position) && !collision_->blocked(p.position)) return p;
+    if (world_.bounds.contains(p.position) && !collision_->blocked(p.position) &&
+        viewFrom(p).view_m >= config_.start_min_view_m)
+      return p;
   }
   return base;
 }
@@ -161,6 +187,34 @@ const DroneState& Simulator::step(int action) {
   state_.distance_m += (to - from).norm();
   state_.tick += 1;
   return state_;
+}
+
+Simulator::View Simulator::viewFrom(const StartPose& pose) const {
+  const CameraModel& cam = config_.camera;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = pose.position;
+  base.linear() = Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+  link.translation() = config_.camera_offset_m;
+  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
+  renderer_->render(base * link * opticalInCameraLink(), cam, depth.data(), nullptr);
+  const reward::DepthReward score{reward::RewardConfig{}};
+  View v;
+  v.view_m = score.compute(depth.data(), cam.width, cam.height, cam.width).depth_score * score.config().thresh_m;
+  size_t none = 0;
+  for (float d : depth) none += std::isnan(d);
+  v.no_hit_fraction = static_cast<double>(none) / depth.size();
+  return v;
+}
+
+double Simulator::mostOpenYaw(const Eigen::Vector3d& position) const {
+  double best = 0.0, best_view = -1.0;
+  for (int k = 0; k < 16; ++k) {
+    const double yaw = -M_PI + k * M_PI / 8;
+    const double view = viewFrom({position, yaw, 0.0}).view_m;
+    if (view > best_view + 1e-9) best = yaw, best_view = view;
+  }
+  return best;
 }
 
 Eigen::Isometry3d Simulator::basePose() const {

@@ -29,6 +29,10 @@ struct SimConfig {
   // flight is its own sample.
   double start_jitter_m = 0.0;
   double start_jitter_yaw_deg = 0.0;
+  // Every start must see at least this far ahead: the reward's central view of its first frame
+  // (the trimmed mean of the depth in the central window, clipped at 20 m). A world start that sees
+  // less is refused at load (it would crash at once or nearly); a drawn start is drawn again.
+  double start_min_view_m = 2.0;
   // The look of the room and the camera (appearance.h); with randomization enabled every episode
   // draws its own from (seed, draw), the same draw index as its start.
   Appearance appearance;
@@ -63,6 +67,13 @@ class Simulator {
   // again; after 100 tries the start itself is used).
   const DroneState& resetDrawn(uint64_t draw);
   StartPose drawStart(uint64_t draw) const;
+  // What the camera sees from a pose: the reward's central view (metres) and the fraction of the
+  // image's rays that hit nothing within max_range_m.
+  struct View {
+    double view_m = 0.0;
+    double no_hit_fraction = 0.0;
+  };
+  View viewFrom(const StartPose& pose) const;
   // Starts a new episode at the given pose; throws std::invalid_argument (state unchanged) when the
   // pose is outside the bounds or the body there touches the world.
   const DroneState& resetTo(const StartPose& pose);
@@ -101,6 +112,7 @@ class Simulator {
   uint64_t look_draw_ = 0;
 
   void drawLook(uint64_t draw);
+  double mostOpenYaw(const Eigen::Vector3d& position) const;  // of 16 headings
 };
 
 }  // namespace uav_dqn::sim

@@ -1,7 +1,10 @@
 #include "sim/world.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -238,7 +241,10 @@ WorldSpec parseWorldYaml(const std::string& text, const std::string& source) {
       for (const auto& s : starts) {
         StartPose p;
         p.position = readVec<3>(s, "position", source);
-        p.yaw_rad = readDouble(s, "yaw_deg", source, 0.0) * M_PI / 180.0;
+        if (s["yaw_deg"] && s["yaw_deg"].IsScalar() && s["yaw_deg"].Scalar() == "auto")
+          p.yaw_rad = std::numeric_limits<double>::quiet_NaN();
+        else
+          p.yaw_rad = readDouble(s, "yaw_deg", source, 0.0) * M_PI / 180.0;
         p.reach_m = readDouble(s, "reach_m", source, 0.0);
         if (!(p.reach_m >= 0.0)) throw WorldError(at(source, s) + ": reach_m must be >= 0 (0: the world has no end)");
         spec.starts.push_back(p);
@@ -316,7 +322,8 @@ std::string worldToYaml(const WorldSpec& spec) {
   for (const auto& s : spec.starts) {
     YAML::Node n;
     n["position"] = vecNode(s.position.data(), 3);
-    n["yaw_deg"] = std::round(s.yaw_rad * 180.0 / M_PI * 1e4) / 1e4;
+    if (std::isnan(s.yaw_rad)) n["yaw_deg"] = "auto";
+    else n["yaw_deg"] = std::round(s.yaw_rad * 180.0 / M_PI * 1e4) / 1e4;
     if (s.reach_m > 0) n["reach_m"] = s.reach_m;
     n.SetStyle(YAML::EmitterStyle::Flow);
     root["starts"].push_back(n);
@@ -477,8 +484,10 @@ World loadWorld(const std::string& world_arg, const std::string& worlds_dir) {
   if (world_arg.rfind("random:", 0) == 0) {
     const std::string seed = world_arg.substr(7);
     char* end = nullptr;
+    errno = 0;
     const unsigned long long value = std::strtoull(seed.c_str(), &end, 10);
-    if (seed.empty() || *end != '\0') throw WorldError("world '" + world_arg + "': expected random:<integer seed>");
+    if (seed.empty() || !std::isdigit(static_cast<unsigned char>(seed[0])) || *end != '\0' || errno == ERANGE)
+      throw WorldError("world '" + world_arg + "': expected random:<seed>, a non-negative integer below 2^64");
     return buildWorld(generateWorld(GeneratorConfig{}, value));
   }
   const std::string ext = fs::path(world_arg).extension().string();
@@ -615,7 +624,10 @@ WorldSpec generateWorld(const GeneratorConfig& g, uint64_t seed) {
     for (int j = 0; j < g.rooms_y; ++j) {
       const Room r{xs[i] + t, ys[j] + t, xs[i + 1] - t, ys[j + 1] - t};
       const Eigen::Vector2d centre((r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2);
-      w.starts.push_back({Eigen::Vector3d(centre.x(), centre.y(), 1.4), rng.uniform(-M_PI, M_PI)});
+      // The heading is left to the simulator (the most open direction: a random one often faced a
+      // wall within 1.4 m); the draw stays so that every seed still gives the world it gave before.
+      (void)rng.uniform(-M_PI, M_PI);
+      w.starts.push_back({Eigen::Vector3d(centre.x(), centre.y(), 1.4), std::numeric_limits<double>::quiet_NaN()});
       for (int n = 0; n < g.furniture_per_room; ++n) {
         for (int attempt = 0; attempt < 20; ++attempt) {
           const int kind = rng.integer(0, 5);

@@ -45,7 +45,8 @@ struct Solid {
 
 struct StartPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // metres, world frame
-  double yaw_rad = 0.0;                                // REP 103: counter-clockwise from +x
+  double yaw_rad = 0.0;  // REP 103: counter-clockwise from +x; NaN ("yaw_deg: auto"): the simulator
+                         // turns the start to the most open of 16 headings
   double reach_m = 0.0;  // how far a flight from here can get before the world ends (0: no end)
 };
 

@@ -128,11 +128,24 @@ int main(int argc, char** argv) {
       return snapshot(args[1], dir, args[2], args[3], small, looks);
     }
     if (args.size() == 2 && args[0] == "info") {
-      Simulator sim(loadWorld(args[1], dir), SimConfig{});
+      SimConfig cfg;
+      cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml
+      cfg.start_min_view_m = 0.0;                       // report the starts, do not refuse them
+      Simulator sim(loadWorld(args[1], dir), cfg);
       const World& w = sim.world();
       std::printf("world %s: resolution %.3f m, %zu octree leaves, %zu face rectangles, grid %dx%dx%d, %zu starts\n",
                   w.name.c_str(), w.tree->getResolution(), w.tree->getNumLeafNodes(), sim.mesh().rects.size(),
                   sim.mesh().grid.dims[0], sim.mesh().grid.dims[1], sim.mesh().grid.dims[2], sim.starts().size());
+      // Per start (the pedra camera): how far its first frame sees (the reward's central view) and
+      // how many of its rays hit nothing within range (holes and unknown space of a scan).
+      for (size_t i = 0; i < sim.starts().size(); ++i) {
+        const StartPose& p = sim.starts()[i];
+        const Simulator::View v = sim.viewFrom(p);
+        std::printf("  start %zu: (%.2f, %.2f, %.2f) yaw %.1f deg, reach %.1f m: sees %.2f m ahead, %.1f %% of rays hit "
+                    "nothing within %.0f m\n",
+                    i, p.position.x(), p.position.y(), p.position.z(), p.yaw_rad * 180.0 / M_PI, p.reach_m, v.view_m,
+                    100.0 * v.no_hit_fraction, sim.config().camera.max_range_m);
+      }
       return 0;
     }
     if (args.size() == 3 && args[0] == "save-ot") {
