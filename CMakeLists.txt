@@ -34,7 +34,7 @@ include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_
 
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
-  src/sim/world.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
+  src/sim/world.cpp src/sim/voxelize.cpp src/sim/scan.cpp src/sim/generator.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
   src/sim/action_model.cpp src/sim/simulator.cpp)
 target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
 
@@ -142,6 +142,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_bag_eval ${catkin_LIBRARIES})
   add_dependencies(test_bag_eval bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
   target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>")
+  # Bad input, table-driven, across the cores and the nodes' checks (no master).
+  uav_dqn_core_test(test_bad_input uav_dqn_actor_ros)
+  target_link_libraries(test_bad_input uav_dqn_reward_ros uav_dqn_learner uav_dqn_sim ${catkin_LIBRARIES})
+  add_dependencies(test_bad_input bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_definitions(test_bad_input PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>")
 
   catkin_add_gtest(test_training test/test_training.cpp)
   target_link_libraries(test_training ${catkin_LIBRARIES} gtest_main)
@@ -180,4 +185,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_reward_node test/reward_node.test test/test_reward_node.cpp)
   target_link_libraries(test_reward_node ${catkin_LIBRARIES})
   add_dependencies(test_reward_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  add_rostest(test/rviz_view.test DEPENDENCIES sim_node reward_node)  # rviz on a virtual display (Xvfb)
+  add_rostest_gtest(test_two_agents test/two_agents.test test/test_two_agents.cpp)
+  target_link_libraries(test_two_agents ${catkin_LIBRARIES})
+  add_dependencies(test_two_agents sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()

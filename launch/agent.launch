@@ -19,7 +19,8 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
     <arg name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
-    <arg name="publish_clock" value="$(eval arg('index') == 0)"/>
+    <!-- One sim: sim time (reproducible lock-step); several: one wall-clock time base for all. -->
+    <arg name="clock" value="$(eval 'sim' if arg('count') == 1 else 'wall')"/>
   </include>
   <group ns="$(arg ns)">
     <node pkg="uav_dqn" type="actor_node" name="actor" output="screen" required="true">

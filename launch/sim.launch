@@ -6,14 +6,13 @@
   <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
   <arg name="seed" default="0"/>
-  <arg name="publish_clock" default="true" doc="only one sim of a ROS graph may publish /clock"/>
+  <arg name="clock" default="sim" doc="sim: lock-step sim time on /clock (one sim per ROS graph); wall: stamps from the wall clock (several sims)"/>
   <arg name="save_octomap" default="" doc="if set, the world is also saved as this .ot file"/>
   <arg name="rviz" default="false"/>
-  <arg name="use_sim_time" default="true"/>
   <arg name="start_jitter_m" default="0.0" doc="drawn starts: a world start moved by up to this much (m)"/>
   <arg name="start_jitter_yaw_deg" default="0.0" doc="drawn starts: ... and turned by up to this much"/>
 
-  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param name="/use_sim_time" value="$(eval arg('clock') == 'sim')"/>
   <group ns="$(arg ns)">
     <node pkg="uav_dqn" type="sim_node" name="sim" output="screen" required="true">
       <rosparam command="load" file="$(find uav_dqn)/config/sim.yaml"/>
@@ -21,7 +20,7 @@
       <rosparam command="load" file="$(find uav_dqn)/config/appearance/$(arg appearance).yaml"/>
       <param name="world" value="$(arg world)"/>
       <param name="seed" value="$(arg seed)"/>
-      <param name="publish_clock" value="$(arg publish_clock)"/>
+      <param name="clock" value="$(arg clock)"/>
       <param name="save_octomap" value="$(arg save_octomap)"/>
       <param name="start_jitter_m" value="$(arg start_jitter_m)"/>
       <param name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>

@@ -21,7 +21,7 @@
   <arg name="algorithm_file" default="$(eval arg('algorithm') if '/' in arg('algorithm') else find('uav_dqn') + '/config/algorithms/' + arg('algorithm') + '.yaml')"/>
   <arg name="run_token" default="$(anon run)"/>
 
-  <param name="/use_sim_time" value="true"/>
+  <param name="/use_sim_time" value="$(eval arg('agents') == 1)"/>
 
   <include file="$(find uav_dqn)/launch/agent.launch">
     <arg name="count" value="$(arg agents)"/>

@@ -31,9 +31,8 @@ TEST(RewardNode, ComputesSkipsBadImagesAndKeepsRunning) {
   ros::Subscriber sub = nh.subscribe<uav_dqn::StepReward>("reward", 10, [&](const auto& m) { got.push_back(*m); });
   ros::Publisher depth = nh.advertise<sensor_msgs::Image>("camera/depth/image_raw", 10);
   ros::Publisher info = nh.advertise<uav_dqn::StepInfo>("step_info", 10);
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  ASSERT_TRUE(waitFor([&] { return depth.getNumSubscribers() > 0 && info.getNumSubscribers() > 0 &&
+  // No spinner thread: waitSpinning runs the callbacks in this thread, so `got` needs no lock.
+  ASSERT_TRUE(waitSpinning([&] { return depth.getNumSubscribers() > 0 && info.getNumSubscribers() > 0 &&
                                    sub.getNumPublishers() > 0; }, 30.0));
   auto send = [&](const sensor_msgs::Image& img, uint32_t step, bool collision = false) {
     uav_dqn::StepInfo s;
@@ -45,7 +44,7 @@ TEST(RewardNode, ComputesSkipsBadImagesAndKeepsRunning) {
   // The central 2x2 of a 4x4 image: 1, 2, 8, 30 m -> normalised 0.1 0.2 0.8 1.0 -> trimmed mean 0.5.
   const std::vector<float> good{0, 0, 0, 0, 0, 1, 2, 0, 0, 8, 30, 0, 0, 0, 0, 0};
   send(depthImage(good, 4, 4, 1.5), 7);
-  ASSERT_TRUE(waitFor([&] { return got.size() == 1; }, 10.0));
+  ASSERT_TRUE(waitSpinning([&] { return got.size() == 1; }, 10.0));
   EXPECT_NEAR(got[0].reward, 0.5, 1e-6);
   EXPECT_EQ(got[0].header.stamp, ros::Time(1.5));
   EXPECT_EQ(got[0].episode, 3u);
@@ -60,11 +59,11 @@ TEST(RewardNode, ComputesSkipsBadImagesAndKeepsRunning) {
   sensor_msgs::Image truncated = depthImage(good, 4, 4, 1.8);
   truncated.data.resize(10);
   send(truncated, 10);
-  EXPECT_FALSE(waitFor([&] { return got.size() > 1; }, 1.0));
+  EXPECT_FALSE(waitSpinning([&] { return got.size() > 1; }, 1.0));
 
   // Still running; a collision reported by the sim gives the crash reward.
   send(depthImage(good, 4, 4, 1.9), 11, true);
-  ASSERT_TRUE(waitFor([&] { return got.size() == 2; }, 10.0));
+  ASSERT_TRUE(waitSpinning([&] { return got.size() == 2; }, 10.0));
   EXPECT_EQ(got[1].step, 11u);
   EXPECT_TRUE(got[1].collision);
   EXPECT_FLOAT_EQ(got[1].reward, uav_dqn::StepReward::CRASH_REWARD);

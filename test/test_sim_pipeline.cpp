@@ -7,6 +7,7 @@
 #include <functional>
 
 #include <nav_msgs/Odometry.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -29,17 +30,18 @@ class SimPipeline : public ::testing::Test {
     info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>("camera/rgb/camera_info", 10, [this](const auto& m) { info_ = m; });
     odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, [this](const auto& m) { odom_ = m; });
     reward_sub_ = nh_.subscribe<uav_dqn::StepReward>("reward", 10, [this](const auto& m) { reward_ = m; });
+    info_sub2_ = nh_.subscribe<uav_dqn::StepInfo>("step_info", 10, [this](const auto& m) { infos_.push_back(*m); });
     action_pub_ = nh_.advertise<uav_dqn::Action>("action", 10);
     reset_ = nh_.serviceClient<uav_dqn::ResetEpisode>("reset");
     ASSERT_TRUE(reset_.waitForExistence(ros::Duration(60.0))) << "no reset service";
-    ASSERT_TRUE(waitFor([&] { return action_pub_.getNumSubscribers() > 0 && rgb_sub_.getNumPublishers() > 0 &&
+    ASSERT_TRUE(waitSpinning([&] { return action_pub_.getNumSubscribers() > 0 && rgb_sub_.getNumPublishers() > 0 &&
                                      reward_sub_.getNumPublishers() > 0 && depth_sub_.getNumPublishers() > 0; },
                         30.0));
   }
 
   // Waits until an RGB image, a depth image, odometry and a reward of episode/step have arrived.
   bool waitObservation(uint32_t episode, uint32_t step, double seconds = 10.0) {
-    return waitFor([&] {
+    return waitSpinning([&] {
       return rgb_ && depth_ && reward_ && odom_ && reward_->episode == episode && reward_->step == step &&
              rgb_->header.stamp == reward_->header.stamp && depth_->header.stamp == reward_->header.stamp &&
              odom_->header.stamp == reward_->header.stamp;
@@ -76,20 +78,24 @@ class SimPipeline : public ::testing::Test {
     action_pub_.publish(a);
   }
 
+  // No spinner thread: waitSpinning runs the callbacks in the test's thread, so the messages they
+  // keep need no lock (the tf listener has its own thread and a thread-safe buffer).
   ros::NodeHandle nh_;
-  ros::AsyncSpinner spinner_{1};
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_{tf_buffer_};  // before the first reset: sees its tf
-  ros::Subscriber rgb_sub_, depth_sub_, info_sub_, odom_sub_, reward_sub_;
+  ros::Subscriber rgb_sub_, depth_sub_, info_sub_, odom_sub_, reward_sub_, info_sub2_;
+  std::vector<uav_dqn::StepInfo> infos_;  // every StepInfo, steps and refusals
+  const uav_dqn::StepInfo* refusal() const {  // the first answer that is not a step
+    for (const auto& i : infos_)
+      if (i.status != uav_dqn::StepInfo::STEPPED) return &i;
+    return nullptr;
+  }
   ros::Publisher action_pub_;
   ros::ServiceClient reset_;
   sensor_msgs::ImageConstPtr rgb_, depth_;
   sensor_msgs::CameraInfoConstPtr info_;
   nav_msgs::OdometryConstPtr odom_;
   uav_dqn::StepRewardConstPtr reward_;
-
- public:
-  SimPipeline() { spinner_.start(); }
 };
 
 TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
@@ -107,9 +113,14 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   EXPECT_EQ(depth_->height, 180u);
   EXPECT_EQ(rgb_->header.frame_id, "uav0/camera_optical_frame");
   EXPECT_EQ(depth_->header.frame_id, "uav0/camera_optical_frame");
-  EXPECT_EQ(odom_->header.frame_id, "map");
+  // REP 105: odometry in the agent's odom frame (static to map in simulation), covariances set.
+  EXPECT_EQ(odom_->header.frame_id, "uav0/odom");
   EXPECT_EQ(odom_->child_frame_id, "uav0/base_link");
-  ASSERT_TRUE(waitFor([&] { return info_ != nullptr; }, 5.0));
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_GT(odom_->pose.covariance[i * 7], 0.0);
+    EXPECT_GT(odom_->twist.covariance[i * 7], 0.0);
+  }
+  ASSERT_TRUE(waitSpinning([&] { return info_ != nullptr; }, 5.0));
   EXPECT_EQ(info_->width, 320u);
   EXPECT_NEAR(info_->K[0], 160.0 / std::tan(40.0 * M_PI / 180.0), 1e-6);
   EXPECT_NEAR(info_->K[4], info_->K[0], 1e-9);  // square pixels: 80 x 47 degrees
@@ -120,7 +131,7 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
 
   // tf: map -> base_link -> camera_link -> camera_optical_frame at the observation's stamp.
   std::string error;
-  EXPECT_TRUE(waitFor([&] {
+  EXPECT_TRUE(waitSpinning([&] {
     error.clear();
     return tf_buffer_.canTransform("map", "uav0/camera_optical_frame", reward_->header.stamp, &error);
   }, 10.0)) << error;
@@ -135,13 +146,37 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   EXPECT_NEAR(std::hypot(p1.x - p0.x, p1.y - p0.y, p1.z - p0.z), 0.4, 1e-6);
 
   // A bad action: an error, no motion, no observation; the node keeps running.
+  // Every action gets an answer: the bad one a StepInfo saying why, with its own counters.
+  infos_.clear();
   act(99);
   EXPECT_FALSE(waitObservation(r.episode, 2, 1.0));
+  ASSERT_TRUE(waitSpinning([&] { return refusal() != nullptr; }, 5.0)) << "no answer to a refused action";
+  EXPECT_EQ(refusal()->status, uav_dqn::StepInfo::OUT_OF_RANGE);
+  EXPECT_EQ(refusal()->episode, r.episode);
+  EXPECT_EQ(refusal()->step, 1u);
+  EXPECT_EQ(refusal()->action, 99);
+  EXPECT_NE(refusal()->message.find("out of range"), std::string::npos) << refusal()->message;
   act(12);
   ASSERT_TRUE(waitObservation(r.episode, 2)) << "the sim did not take a valid action after a bad one";
   // The bad action did not move the drone: the valid one after it moved it exactly one step.
   const auto p2 = odom_->pose.pose.position;
   EXPECT_NEAR(std::hypot(p2.x - p1.x, p2.y - p1.y, p2.z - p1.z), 0.4, 1e-6);
+
+  // The stale-action guard: the same action for step 1 again (a duplicate, or one that arrives
+  // late) is ignored with a STALE answer; the drone does not step twice.
+  infos_.clear();
+  uav_dqn::Action again;
+  again.header.stamp = t0;
+  again.episode = r.episode, again.step = 1, again.index = 12;
+  again.source = uav_dqn::Action::SOURCE_SCRIPTED;
+  action_pub_.publish(again);
+  ASSERT_TRUE(waitSpinning([&] { return refusal() != nullptr; }, 5.0)) << "no answer to a stale action";
+  EXPECT_EQ(refusal()->status, uav_dqn::StepInfo::STALE);
+  EXPECT_EQ(refusal()->step, 1u);
+  EXPECT_FALSE(waitObservation(r.episode, 3, 1.0));
+  const auto p3 = odom_->pose.pose.position;
+  EXPECT_DOUBLE_EQ(p3.x, p2.x);
+  EXPECT_DOUBLE_EQ(p3.y, p2.y);
 
   // Reset to a requested pose; a bad start index is refused with a message.
   uav_dqn::ResetEpisode srv;
@@ -159,6 +194,40 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   srv.request.pose.position.z = -5.0;  // outside the bounds
   ASSERT_TRUE(reset_.call(srv));
   EXPECT_FALSE(srv.response.success);
+}
+
+// world/markers: the renderer's face rectangles as one TRIANGLE_LIST with a colour per vertex (a
+// few hundred KB at most), the bounds and the start poses; map -> uav0/odom is the identity.
+TEST_F(SimPipeline, WorldMarkersAreFaceTrianglesAndOdomIsStaticToMap) {
+  visualization_msgs::MarkerArrayConstPtr markers;
+  ros::Subscriber sub = nh_.subscribe<visualization_msgs::MarkerArray>(
+      "world/markers", 1, [&](const visualization_msgs::MarkerArrayConstPtr& m) { markers = m; });
+  ASSERT_TRUE(waitSpinning([&] { return markers != nullptr; }, 10.0)) << "no latched world/markers";
+  ASSERT_GE(markers->markers.size(), 2u);
+  const visualization_msgs::Marker& world = markers->markers[0];
+  EXPECT_EQ(world.ns, "world");
+  EXPECT_EQ(world.type, visualization_msgs::Marker::TRIANGLE_LIST);
+  EXPECT_EQ(world.header.frame_id, "map");
+  EXPECT_GT(world.points.size(), 600u);  // the living room: 386 rectangles, less the ceiling's
+  EXPECT_EQ(world.points.size() % 6, 0u);
+  EXPECT_EQ(world.colors.size(), world.points.size());
+  for (const auto& c : world.colors) ASSERT_TRUE(c.a == 1.0f && c.r >= 0 && c.r <= 1 && c.g <= 1 && c.b <= 1);
+  EXPECT_LT(ros::serialization::serializationLength(*markers), 512u * 1024u);
+  EXPECT_EQ(markers->markers[1].ns, "bounds");
+  EXPECT_EQ(markers->markers.back().ns, "starts");
+  std::string error;
+  geometry_msgs::TransformStamped t;
+  ASSERT_TRUE(waitSpinning([&] {
+    try {
+      t = tf_buffer_.lookupTransform("map", "uav0/odom", ros::Time(0));
+      return true;
+    } catch (const tf2::TransformException& e) {
+      error = e.what();
+      return false;
+    }
+  }, 10.0)) << error;
+  EXPECT_DOUBLE_EQ(t.transform.translation.x, 0.0);
+  EXPECT_DOUBLE_EQ(t.transform.rotation.w, 1.0);
 }
 
 TEST_F(SimPipeline, FlyingIntoAWallEndsWithACollisionReward) {

@@ -13,3 +13,12 @@ inline bool waitFor(const std::function<bool()>& done, double seconds) {
   }
   return done();
 }
+
+// The same, processing this thread's ROS callbacks (ros::spinOnce) between polls, for tests without
+// a spinner thread: their callbacks and their checks run in one thread and share state without locks.
+inline bool waitSpinning(const std::function<bool()>& done, double seconds) {
+  return waitFor([&] {
+    ros::spinOnce();
+    return done();
+  }, seconds);
+}

@@ -51,8 +51,8 @@ solids:
   - {box: {min: [3.3, 0.4, 0], max: [4.2, 1.3, 0.45]}, material: fabric}
   - {box: {min: [3.3, 0.4, 0], max: [3.55, 1.3, 0.9]}, material: fabric}
   - {box: {min: [0.05, 3, 0], max: [0.5, 4.3, 1.2]}, material: shelf}
-  - {cylinder: {center: [4.4, 3.9], radius: 0.04, z: [0, 1.7]}, material: metal}
-  - {cylinder: {center: [4.4, 3.9], radius: 0.25, z: [1.7, 2]}, material: lampshade}
+  - {cylinder: {center: [4.45, 3.95], radius: 0.05, z: [0, 1.7]}, material: metal}   # one voxel column (a thinner pole holds no voxel)
+  - {cylinder: {center: [4.45, 3.95], radius: 0.25, z: [1.7, 2]}, material: lampshade}
   - {box: {min: [3.6, 2.6, 0], max: [4.1, 3.1, 0.6]}, material: wood}
   # dining room (x 0-4.9, y 4.6-8): table, four chairs, cabinet, pendant lamp, plant
   - {box: {min: [1.4, 5.9, 0.72], max: [3.2, 6.9, 0.8]}, material: wood}
@@ -67,8 +67,8 @@ solids:
   - {box: {min: [2.6, 7, 0], max: [3.1, 7.5, 0.45]}, material: wood}
   - {box: {min: [2.6, 7.4, 0], max: [3.1, 7.5, 1]}, material: wood}
   - {box: {min: [4.3, 4.8, 0], max: [4.85, 6.2, 1.9]}, material: shelf}
-  - {cylinder: {center: [2.3, 6.4], radius: 0.02, z: [2.2, 3]}, material: metal}
-  - {cylinder: {center: [2.3, 6.4], radius: 0.3, z: [1.9, 2.2]}, material: lampshade}
+  - {cylinder: {center: [2.35, 6.45], radius: 0.05, z: [2.2, 3]}, material: metal}   # the pendant's cord: one voxel column
+  - {cylinder: {center: [2.35, 6.45], radius: 0.3, z: [1.9, 2.2]}, material: lampshade}
   - {cylinder: {center: [0.5, 7.5], radius: 0.3, z: [0, 1.1]}, material: plant}
   # kitchen (x 5.1-10, y 0-3.9): counters, upper cabinets, island, stools, fridge
   - {box: {min: [5.1, 0, 0], max: [9.9, 0.6, 0.9]}, material: counter}

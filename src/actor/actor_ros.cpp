@@ -95,6 +95,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   image_sub_.registerCallback(&ActorRos::onImage, this);
   reward_sub_.subscribe(nh_, "reward", 5, hints);
   odom_sub_.subscribe(nh_, "odom", 5, hints);
+  step_info_sub_ = nh_.subscribe("step_info", 10, &ActorRos::onStepInfo, this, hints);
   if (kind_ == PolicyKind::kReference) {
     depth_sub_.subscribe(nh_, "camera/depth/image_raw", 5, hints);
     sync_depth_ = std::make_unique<SyncDepth>(valid_images_, reward_sub_, odom_sub_, depth_sub_, 10);
@@ -209,6 +210,17 @@ bool ActorRos::reset() {
   return true;
 }
 
+void ActorRos::onStepInfo(const StepInfo::ConstPtr& info) {
+  if (info->status == StepInfo::STEPPED) return;
+  // The sim's answer to an action that did not step: say why; the watchdog's reset follows.
+  last_refusal_ = info->message;
+  if (info->status == StepInfo::STALE)
+    ROS_WARN_WALL_THROTTLE(5.0, "actor %s: the sim ignored an action: %s", agent_.c_str(), info->message.c_str());
+  else
+    ROS_ERROR_WALL_THROTTLE(5.0, "actor %s: the sim refused action %d: %s", agent_.c_str(), info->action,
+                            info->message.c_str());
+}
+
 void ActorRos::onTimer() {
   if (done_) return;
   const bool learner_seen = have_weights_ || have_stats_;
@@ -225,8 +237,10 @@ void ActorRos::onTimer() {
   // Lock-step has no clock of its own: without an observation for 1 s (and not waiting for the
   // learner), something was missed; start a new episode.
   if (!pending_image_ && (ros::WallTime::now() - last_progress_).toSec() > 1.0) {
-    ROS_WARN_WALL_THROTTLE(5.0, "actor %s: no observation for 1 s (is the sim running and its camera published?); "
-                           "resetting", agent_.c_str());
+    const std::string why = last_refusal_.empty() ? "is the sim running and its camera published?"
+                                                  : "the sim's last answer: " + last_refusal_;
+    ROS_WARN_WALL_THROTTLE(5.0, "actor %s: no observation for 1 s (%s); resetting", agent_.c_str(), why.c_str());
+    last_refusal_.clear();
     reset();
   }
 }

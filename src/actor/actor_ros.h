@@ -23,6 +23,7 @@
 #include "learner/dqn.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/PolicyWeights.h"
+#include "uav_dqn/StepInfo.h"
 #include "uav_dqn/StepReward.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -55,6 +56,7 @@ class ActorRos {
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
   void onTrainStats(const TrainStats::ConstPtr& msg);
+  void onStepInfo(const StepInfo::ConstPtr& info);
   void onTimer();
   bool reset();
   bool throttled() const;
@@ -91,7 +93,8 @@ class ActorRos {
   ros::WallTime last_progress_;
 
   ros::Publisher action_pub_, experience_pub_, stats_pub_;
-  ros::Subscriber weights_sub_, train_stats_sub_;
+  ros::Subscriber weights_sub_, train_stats_sub_, step_info_sub_;
+  std::string last_refusal_;  // the sim's last StepInfo message for an action that did not step
   ros::ServiceClient reset_;
   ros::WallTimer timer_;
   message_filters::Subscriber<sensor_msgs::Image> image_sub_;

@@ -4,7 +4,9 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -238,17 +240,30 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
   archive.write("optimizer", optimizer);
   if (with_replay) archive.write("replay", bytesTensor(replay_->serialize()));
 
+  // Written through our own function: LibTorch's file writer throws from a destructor when a write
+  // fails (a full disk ends the process); here a failed write is remembered, the archive finishes
+  // into nowhere, and the temporary is removed: the last good checkpoint stays.
   const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw CheckpointError(path + ": cannot create " + tmp + ": " + std::strerror(errno));
+  int error = 0;
   try {
-    archive.save_to(tmp);
-    const int fd = ::open(tmp.c_str(), O_RDONLY);
-    if (fd >= 0) {
-      ::fsync(fd);
-      ::close(fd);
-    }
+    archive.save_to([&](const void* data, size_t n) -> size_t {
+      if (error == 0 && std::fwrite(data, 1, n, f) != n) error = errno ? errno : EIO;
+      return n;
+    });
   } catch (const c10::Error& e) {
+    std::fclose(f);
     std::remove(tmp.c_str());
     throw CheckpointError(path + ": cannot write the checkpoint: " + e.what_without_backtrace());
+  }
+  if (std::fflush(f) != 0 && error == 0) error = errno;
+  if (::fsync(::fileno(f)) != 0 && error == 0) error = errno;
+  if (std::fclose(f) != 0 && error == 0) error = errno;
+  if (error != 0) {
+    std::remove(tmp.c_str());
+    throw CheckpointError(path + ": cannot write the checkpoint (" + std::strerror(error) +
+                          "); the previous checkpoint, if any, is unchanged");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

@@ -17,13 +17,27 @@ RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
   c.trim_fraction = p.number("trim_fraction", c.trim_fraction, 0.0, 0.499);
   c.crash_threshold = p.number("crash_threshold", c.crash_threshold, 0.0, 1.0);
   c.crash_reward = StepReward::CRASH_REWARD;
+  // NaN (nothing within the camera's range) scores as thresh: a camera range shorter than thresh
+  // would score "nothing hit" above a surface at the camera's range.
+  double max_range_m = 0.0;
+  if (nh.getParam("sim/camera/max_range_m", max_range_m) && max_range_m < c.thresh_m)
+    throw ParamError("parameter " + p.fullName("thresh_m") + " (" + std::to_string(c.thresh_m) +
+                     " m) exceeds the sim's camera range " + nh.resolveName("sim/camera/max_range_m") + " (" +
+                     std::to_string(max_range_m) + " m): lower thresh_m or raise max_range_m");
   reward_ = std::make_unique<reward::DepthReward>(c);
 
   reward_pub_ = nh.advertise<StepReward>("reward", 10);
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  depth_sub_.subscribe(nh, "camera/depth/image_raw", 5, hints);
-  step_sub_.subscribe(nh, "step_info", 5, hints);
-  sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>>(depth_sub_, step_sub_, 10);
+  // image_transport: the depth stream may come compressed (~image_transport:=compressedDepth) or
+  // from a remote camera; the raw transport keeps TCP_NODELAY.
+  it_ = std::make_unique<image_transport::ImageTransport>(nh);
+  depth_sub_.subscribe(*it_, "camera/depth/image_raw", 5,
+                       image_transport::TransportHints("raw", hints, ros::NodeHandle(pnh)));
+  // Refused actions are answered with a StepInfo too (no depth image follows): only steps join.
+  step_sub_ = nh.subscribe<StepInfo>("step_info", 5, [this](const StepInfo::ConstPtr& info) {
+    if (info->status == StepInfo::STEPPED) steps_.add(info);
+  }, ros::VoidConstPtr(), hints);
+  sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>>(depth_sub_, steps_, 10);
   sync_->registerCallback(&RewardRos::onStep, this);
   ROS_INFO("reward: thresh %.2f m, central window %.2f x %.2f of the image, lambda %.3f, crash below %.3f", c.thresh_m,
            c.window_width_fraction, c.window_height_fraction, c.trim_fraction, c.crash_threshold);

@@ -4,6 +4,9 @@
 
 #include <memory>
 
+#include <image_transport/image_transport.h>
+#include <image_transport/subscriber_filter.h>
+#include <message_filters/pass_through.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/time_synchronizer.h>
 #include <ros/ros.h>
@@ -26,8 +29,10 @@ class RewardRos {
 
   std::unique_ptr<reward::DepthReward> reward_;
   ros::Publisher reward_pub_;
-  message_filters::Subscriber<sensor_msgs::Image> depth_sub_;
-  message_filters::Subscriber<StepInfo> step_sub_;
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  image_transport::SubscriberFilter depth_sub_;  // any transport: raw, compressedDepth, a remote camera's
+  ros::Subscriber step_sub_;                         // StepInfo; STEPPED ones go on to the join
+  message_filters::PassThrough<StepInfo> steps_;
   std::unique_ptr<message_filters::TimeSynchronizer<sensor_msgs::Image, StepInfo>> sync_;
 };
 

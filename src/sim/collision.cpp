@@ -35,7 +35,10 @@ CollisionWorld::CollisionWorld(const VoxelMesh& mesh, double body_radius_m)
     impl_->triangles.addTriangle(vert(q[0]), vert(q[2]), vert(q[3]), false);
   }
   if (mesh.quads.empty()) return;
-  impl_->shape = std::make_unique<btBvhTriangleMeshShape>(&impl_->triangles, true);
+  // Bullet's quantized BVH addresses at most 2^21 triangles (above that it misses collisions in
+  // Release builds): larger worlds get the unquantized tree.
+  const bool quantized = mesh.quads.size() * 2 < (size_t(1) << 21);
+  impl_->shape = std::make_unique<btBvhTriangleMeshShape>(&impl_->triangles, quantized);
   impl_->object.setCollisionShape(impl_->shape.get());
   impl_->world.addCollisionObject(&impl_->object);
   impl_->probe.setCollisionShape(&impl_->sphere);

@@ -1,6 +1,7 @@
 #include "sim/sim_ros.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <nav_msgs/Odometry.h>
@@ -108,11 +109,26 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   const std::string world = p.text("world", "long_corridor");
   const std::string worlds_dir = p.text("worlds_dir", ros::package::getPath("uav_dqn") + "/config/worlds");
   world_frame_ = p.text("world_frame", "map");
-  publish_clock_ = p.flag("publish_clock", true);
+  if (world_frame_.empty() || world_frame_.find_first_of(" \t") != std::string::npos)
+    throw ParamError("parameter " + p.fullName("world_frame") + " must be a frame name, got '" + world_frame_ + "'");
+  markers_ = p.text("markers", "faces");
+  if (markers_ != "faces" && markers_ != "voxels")
+    throw ParamError("parameter " + p.fullName("markers") + " must be faces or voxels, got '" + markers_ + "'");
+  const std::string clock = p.text("clock", "sim");
+  if (clock != "sim" && clock != "wall")
+    throw ParamError("parameter " + p.fullName("clock") + " must be sim or wall, got '" + clock + "'");
+  // sim: lock-step sim time, published on /clock (one sim per ROS graph: reproducible runs);
+  // wall: every message stamped from the wall clock (several sims share one time base, as tf, rviz
+  // and rosbag see it; /use_sim_time must then be false).
+  wall_clock_ = clock == "wall";
+  publish_clock_ = !wall_clock_;
+  if (wall_clock_ && ros::Time::isSimTime())
+    throw ParamError("parameter " + p.fullName("clock") + " is wall, but /use_sim_time is true: set it false");
   const std::string ns = p.text("frame_prefix", nh.getNamespace());
   base_frame_ = prefixed(ns, "base_link");
   camera_frame_ = prefixed(ns, "camera_link");
   optical_frame_ = prefixed(ns, "camera_optical_frame");
+  odom_frame_ = prefixed(ns, "odom");
 
   const ros::WallTime t0 = ros::WallTime::now();
   sim_ = std::make_unique<sim::Simulator>(sim::loadWorld(world, worlds_dir), cfg);
@@ -125,8 +141,12 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
            cfg.randomization.enabled ? "randomised per episode" : "fixed", (ros::WallTime::now() - t0).toSec());
   const std::string save = p.text("save_octomap", "");
   if (!save.empty()) {
-    sim::saveOctree(*sim_->world().tree, save);
-    ROS_INFO("sim: world saved as %s", save.c_str());
+    try {
+      sim::saveOctree(*sim_->world().tree, save);
+      ROS_INFO("sim: world saved as %s", save.c_str());
+    } catch (const sim::WorldError& e) {
+      ROS_ERROR("sim: save_octomap: %s; the simulation runs on without it", e.what());
+    }
   }
 
   camera_info_ = cameraInfo(cfg.camera, optical_frame_);
@@ -156,49 +176,92 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
 void SimRos::publishStatic() {
   Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
   link.translation() = sim_->config().camera_offset_m;
-  const ros::Time stamp(sim_->simTime());
-  static_tf_.sendTransform({toTransform(link, base_frame_, camera_frame_, stamp),
+  const ros::Time stamp = stamp_ = nextStamp();
+  // REP 105: map -> odom is static in simulation (odometry does not drift), odom -> base_link moves.
+  static_tf_.sendTransform({toTransform(Eigen::Isometry3d::Identity(), world_frame_, odom_frame_, stamp),
+                            toTransform(link, base_frame_, camera_frame_, stamp),
                             toTransform(sim::Simulator::opticalInCameraLink(), camera_frame_, optical_frame_, stamp)});
   // The drone's initial pose, so that rviz shows it before the first episode.
-  tf_.sendTransform(toTransform(sim_->basePose(), world_frame_, base_frame_, stamp));
+  tf_.sendTransform(toTransform(sim_->basePose(), odom_frame_, base_frame_, stamp));
 }
 
 void SimRos::publishMarkers() {
   visualization_msgs::MarkerArray array;
   const sim::VoxelMesh& mesh = sim_->mesh();
-  visualization_msgs::Marker cubes;
-  cubes.header.frame_id = world_frame_;
-  cubes.header.stamp = ros::Time(sim_->simTime());
-  cubes.ns = "world";
-  cubes.id = 0;
-  cubes.type = visualization_msgs::Marker::CUBE_LIST;
-  cubes.action = visualization_msgs::Marker::ADD;
-  cubes.pose.orientation.w = 1.0;
+  visualization_msgs::Marker world;
+  world.header.frame_id = world_frame_;
+  world.header.stamp = stamp_;
+  world.ns = "world";
+  world.id = 0;
+  world.action = visualization_msgs::Marker::ADD;
+  world.pose.orientation.w = 1.0;
+  world.scale.x = world.scale.y = world.scale.z = 1.0;
+  world.color.a = 1.0;
   const double res = mesh.grid.resolution;
-  cubes.scale.x = cubes.scale.y = cubes.scale.z = res;
-  const auto voxels = mesh.surfaceVoxels();
-  const size_t stride = std::max<size_t>(1, voxels.size() / 2'000'000 + 1);  // keep the message bounded
-  const octomap::ColorOcTree& tree = *sim_->world().tree;
-  for (size_t i = 0; i < voxels.size(); i += stride) {
-    const Eigen::Vector3d c = mesh.voxelCenter(voxels[i]);
-    if (c.z() > markers_max_z_m_) continue;
-    geometry_msgs::Point pt;
-    pt.x = c.x(), pt.y = c.y(), pt.z = c.z();
-    cubes.points.push_back(pt);
-    std_msgs::ColorRGBA col;
-    const octomap::ColorOcTreeNode* node = tree.search(mesh.grid.key(voxels[i]));
-    const auto rgb = node ? node->getColor() : octomap::ColorOcTreeNode::Color(200, 200, 200);
-    col.r = rgb.r / 255.f, col.g = rgb.g / 255.f, col.b = rgb.b / 255.f, col.a = 1.f;
-    cubes.colors.push_back(col);
+  if (markers_ == "faces") {
+    // The renderer's merged face rectangles, two triangles each, in the mean colour of their
+    // voxels shaded by the face's orientation (the fixed look's light): a few thousand points.
+    world.type = visualization_msgs::Marker::TRIANGLE_LIST;
+    const std::array<float, 6> light = sim::Appearance{}.faceLight();
+    for (const sim::FaceRect& r : mesh.rects) {
+      const int ua = (r.axis + 1) % 3, va = (r.axis + 2) % 3;
+      const double plane = mesh.grid.origin[r.axis] + (r.slice + (r.sign > 0 ? 1 : 0)) * res;
+      double lo[3], hi[3];
+      lo[r.axis] = hi[r.axis] = plane;
+      lo[ua] = mesh.grid.origin[ua] + r.u0 * res, hi[ua] = lo[ua] + r.w * res;
+      lo[va] = mesh.grid.origin[va] + r.v0 * res, hi[va] = lo[va] + r.h * res;
+      if (lo[2] >= markers_max_z_m_) continue;  // the ceiling, so that rviz sees inside
+      hi[2] = std::min(hi[2], markers_max_z_m_);
+      double sum[3] = {0, 0, 0};
+      const size_t cells = static_cast<size_t>(r.w) * r.h;
+      for (size_t c = 0; c < cells; ++c)
+        for (int k = 0; k < 3; ++k) sum[k] += mesh.colors[r.color_offset + c][k];
+      std_msgs::ColorRGBA col;
+      const float shade = light[r.axis * 2 + (r.sign > 0)] / (255.0f * cells);
+      col.r = std::min(1.0f, static_cast<float>(sum[0]) * shade), col.g = std::min(1.0f, static_cast<float>(sum[1]) * shade);
+      col.b = std::min(1.0f, static_cast<float>(sum[2]) * shade), col.a = 1.0f;
+      auto corner = [&](bool u_hi, bool v_hi) {
+        double p[3];
+        p[r.axis] = plane, p[ua] = u_hi ? hi[ua] : lo[ua], p[va] = v_hi ? hi[va] : lo[va];
+        geometry_msgs::Point pt;
+        pt.x = p[0], pt.y = p[1], pt.z = p[2];
+        return pt;
+      };
+      for (const auto& [u, v] : {std::pair{false, false}, {true, false}, {true, true}, {false, false}, {true, true},
+                                 {false, true}}) {
+        world.points.push_back(corner(u, v));
+        world.colors.push_back(col);
+      }
+    }
+  } else {
+    // Every surface voxel as a cube in its OctoMap colour (large: up to 2 million points).
+    world.type = visualization_msgs::Marker::CUBE_LIST;
+    world.scale.x = world.scale.y = world.scale.z = res;
+    const auto voxels = mesh.surfaceVoxels();
+    const size_t stride = std::max<size_t>(1, voxels.size() / 2'000'000 + 1);  // keep the message bounded
+    const octomap::ColorOcTree& tree = *sim_->world().tree;
+    for (size_t i = 0; i < voxels.size(); i += stride) {
+      const Eigen::Vector3d c = mesh.voxelCenter(voxels[i]);
+      if (c.z() > markers_max_z_m_) continue;
+      geometry_msgs::Point pt;
+      pt.x = c.x(), pt.y = c.y(), pt.z = c.z();
+      world.points.push_back(pt);
+      std_msgs::ColorRGBA col;
+      const octomap::ColorOcTreeNode* node = tree.search(mesh.grid.key(voxels[i]));
+      const auto rgb = node ? node->getColor() : octomap::ColorOcTreeNode::Color(200, 200, 200);
+      col.r = rgb.r / 255.f, col.g = rgb.g / 255.f, col.b = rgb.b / 255.f, col.a = 1.f;
+      world.colors.push_back(col);
+    }
   }
-  array.markers.push_back(cubes);
+  array.markers.push_back(world);
 
-  visualization_msgs::Marker bounds = cubes;
+  visualization_msgs::Marker bounds = world;
   bounds.ns = "bounds";
   bounds.type = visualization_msgs::Marker::LINE_LIST;
   bounds.points.clear();
   bounds.colors.clear();
   bounds.scale.x = 0.03;
+  bounds.scale.y = bounds.scale.z = 0.0;
   bounds.color.r = 1.0, bounds.color.g = 0.6, bounds.color.a = 1.0;
   const Eigen::AlignedBox3d& b = sim_->world().bounds;
   for (int a = 0; a < 3; ++a)
@@ -229,25 +292,53 @@ void SimRos::publishMarkers() {
     arrow.pose = toPose(T);
     array.markers.push_back(arrow);
   }
+  ROS_INFO("sim: world markers (%s): %zu points, %.1f KB latched", markers_.c_str(), world.points.size(),
+           ros::serialization::serializationLength(array) / 1024.0);
   marker_pub_.publish(array);
+}
+
+ros::Time SimRos::nextStamp() {
+  if (!wall_clock_) return ros::Time(sim_->simTime());
+  const ros::WallTime w = ros::WallTime::now();
+  ros::Time t(w.sec, w.nsec);
+  if (t <= stamp_) t = stamp_ + ros::Duration(0, 1000);  // strictly increasing: one stamp, one observation
+  return t;
+}
+
+void SimRos::refuse(const Action& action, uint8_t status, const std::string& why) {
+  StepInfo info;
+  info.header.stamp = stamp_;  // the current observation's
+  info.header.frame_id = world_frame_;
+  info.episode = action.episode;
+  info.step = action.step;
+  info.action = static_cast<int32_t>(action.index);
+  info.status = status;
+  info.message = why;
+  info.distance_m = sim_->state().distance_m;
+  info.pose = toPose(sim_->basePose());
+  step_pub_.publish(info);
 }
 
 void SimRos::onAction(const Action::ConstPtr& msg) {
   const sim::DroneState& s = sim_->state();
   if (s.episode == 0) {
-    ROS_ERROR_WALL_THROTTLE(1.0, "sim: action received before the first reset; call %s first",
-                       reset_srv_.getService().c_str());
-    return;
+    const std::string why = "no episode yet: call " + reset_srv_.getService() + " first";
+    ROS_ERROR_WALL_THROTTLE(1.0, "sim: action refused: %s", why.c_str());
+    return refuse(*msg, StepInfo::NO_EPISODE, why);
   }
   if (msg->episode != s.episode || msg->step != s.step) {
-    ROS_WARN_WALL_THROTTLE(1.0, "sim: ignoring a stale action for episode %u step %u (now at episode %u step %u)",
-                      msg->episode, msg->step, s.episode, s.step);
-    return;
+    const std::string why = "stale: for episode " + std::to_string(msg->episode) + " step " +
+                            std::to_string(msg->step) + ", the sim is at episode " + std::to_string(s.episode) +
+                            " step " + std::to_string(s.step);
+    ROS_WARN_WALL_THROTTLE(1.0, "sim: action ignored: %s", why.c_str());
+    return refuse(*msg, StepInfo::STALE, why);
   }
   const int n = sim_->config().actions.size();
   if (msg->index >= n) {
-    ROS_ERROR("sim: action index %u is out of range [0, %d); the drone does not move", msg->index, n);
-    return;
+    const std::string why = "index " + std::to_string(msg->index) + " is out of range [0, " + std::to_string(n) +
+                            "); the drone does not move";
+    ROS_ERROR("sim: action refused: %s", why.c_str());
+    return refuse(*msg, StepInfo::OUT_OF_RANGE, why);
   }
   const Eigen::Vector3d before = s.position;
   const double yaw_before = s.yaw_rad;
@@ -285,18 +376,18 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   last_yaw_change_ = 0.0;
   res.success = true;
   res.episode = sim_->state().episode;
-  res.header.stamp = ros::Time(sim_->simTime());
+  publishObservation();
+  res.header.stamp = stamp_;  // the first observation's
   res.header.frame_id = world_frame_;
   res.pose = toPose(sim_->basePose());
   res.reach_m = sim_->reach();
   res.message = "episode " + std::to_string(res.episode) + " started";
-  publishObservation();
   return true;
 }
 
 void SimRos::publishObservation() {
   const sim::DroneState& s = sim_->state();
-  const ros::Time stamp(sim_->simTime());
+  const ros::Time stamp = stamp_ = nextStamp();
   const Eigen::Isometry3d base = sim_->basePose();
 
   if (publish_clock_) {
@@ -304,7 +395,7 @@ void SimRos::publishObservation() {
     clock.clock = stamp;
     clock_pub_.publish(clock);
   }
-  tf_.sendTransform(toTransform(base, world_frame_, base_frame_, stamp));
+  tf_.sendTransform(toTransform(base, odom_frame_, base_frame_, stamp));
 
   StepInfo info;
   info.header.stamp = stamp;
@@ -349,9 +440,12 @@ void SimRos::publishObservation() {
 
   nav_msgs::Odometry odom;
   odom.header.stamp = stamp;
-  odom.header.frame_id = world_frame_;
+  odom.header.frame_id = odom_frame_;  // REP 105; identical to the world frame in simulation
   odom.child_frame_id = base_frame_;
   odom.pose.pose = info.pose;
+  // Exact in simulation, but zeros would read as "unknown": a tiny variance on the diagonal
+  // (1 mm, 0.06 degrees standard deviation).
+  for (int i = 0; i < 6; ++i) odom.pose.covariance[i * 7] = odom.twist.covariance[i * 7] = 1e-6;
   const Eigen::Vector3d v = base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
   odom.twist.twist.linear.x = v.x(), odom.twist.twist.linear.y = v.y(), odom.twist.twist.linear.z = v.z();
   odom.twist.twist.angular.z = last_yaw_change_ / sim_->config().step_duration_s;

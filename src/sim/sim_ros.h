@@ -25,6 +25,8 @@ class SimRos {
 
  private:
   void onAction(const Action::ConstPtr& msg);
+  // The answer to an action that does not step: a StepInfo with its status and why.
+  void refuse(const Action& action, uint8_t status, const std::string& why);
   bool onReset(ResetEpisode::Request& req, ResetEpisode::Response& res);
   void publishObservation();
   void publishStatic();
@@ -32,8 +34,12 @@ class SimRos {
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulator> sim_;
-  std::string world_frame_, base_frame_, camera_frame_, optical_frame_;
+  std::string world_frame_, odom_frame_, base_frame_, camera_frame_, optical_frame_;
+  std::string markers_ = "faces";  // world/markers: faces (TRIANGLE_LIST) or voxels (CUBE_LIST)
   bool publish_clock_ = true;
+  bool wall_clock_ = false;  // stamps from the wall clock (several sims) instead of sim time
+  ros::Time stamp_;          // the current observation's stamp
+  ros::Time nextStamp();     // a new observation's: sim time, or wall time (strictly increasing)
   double markers_max_z_m_ = 0.0;  // surface voxels above this height are left out of the markers
 
   image_transport::ImageTransport it_;

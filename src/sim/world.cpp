@@ -1,3 +1,6 @@
+// The world description: its YAML schema (parse, validate, write) and the world argument
+// (embedded name, random:SEED, YAML or OctoMap file). Voxeliser: voxelize.cpp; OctoMap files:
+// scan.cpp; generated worlds: generator.cpp.
 #include "sim/world.h"
 
 #include <algorithm>
@@ -13,39 +16,13 @@
 #include <octomap/OcTree.h>
 #include <yaml-cpp/yaml.h>
 
+#include "sim/world_detail.h"
+
 namespace uav_dqn::sim {
 namespace {
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [0, 1) from a hash of three integers.
-double hash01(int64_t a, int64_t b, int64_t c, uint64_t salt = 0) {
-  uint64_t h = splitmix64(static_cast<uint64_t>(a) ^ splitmix64(static_cast<uint64_t>(b) ^
-                                                                splitmix64(static_cast<uint64_t>(c) ^ salt)));
-  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
-}
-
-// Deterministic RNG for the generator: same sequence on every platform.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t next() { return splitmix64(state_++); }
-  double uniform(double lo, double hi) {
-    return lo + (hi - lo) * (static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0));
-  }
-  int integer(int lo, int hi) {  // inclusive
-    return lo + static_cast<int>(next() % static_cast<uint64_t>(hi - lo + 1));
-  }
-  bool chance(double p) { return uniform(0.0, 1.0) < p; }
-
- private:
-  uint64_t state_;
-};
+using detail::scale;
+using detail::solidBox;
 
 const char* textureName(Texture t) {
   switch (t) {
@@ -116,68 +93,6 @@ Rgb readRgb(const YAML::Node& node, const std::string& key, const std::string& s
   return out;
 }
 
-Rgb scale(const Rgb& c, double f) {
-  Rgb out;
-  for (int i = 0; i < 3; ++i) out[i] = static_cast<uint8_t>(std::clamp(c[i] * f, 0.0, 255.0));
-  return out;
-}
-
-Rgb mix(const Rgb& a, const Rgb& b, double t) {
-  Rgb out;
-  for (int i = 0; i < 3; ++i) out[i] = static_cast<uint8_t>(std::clamp(a[i] * (1 - t) + b[i] * t, 0.0, 255.0));
-  return out;
-}
-
-// The material's pattern at point p (no per-voxel jitter).
-Rgb textureAt(const Material& m, const Eigen::Vector3d& p) {
-  const double s = std::max(m.texture_scale_m, 1e-3);
-  Rgb c = m.color;
-  switch (m.texture) {
-    case Texture::kPlain: break;
-    case Texture::kChecker: {
-      const int64_t parity = static_cast<int64_t>(std::floor(p.x() / s) + std::floor(p.y() / s) + std::floor(p.z() / s));
-      if (parity & 1) c = m.color2;
-      break;
-    }
-    case Texture::kStripes:
-      if (static_cast<int64_t>(std::floor((p.x() + p.y()) / s)) & 1) c = m.color2;
-      break;
-    case Texture::kBricks: {
-      const double row_h = s / 2;
-      const int64_t row = static_cast<int64_t>(std::floor(p.z() / row_h));
-      const double along = p.x() + p.y() + (row & 1 ? s / 2 : 0.0);
-      const double fa = along / s - std::floor(along / s);
-      const double fz = p.z() / row_h - std::floor(p.z() / row_h);
-      if (fa < 0.18 || fz < 0.25) c = m.color2;  // mortar
-      break;
-    }
-    case Texture::kNoise: {
-      const double t = hash01(static_cast<int64_t>(std::floor(p.x() / s)), static_cast<int64_t>(std::floor(p.y() / s)),
-                              static_cast<int64_t>(std::floor(p.z() / s)), 77);
-      c = mix(m.color, m.color2, t);
-      break;
-    }
-  }
-  return c;
-}
-
-double jitterOf(const Material& m, const octomap::OcTreeKey& k) {
-  return 1.0 + m.noise * (2.0 * hash01(k[0], k[1], k[2], 13) - 1.0);
-}
-
-bool insideSolid(const Solid& s, const Eigen::Vector3d& p) {
-  if (p.z() < s.min.z() || p.z() > s.max.z()) return false;
-  if (s.shape == Solid::Shape::kBox)
-    return p.x() >= s.min.x() && p.x() <= s.max.x() && p.y() >= s.min.y() && p.y() <= s.max.y();
-  return (p.head<2>() - s.center).squaredNorm() <= s.radius * s.radius;
-}
-
-Eigen::AlignedBox3d solidBox(const Solid& s) {
-  if (s.shape == Solid::Shape::kBox) return {s.min, s.max};
-  return {Eigen::Vector3d(s.center.x() - s.radius, s.center.y() - s.radius, s.min.z()),
-          Eigen::Vector3d(s.center.x() + s.radius, s.center.y() + s.radius, s.max.z())};
-}
-
 YAML::Node vecNode(const double* v, int n) {
   YAML::Node node(YAML::NodeType::Sequence);
   for (int i = 0; i < n; ++i) node.push_back(std::round(v[i] * 1e6) / 1e6);
@@ -191,7 +106,6 @@ YAML::Node rgbNode(const Rgb& c) {
   node.SetStyle(YAML::EmitterStyle::Flow);
   return node;
 }
-
 }  // namespace
 
 const Material& WorldSpec::material(const std::string& name) const {
@@ -299,7 +213,19 @@ void validate(const WorldSpec& spec, const std::string& source) {
   if ((spec.bounds.min().array().abs() >= extent).any() || (spec.bounds.max().array().abs() >= extent).any())
     throw WorldError(source + ": bounds exceed the OctoMap's extent of +-" + std::to_string(extent) + " m");
   if (spec.solids.empty()) throw WorldError(source + ": no solids");
-  for (const auto& s : spec.solids) spec.material(s.material);  // throws on unknown
+  for (size_t i = 0; i < spec.solids.size(); ++i) {
+    const Solid& s = spec.solids[i];
+    spec.material(s.material);  // throws on unknown
+    const Eigen::AlignedBox3d box = solidBox(s);
+    if (!box.min().allFinite() || !box.max().allFinite() || !std::isfinite(s.radius))
+      throw WorldError(source + ": solid " + std::to_string(i) + " has a coordinate that is not finite");
+    // A solid beyond the bounds could never be reached (and, past the OctoMap's key range, it would
+    // not be representable): refuse it rather than build it silently.
+    const Eigen::Vector3d slack = Eigen::Vector3d::Constant(spec.resolution_m);
+    if ((box.min().array() < (spec.bounds.min() - slack).array()).any() ||
+        (box.max().array() > (spec.bounds.max() + slack).array()).any())
+      throw WorldError(source + ": solid " + std::to_string(i) + " reaches outside the bounds");
+  }
   for (size_t i = 0; i < spec.starts.size(); ++i)
     if (!spec.bounds.contains(spec.starts[i].position))
       throw WorldError(source + ": start " + std::to_string(i) + " lies outside the bounds");
@@ -358,127 +284,6 @@ std::string worldToYaml(const WorldSpec& spec) {
   return std::string(out.c_str()) + "\n";
 }
 
-std::shared_ptr<octomap::ColorOcTree> buildOctree(const WorldSpec& spec) {
-  validate(spec, "world '" + spec.name + "'");
-  auto tree = std::make_shared<octomap::ColorOcTree>(spec.resolution_m);
-  const float occupied = tree->getClampingThresMaxLog();
-  for (const auto& s : spec.solids) {
-    const Material& mat = spec.material(s.material);
-    const Eigen::AlignedBox3d box = solidBox(s);
-    const octomap::OcTreeKey lo = tree->coordToKey(box.min().x(), box.min().y(), box.min().z());
-    const octomap::OcTreeKey hi = tree->coordToKey(box.max().x(), box.max().y(), box.max().z());
-    octomap::OcTreeKey k;
-    for (k[0] = lo[0]; k[0] <= hi[0]; ++k[0])
-      for (k[1] = lo[1]; k[1] <= hi[1]; ++k[1])
-        for (k[2] = lo[2]; k[2] <= hi[2]; ++k[2]) {
-          const octomap::point3d c = tree->keyToCoord(k);
-          const Eigen::Vector3d p(c.x(), c.y(), c.z());
-          if (!insideSolid(s, p)) continue;
-          octomap::ColorOcTreeNode* node = tree->updateNode(k, occupied, true);
-          node->setLogOdds(occupied);
-          const Rgb rgb = scale(textureAt(mat, p), jitterOf(mat, k));
-          node->setColor(rgb[0], rgb[1], rgb[2]);
-        }
-  }
-  tree->updateInnerOccupancy();
-  return tree;
-}
-
-Rgb materialTexture(const Material& m, const Eigen::Vector3d& p) { return textureAt(m, p); }
-
-double materialJitter(const Material& m, const octomap::OcTreeKey& k) { return jitterOf(m, k); }
-
-bool solidContains(const Solid& s, const Eigen::Vector3d& p) { return insideSolid(s, p); }
-
-World buildWorld(const WorldSpec& spec) {
-  World w;
-  w.name = spec.name;
-  w.spec = std::make_shared<const WorldSpec>(spec);
-  w.tree = buildOctree(spec);
-  w.bounds = spec.bounds;
-  w.starts = spec.starts;
-  return w;
-}
-
-World loadOctomapFile(const std::string& path, double margin_m) {
-  namespace fs = std::filesystem;
-  if (!fs::exists(path)) throw WorldError(path + ": OctoMap file does not exist");
-  const std::string ext = fs::path(path).extension().string();
-  std::unique_ptr<octomap::AbstractOcTree> abstract;
-  if (ext == ".ot") {
-    abstract.reset(octomap::AbstractOcTree::read(path));
-    if (!abstract) throw WorldError(path + ": corrupt or unsupported .ot file (OctoMap could not read it)");
-    // OctoMap stops quietly at the end of a truncated file: compare with the header's node count.
-    std::ifstream in(path);
-    std::string line;
-    size_t declared = 0;
-    while (std::getline(in, line) && line != "data")
-      if (line.rfind("size ", 0) == 0) declared = std::strtoull(line.c_str() + 5, nullptr, 10);
-    if (declared != abstract->size())
-      throw WorldError(path + ": corrupt .ot file: the header declares " + std::to_string(declared) +
-                       " nodes, the data holds " + std::to_string(abstract->size()));
-  } else if (ext == ".bt") {
-    auto t = std::make_unique<octomap::OcTree>(0.1);
-    if (!t->readBinary(path) || t->size() == 0)
-      throw WorldError(path + ": corrupt or empty .bt file (OctoMap could not read it)");
-    abstract = std::move(t);
-  } else {
-    throw WorldError(path + ": unknown OctoMap extension '" + ext + "' (expected .bt or .ot)");
-  }
-
-  World w;
-  w.name = fs::path(path).stem().string();
-  if (auto* color = dynamic_cast<octomap::ColorOcTree*>(abstract.get())) {
-    abstract.release();
-    w.tree.reset(color);
-  } else if (auto* plain = dynamic_cast<octomap::OcTree*>(abstract.get())) {
-    // Copy the occupied leaves at full depth and colour them deterministically.
-    auto tree = std::make_shared<octomap::ColorOcTree>(plain->getResolution());
-    const float occupied = tree->getClampingThresMaxLog();
-    double zmin, zmax, unused;
-    plain->getMetricMin(unused, unused, zmin);
-    plain->getMetricMax(unused, unused, zmax);
-    size_t voxels = 0;
-    for (auto it = plain->begin_leafs(); it != plain->end_leafs(); ++it) {
-      if (!plain->isNodeOccupied(*it)) continue;
-      const unsigned span = 1u << (plain->getTreeDepth() - it.getDepth());
-      voxels += static_cast<size_t>(span) * span * span;
-      if (voxels > 50'000'000)
-        throw WorldError(path + ": more than 50 million occupied voxels; use a coarser map");
-      const octomap::OcTreeKey base = it.getIndexKey();
-      octomap::OcTreeKey k;
-      for (unsigned dx = 0; dx < span; ++dx)
-        for (unsigned dy = 0; dy < span; ++dy)
-          for (unsigned dz = 0; dz < span; ++dz) {
-            k[0] = base[0] + dx, k[1] = base[1] + dy, k[2] = base[2] + dz;
-            const octomap::point3d c = tree->keyToCoord(k);
-            octomap::ColorOcTreeNode* node = tree->updateNode(k, occupied, true);
-            node->setLogOdds(occupied);
-            // Height bands (hue by height) with a 1 m checker and per-voxel jitter.
-            const double t = std::clamp((c.z() - zmin) / std::max(zmax - zmin, 1e-6), 0.0, 1.0);
-            Rgb band{static_cast<uint8_t>(60 + 170 * t), static_cast<uint8_t>(200 - 120 * std::abs(t - 0.5) * 2),
-                     static_cast<uint8_t>(230 - 170 * t)};
-            const bool odd = (static_cast<int64_t>(std::floor(c.x())) + static_cast<int64_t>(std::floor(c.y())) +
-                              static_cast<int64_t>(std::floor(c.z()))) & 1;
-            band = scale(band, (odd ? 0.8 : 1.0) * (0.94 + 0.12 * hash01(k[0], k[1], k[2], 5)));
-            node->setColor(band[0], band[1], band[2]);
-          }
-    }
-    tree->updateInnerOccupancy();
-    w.tree = tree;
-  } else {
-    throw WorldError(path + ": the .ot file holds a '" + abstract->getTreeType() +
-                     "' tree; expected OcTree or ColorOcTree");
-  }
-  double x0, y0, z0, x1, y1, z1;
-  w.tree->getMetricMin(x0, y0, z0);
-  w.tree->getMetricMax(x1, y1, z1);
-  if (w.tree->size() == 0 || !(x1 > x0)) throw WorldError(path + ": the OctoMap holds no occupied space");
-  const Eigen::Vector3d m = Eigen::Vector3d::Constant(margin_m);
-  w.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(x0, y0, z0) - m, Eigen::Vector3d(x1, y1, z1) + m);
-  return w;
-}
-
 World loadWorld(const std::string& world_arg, const std::string& worlds_dir) {
   namespace fs = std::filesystem;
   if (world_arg.rfind("random:", 0) == 0) {
@@ -502,172 +307,4 @@ World loadWorld(const std::string& world_arg, const std::string& worlds_dir) {
   throw WorldError("world '" + world_arg + "': not an embedded world (" + (names.empty() ? " none found" : names) +
                    " ), not random:<seed>, and not a .yaml/.bt/.ot file");
 }
-
-void saveOctree(const octomap::ColorOcTree& tree, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  if (!tree.write(tmp)) {
-    std::remove(tmp.c_str());
-    throw WorldError(path + ": cannot write OctoMap file");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw WorldError(path + ": cannot move the written OctoMap into place");
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Generator
-
-namespace {
-
-struct Room {
-  double x0, y0, x1, y1;
-};
-
-void addBox(WorldSpec& w, Eigen::Vector3d lo, Eigen::Vector3d hi, const std::string& material) {
-  Solid s;
-  s.shape = Solid::Shape::kBox;
-  s.min = lo.cwiseMin(hi);
-  s.max = lo.cwiseMax(hi);
-  s.material = material;
-  w.solids.push_back(s);
-}
-
-void addCylinder(WorldSpec& w, double x, double y, double r, double z0, double z1, const std::string& material) {
-  Solid s;
-  s.shape = Solid::Shape::kCylinder;
-  s.center = {x, y};
-  s.radius = r;
-  s.min = {0, 0, z0};
-  s.max = {0, 0, z1};
-  s.material = material;
-  w.solids.push_back(s);
-}
-
-// A wall segment along x (horizontal=true, at y = c) or along y (at x = c), from a to b, with an
-// optional door centred at `door` (NaN: none).
-void addWall(WorldSpec& w, const GeneratorConfig& g, bool along_x, double c, double a, double b, double door,
-             const std::string& material) {
-  const double t = g.wall_thickness_m / 2;
-  auto seg = [&](double s0, double s1, double z0, double z1) {
-    if (s1 - s0 < 1e-6) return;
-    if (along_x) addBox(w, {s0, c - t, z0}, {s1, c + t, z1}, material);
-    else addBox(w, {c - t, s0, z0}, {c + t, s1, z1}, material);
-  };
-  if (std::isnan(door)) {
-    seg(a, b, 0, g.height_m);
-    return;
-  }
-  const double d0 = door - g.door_width_m / 2, d1 = door + g.door_width_m / 2;
-  seg(a, d0, 0, g.height_m);
-  seg(d1, b, 0, g.height_m);
-  seg(d0, d1, g.door_height_m, g.height_m);  // lintel
-}
-
-}  // namespace
-
-WorldSpec generateWorld(const GeneratorConfig& g, uint64_t seed) {
-  if (g.rooms_x < 1 || g.rooms_y < 1 || g.room_min_m < 2 * g.door_width_m || g.room_max_m < g.room_min_m)
-    throw WorldError("generator: need rooms_x, rooms_y >= 1 and door_width_m*2 <= room_min_m <= room_max_m");
-  Rng rng(seed * 0x9E3779B97F4A7C15ull + 1);
-  WorldSpec w;
-  w.name = "random_" + std::to_string(seed);
-  w.resolution_m = g.resolution_m;
-
-  // Materials: a palette picked by the seed.
-  const Rgb palette[] = {{196, 180, 150}, {150, 170, 190}, {200, 150, 130}, {160, 190, 150},
-                         {210, 200, 170}, {120, 140, 170}, {190, 160, 190}, {170, 170, 170}};
-  auto pick = [&]() { return palette[rng.integer(0, 7)]; };
-  w.materials.push_back({"wall", Material{pick(), {90, 90, 90}, Texture::kBricks, rng.uniform(0.4, 0.8), 0.05}});
-  w.materials.push_back({"floor", Material{{150, 120, 90}, {100, 80, 60}, Texture::kChecker, 0.5, 0.05}});
-  w.materials.push_back({"ceiling", Material{{235, 235, 230}, {200, 200, 200}, Texture::kPlain, 0.5, 0.03}});
-  w.materials.push_back({"fabric", Material{pick(), {60, 60, 80}, Texture::kNoise, 0.2, 0.08}});
-  w.materials.push_back({"wood", Material{{140, 95, 55}, {110, 70, 40}, Texture::kStripes, 0.15, 0.05}});
-  w.materials.push_back({"metal", Material{{180, 185, 190}, {120, 125, 130}, Texture::kStripes, 0.3, 0.04}});
-
-  // Room grid: column widths and row depths.
-  std::vector<double> xs{0.0}, ys{0.0};
-  for (int i = 0; i < g.rooms_x; ++i) xs.push_back(xs.back() + rng.uniform(g.room_min_m, g.room_max_m));
-  for (int j = 0; j < g.rooms_y; ++j) ys.push_back(ys.back() + rng.uniform(g.room_min_m, g.room_max_m));
-  const double t = g.wall_thickness_m;
-  const double H = g.height_m;
-  w.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-t, -t, -t), Eigen::Vector3d(xs.back() + t, ys.back() + t, H + t));
-
-  addBox(w, {-t, -t, -t}, {xs.back() + t, ys.back() + t, 0}, "floor");
-  addBox(w, {-t, -t, H}, {xs.back() + t, ys.back() + t, H + t}, "ceiling");
-
-  // Outer walls.
-  addWall(w, g, true, 0, -t, xs.back() + t, NAN, "wall");
-  addWall(w, g, true, ys.back(), -t, xs.back() + t, NAN, "wall");
-  addWall(w, g, false, 0, -t, ys.back() + t, NAN, "wall");
-  addWall(w, g, false, xs.back(), -t, ys.back() + t, NAN, "wall");
-
-  // Inner walls, each cell boundary with a door (a spanning tree is guaranteed by giving every
-  // inner wall segment a door; some get an open arch instead).
-  auto doorPos = [&](double a, double b) { return rng.uniform(a + g.door_width_m, b - g.door_width_m); };
-  std::vector<std::pair<double, double>> doors;  // door centres, kept free of furniture
-  for (int i = 1; i < g.rooms_x; ++i)
-    for (int j = 0; j < g.rooms_y; ++j) {
-      const double d = doorPos(ys[j], ys[j + 1]);
-      addWall(w, g, false, xs[i], ys[j], ys[j + 1], d, "wall");
-      doors.emplace_back(xs[i], d);
-    }
-  for (int j = 1; j < g.rooms_y; ++j)
-    for (int i = 0; i < g.rooms_x; ++i) {
-      const double d = doorPos(xs[i], xs[i + 1]);
-      addWall(w, g, true, ys[j], xs[i], xs[i + 1], d, "wall");
-      doors.emplace_back(d, ys[j]);
-    }
-
-  // Furniture per room, kept off the doors and off the room centre (where the start is).
-  for (int i = 0; i < g.rooms_x; ++i)
-    for (int j = 0; j < g.rooms_y; ++j) {
-      const Room r{xs[i] + t, ys[j] + t, xs[i + 1] - t, ys[j + 1] - t};
-      const Eigen::Vector2d centre((r.x0 + r.x1) / 2, (r.y0 + r.y1) / 2);
-      // The heading is left to the simulator (the most open direction: a random one often faced a
-      // wall within 1.4 m); the draw stays so that every seed still gives the world it gave before.
-      (void)rng.uniform(-M_PI, M_PI);
-      w.starts.push_back({Eigen::Vector3d(centre.x(), centre.y(), 1.4), std::numeric_limits<double>::quiet_NaN()});
-      for (int n = 0; n < g.furniture_per_room; ++n) {
-        for (int attempt = 0; attempt < 20; ++attempt) {
-          const int kind = rng.integer(0, 5);
-          const double sx = kind == 4 ? 0.3 : rng.uniform(0.4, 2.0), sy = kind == 4 ? 0.3 : rng.uniform(0.4, 1.0);
-          const double x = rng.uniform(r.x0 + sx / 2, r.x1 - sx / 2), y = rng.uniform(r.y0 + sy / 2, r.y1 - sy / 2);
-          bool blocked = (Eigen::Vector2d(x, y) - centre).norm() < 1.2 + std::max(sx, sy) / 2;
-          for (const auto& [dx, dy] : doors)
-            blocked |= std::abs(x - dx) < sx / 2 + 1.0 && std::abs(y - dy) < sy / 2 + 1.0;
-          if (blocked) continue;
-          const Eigen::Vector3d lo(x - sx / 2, y - sy / 2, 0), hi(x + sx / 2, y + sy / 2, 0);
-          switch (kind) {
-            case 0:  // sofa: seat and back
-              addBox(w, lo, {hi.x(), hi.y(), 0.45}, "fabric");
-              addBox(w, lo, {hi.x(), lo.y() + 0.2, 0.9}, "fabric");
-              break;
-            case 1:  // table: top and a central leg
-              addBox(w, {lo.x(), lo.y(), 0.7}, {hi.x(), hi.y(), 0.78}, "wood");
-              addBox(w, {x - 0.1, y - 0.1, 0}, {x + 0.1, y + 0.1, 0.7}, "wood");
-              break;
-            case 2:  // shelf: tall and thin
-              addBox(w, lo, {hi.x(), lo.y() + 0.4, rng.uniform(1.6, 2.4)}, "wood");
-              break;
-            case 3:  // chair
-              addBox(w, {x - 0.25, y - 0.25, 0}, {x + 0.25, y + 0.25, 0.45}, "wood");
-              addBox(w, {x - 0.25, y - 0.25, 0}, {x + 0.25, y - 0.15, 1.0}, "wood");
-              break;
-            case 4:  // floor lamp: pole and shade
-              addCylinder(w, x, y, 0.05, 0, 1.6, "metal");
-              addCylinder(w, x, y, 0.25, 1.6, 1.9, "fabric");
-              break;
-            default:  // pillar
-              addCylinder(w, x, y, rng.uniform(0.15, 0.35), 0, H, "metal");
-              break;
-          }
-          break;
-        }
-      }
-    }
-  validate(w, "generator");
-  return w;
-}
-
 }  // namespace uav_dqn::sim

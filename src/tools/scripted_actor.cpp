@@ -5,6 +5,7 @@
 #include <memory>
 #include <numeric>
 
+#include <message_filters/pass_through.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/time_synchronizer.h>
 #include <ros/ros.h>
@@ -34,9 +35,13 @@ class ScriptedActor {
     action_pub_ = nh_.advertise<Action>("action", 10);
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     reward_sub_.subscribe(nh_, "reward", 5, hints);
-    info_sub_.subscribe(nh_, "step_info", 5, hints);
+    // Only STEPPED infos join an observation; a refused action's answer is printed.
+    info_sub_ = nh_.subscribe<StepInfo>("step_info", 5, [this](const StepInfo::ConstPtr& info) {
+      if (info->status == StepInfo::STEPPED) stepped_.add(info);
+      else ROS_ERROR("scripted_actor: the sim refused action %d: %s", info->action, info->message.c_str());
+    }, ros::VoidConstPtr(), hints);
     rgb_sub_.subscribe(nh_, "camera/rgb/image_raw", 5, hints);
-    sync_ = std::make_unique<Sync>(reward_sub_, info_sub_, rgb_sub_, 10);
+    sync_ = std::make_unique<Sync>(reward_sub_, stepped_, rgb_sub_, 10);
     sync_->registerCallback(&ScriptedActor::onStep, this);
   }
 
@@ -52,7 +57,7 @@ class ScriptedActor {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0);
     while (ros::ok() && ros::WallTime::now() < deadline &&
            (reward_sub_.getSubscriber().getNumPublishers() == 0 || rgb_sub_.getSubscriber().getNumPublishers() == 0 ||
-            info_sub_.getSubscriber().getNumPublishers() == 0))
+            info_sub_.getNumPublishers() == 0))
       ros::WallDuration(0.01).sleep();
     // Lock-step has no clock of its own: if no observation follows a reset or an action (a node
     // whose connection was not up yet missed it), start a new episode.
@@ -139,7 +144,8 @@ class ScriptedActor {
   ros::Publisher action_pub_;
   ros::ServiceClient reset_;
   message_filters::Subscriber<StepReward> reward_sub_;
-  message_filters::Subscriber<StepInfo> info_sub_;
+  ros::Subscriber info_sub_;
+  message_filters::PassThrough<StepInfo> stepped_;  // the STEPPED infos, into the join
   message_filters::Subscriber<sensor_msgs::Image> rgb_sub_;
   std::unique_ptr<Sync> sync_;
 };
