@@ -142,6 +142,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_bag_eval ${catkin_LIBRARIES})
   add_dependencies(test_bag_eval bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
   target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>")
+  uav_dqn_core_test(test_metrics uav_dqn_policy_replay)
+  target_link_libraries(test_metrics uav_dqn_evaluation)
   # Bad input, table-driven, across the cores and the nodes' checks (no master).
   uav_dqn_core_test(test_bad_input uav_dqn_actor_ros)
   target_link_libraries(test_bad_input uav_dqn_reward_ros uav_dqn_learner uav_dqn_sim ${catkin_LIBRARIES})

@@ -112,6 +112,29 @@ void writeRun(const std::string& path, double base) {
   bag.close();
 }
 
+// A run with a real random phase: 5 episodes (returns 100, far above the rest) before the learner's
+// first update at t = 6.5 (TrainStats updates = 0 before it), then 15 episodes with returns 6..20.
+void writeRunWithRandomPhase(const std::string& path) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  uav_dqn::TrainStats t;
+  t.updates = 0;
+  bag.write("/learner/train_stats", ros::Time(1.0), t);
+  for (int i = 1; i <= 20; ++i) {
+    if (i == 6) {
+      t.updates = 1;
+      bag.write("/learner/train_stats", ros::Time(6.5), t);
+    }
+    uav_dqn::EpisodeStats s;
+    s.header.stamp = ros::Time(1.0 + i);
+    s.agent = "uav0";
+    s.episode = i;
+    s.cumulative_reward = i <= 5 ? 100.0 : i;
+    s.safe_flight_distance_m = 2 * s.cumulative_reward;
+    bag.write("/uav0/episode_stats", s.header.stamp, s);
+  }
+  bag.close();
+}
+
 std::pair<int, std::string> run(const std::string& args) {
   std::string out;
   FILE* p = popen((kBagEval + " " + args + " 2>&1").c_str(), "r");
@@ -157,6 +180,22 @@ TEST(BagEval, KnownEpisodesGiveExactValuesAndPercentages) {
       EXPECT_LT(row_b, row_a) << name << ": run b's curve is not above run a's";
     }
   }
+  fs::remove_all(d);
+}
+
+// The stable phase starts at the first episode that ends after the first update: the random
+// phase's five episodes (returns 100) must not count. A detector that never fires would give an
+// R_ave of 35.5 over all 20 episodes instead of 13.0 over episodes 6..20.
+TEST(BagEval, StablePhaseStartsAfterTheRandomPhase) {
+  const fs::path d = dir();
+  writeRunWithRandomPhase((d / "r.bag").string());
+  const auto [status, out] = run((d / "r.bag").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(status, 0) << out;
+  std::ifstream metrics(d / "out" / (d.filename().string() + "_r_metrics.csv"));
+  std::string header, line;
+  std::getline(metrics, header), std::getline(metrics, line);
+  // bag, episodes, stable_from, r_ave, d_ave_m, r_max, d_max_m: 15 stable episodes, 5% trim drops none.
+  EXPECT_NE(line.find(",20,5,13,26,100,200,"), std::string::npos) << header << "\n" << line;
   fs::remove_all(d);
 }
 
