@@ -21,6 +21,7 @@
 #include "learner/dqn.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
+#include "uav_dqn/StepInfo.h"
 
 namespace fs = std::filesystem;
 
@@ -143,14 +144,30 @@ TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
   }
 }
 
+// Both reference policies fly, and flight i of each starts at the same pose (the sim's draw i,
+// whatever resets the actors made before): the policies are compared on the same starts.
 TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
+  std::map<std::string, std::vector<geometry_msgs::Pose>> starts;
   for (const std::string policy : {"reactive", "random"}) {
     const fs::path flights = dir_ / ("flights_" + policy);
-    const Launch ev = launch("evaluate.launch", "policy:=" + policy + " flights:=2 distance_cap_m:=10 record:=false "
-                                                    "run_dir:=" + flights.string(), 120);
+    const Launch ev = launch("evaluate.launch", "policy:=" + policy + " flights:=3 distance_cap_m:=10 "
+                                                    "record_observations:=false run_dir:=" + flights.string(), 120);
     ASSERT_EQ(ev.status, 0) << ev.log;
-    EXPECT_EQ(readCsv(flights / "flights.csv").size(), 2u) << policy;
+    EXPECT_EQ(readCsv(flights / "flights.csv").size(), 3u) << policy;
+    rosbag::Bag bag((flights / "flights_0.bag").string(), rosbag::bagmode::Read);
+    for (const rosbag::MessageInstance& m : rosbag::View(bag))
+      if (auto i = m.instantiate<uav_dqn::StepInfo>())
+        if (i->step == 0 && i->status == uav_dqn::StepInfo::STEPPED) starts[policy].push_back(i->pose);
   }
+  ASSERT_EQ(starts["reactive"].size(), 3u);
+  ASSERT_EQ(starts["random"].size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const auto &a = starts["reactive"][i], &b = starts["random"][i];
+    EXPECT_DOUBLE_EQ(a.position.x, b.position.x) << "flight " << i;
+    EXPECT_DOUBLE_EQ(a.position.y, b.position.y) << "flight " << i;
+    EXPECT_DOUBLE_EQ(a.orientation.z, b.orientation.z) << "flight " << i;
+  }
+  EXPECT_NE(starts["reactive"][0].position.x, starts["reactive"][1].position.x) << "flights share a start";
 }
 
 TEST_F(Evaluation, BadInputsAreClearErrors) {
