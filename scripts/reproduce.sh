@@ -66,14 +66,8 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 
 [ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
-export PATH="/usr/bin:$PATH"
-# Nothing open to the network: the master and every node listen on loopback unless ROS_IP or
-# ROS_HOSTNAME says otherwise (agents on other hosts: README, "Several hosts").
-[ -n "${ROS_IP:-}${ROS_HOSTNAME:-}" ] || export ROS_IP=127.0.0.1
-set +u  # ROS's setup scripts read unset variables
 # shellcheck disable=SC1091
-source "$ROOT/catkin_ws/devel/setup.bash"
-set -u
+source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only
 
 algorithm_file() {
   case "$1" in

@@ -4,15 +4,9 @@
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh" || { echo "0 passed, 1 failed"; exit 1; }
-export PATH="/usr/bin:$PATH"
-# Nothing open to the network: the master and every node listen on loopback unless ROS_IP or
-# ROS_HOSTNAME says otherwise (agents on other hosts: README, "Several hosts").
-[ -n "${ROS_IP:-}${ROS_HOSTNAME:-}" ] || export ROS_IP=127.0.0.1
-cd "$ROOT/catkin_ws"
-set +u  # ROS setup scripts read unset variables
 # shellcheck disable=SC1091
-source devel/setup.bash
-set -u
+source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only
+cd "$ROOT/catkin_ws"
 rm -rf build/test_results
 CATKIN="catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 -j${UAV_DQN_JOBS:-$(nproc)}"
 if ! $CATKIN tests >tests_build.log 2>&1; then

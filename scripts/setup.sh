@@ -16,7 +16,7 @@ PACKAGES=(
   libtorch-dev libopenblas0-openmp python3-torch
   liboctomap-dev octomap-tools libbullet-dev libopencv-dev libeigen3-dev libembree-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth
+  xvfb xauth iproute2
 )
 
 missing=()

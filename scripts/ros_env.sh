@@ -1,0 +1,18 @@
+# Sourced by the scripts (ROOT set): ROS 1 from Debian on /usr/bin/python3, the workspace, and
+# nothing open to the network. Unless ROS_IP or ROS_HOSTNAME is set (several hosts: README,
+# "Nothing open to the network"), the master and every node advertise 127.0.0.1 and, through the
+# loopback shim (src/tools/loopback_bind.c, preloaded), listen on loopback only.
+export PATH="/usr/bin:$PATH"
+if [ -z "${ROS_IP:-}${ROS_HOSTNAME:-}" ]; then
+  export ROS_IP=127.0.0.1
+  if [ -f "$ROOT/catkin_ws/devel/lib/libuav_dqn_loopback.so" ]; then
+    case ":${LD_PRELOAD:-}:" in
+      *libuav_dqn_loopback.so*) ;;
+      *) export LD_PRELOAD="$ROOT/catkin_ws/devel/lib/libuav_dqn_loopback.so${LD_PRELOAD:+:$LD_PRELOAD}" ;;
+    esac
+  fi
+fi
+set +u  # ROS's setup scripts read unset variables
+# shellcheck disable=SC1091
+source "$ROOT/catkin_ws/devel/setup.bash"
+set -u
