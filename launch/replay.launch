@@ -7,7 +7,7 @@
      outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
      Ends by itself when every recorded observation has been replayed. -->
 <launch>
-  <arg name="bag" doc="absolute path of a recorded run (train_N.bag, flights_N.bag) with */experience"/>
+  <arg name="bag" doc="absolute path of a recorded run (train_N.bag, flights_N.bag) with */experience; the chunks of a split bag: their paths separated by spaces"/>
   <arg name="checkpoint" doc="absolute path of the checkpoint.pt of the policy to replay"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
   <arg name="rate" default="1.0" doc="playback speed (rosbag play -r); the replay holds up to a million queued messages"/>

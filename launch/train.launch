@@ -12,6 +12,8 @@
   <arg name="appearance" default="randomized" doc="config/appearance: randomized (a look per episode) | fixed"/>
   <arg name="record" default="true"/>
   <arg name="images_in_bag" default="false" doc="also record uav0's camera, throttled to 1 Hz of sim time"/>
+  <arg name="bag_compression" default="lz4" doc="none | lz4 (rosbag's own: fast, about 3x smaller here) | bz2"/>
+  <arg name="bag_split_mb" default="1024" doc="split the bag into chunks of about this size (0: one bag); a crash leaves at most the last chunk to reindex"/>
   <arg name="runs_root" default="$(env HOME)/uav_dqn_runs"/>
   <arg name="run_dir" default="" doc="where the bag, checkpoint and config go; empty: RUNS_ROOT/TIMESTAMP"/>
   <arg name="resume" default="false" doc="continue from the newest checkpoint (of run_dir, or under runs_root)"/>
@@ -48,6 +50,8 @@
 
   <node if="$(arg record)" pkg="uav_dqn" type="run_recorder" name="run_recorder" output="screen">
     <param name="run_token" value="$(arg run_token)"/>
+    <param name="compression" value="$(arg bag_compression)"/>
+    <param name="split_size_mb" value="$(arg bag_split_mb)"/>
     <param name="run_dir" value="$(arg run_dir)" if="$(eval arg('run_dir') != '' and not arg('resume'))"/>
     <rosparam param="topics" subst_value="true">
       - /uav[0-9]+/(action|reward|experience|episode_stats|odom|step_info)

@@ -148,7 +148,7 @@ for world in $WORLDS; do
           echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
           rm -rf "$run"; mkdir -p "$run"
         fi
-        timed train "$world" "$algo" "$seed" launch "$run/train_$(ls "$run" | grep -c '^train_[0-9]*\.bag$').log" \
+        timed train "$world" "$algo" "$seed" launch "$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$').log" \
           train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
           max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
           || { echo "training failed; see the newest $run/train_*.log" >&2; exit 1; }

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -62,13 +63,32 @@ BagSummary readBag(const std::string& path) {
 TEST(TrainingRun, EndsByItselfThenResumes) {
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_run_" + std::to_string(::getpid()));
   fs::remove_all(run);
-  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 run_dir:=" + run.string(), 240), 0)
+  // The first run's bag lz4-compressed and split into ~2 MB chunks (train_0_0.bag, train_0_1.bag, ...).
+  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 bag_split_mb:=2 run_dir:=" + run.string(), 240), 0)
       << "the run did not end by itself in time";
   EXPECT_TRUE(fs::exists(run / "checkpoint.pt"));
   EXPECT_TRUE(fs::exists(run / "algorithm.yaml"));
-  ASSERT_TRUE(fs::exists(run / "train_0.bag"));
-  EXPECT_FALSE(fs::exists(run / "train_0.bag.active"));
-  BagSummary a = readBag((run / "train_0.bag").string());
+  EXPECT_FALSE(fs::exists(run / "train_0.bag"));
+  ASSERT_TRUE(fs::exists(run / "train_0_0.bag"));
+  ASSERT_TRUE(fs::exists(run / "train_0_1.bag")) << "the bag was not split";
+  BagSummary a;
+  for (int chunk = 0; fs::exists(run / ("train_0_" + std::to_string(chunk) + ".bag")); ++chunk) {
+    EXPECT_FALSE(fs::exists(run / ("train_0_" + std::to_string(chunk) + ".bag.active")));
+    const BagSummary c = readBag((run / ("train_0_" + std::to_string(chunk) + ".bag")).string());
+    for (const auto& [topic, n] : c.counts) a.counts[topic] += n;
+    if (chunk == 0) a.first_env_steps = c.first_env_steps;
+    if (c.last_env_steps > 0) a.last_updates = c.last_updates, a.last_env_steps = c.last_env_steps;
+    a.max_policy_version = std::max(a.max_policy_version, c.max_policy_version);
+    a.agents_with_episodes.insert(c.agents_with_episodes.begin(), c.agents_with_episodes.end());
+  }
+  {  // lz4 by default, and rosbag info reads the chunk
+    std::string info;
+    FILE* p = popen(("rosbag info --yaml " + (run / "train_0_0.bag").string() + " 2>&1").c_str(), "r");
+    char buf[512];
+    while (p && std::fgets(buf, sizeof buf, p)) info += buf;
+    if (p) pclose(p);
+    EXPECT_NE(info.find("compression: lz4"), std::string::npos) << info;
+  }
   for (const std::string topic :
        {"/uav0/action", "/uav0/reward", "/uav0/experience", "/uav0/episode_stats", "/uav0/odom", "/uav0/step_info",
         "/uav1/action", "/uav1/experience", "/uav1/episode_stats", "/tf", "/tf_static", "/learner/train_stats"})
@@ -78,7 +98,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   EXPECT_GT(a.max_policy_version, 1u) << "no new policy reached the actors";
   EXPECT_EQ(a.last_env_steps, 500u);
 
-  ASSERT_EQ(train("agents:=1 max_iterations:=800 max_episode_steps:=60 resume:=true run_dir:=" + run.string(), 240), 0);
+  ASSERT_EQ(train("agents:=1 max_iterations:=800 max_episode_steps:=60 bag_split_mb:=0 resume:=true run_dir:=" +
+                  run.string(), 240), 0);
   ASSERT_TRUE(fs::exists(run / "train_1.bag"));
   const BagSummary b = readBag((run / "train_1.bag").string());
   EXPECT_GE(b.first_env_steps, a.last_env_steps) << "the resumed run did not continue the counters";

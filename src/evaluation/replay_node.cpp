@@ -9,6 +9,7 @@
 // (~idle_timeout_s without a message) it writes what it got, says how much is missing, and fails.
 #include <filesystem>
 #include <set>
+#include <memory>
 #include <sstream>
 
 #include <ros/ros.h>
@@ -41,7 +42,8 @@ class ReplayNode {
     if (algorithm.empty()) algorithm = (fs::path(checkpoint).parent_path() / "algorithm.yaml").string();
     prefix_ = p.text("prefix", "/recorded");
     out_ = p.text("out", "");
-    if (out_.empty()) out_ = (fs::path(bag_path_).parent_path() / (fs::path(bag_path_).stem().string() + "_replay.csv")).string();
+    const fs::path first = bag_path_.substr(0, bag_path_.find(' '));
+    if (out_.empty()) out_ = (first.parent_path() / (first.stem().string() + "_replay.csv")).string();
     idle_timeout_s_ = p.number("idle_timeout_s", 30.0, 1.0, 3600.0);
 
     if (!fs::exists(checkpoint)) throw uav_dqn::ParamError(checkpoint + ": no such checkpoint");
@@ -84,22 +86,28 @@ class ReplayNode {
   int exitCode() const { return exit_code_; }
 
  private:
+  // ~bag: one bag, or several separated by spaces (the chunks of a split recording), played as one.
   void indexBag() {
-    if (!fs::exists(bag_path_)) throw uav_dqn::ParamError(bag_path_ + ": no such bag");
-    rosbag::Bag bag;
-    try {
-      bag.open(bag_path_, rosbag::bagmode::Read);
-    } catch (const rosbag::BagException& e) {
-      throw uav_dqn::ParamError(bag_path_ + ": cannot read the bag (truncated, still recording, or not a bag): " +
-                                e.what());
+    std::vector<std::unique_ptr<rosbag::Bag>> bags;
+    std::istringstream list(bag_path_);
+    for (std::string path; list >> path;) {
+      if (!fs::exists(path)) throw uav_dqn::ParamError(path + ": no such bag");
+      bags.push_back(std::make_unique<rosbag::Bag>());
+      try {
+        bags.back()->open(path, rosbag::bagmode::Read);
+      } catch (const rosbag::BagException& e) {
+        throw uav_dqn::ParamError(path + ": cannot read the bag (truncated, still recording, or not a bag): " +
+                                  e.what());
+      }
+      for (const rosbag::ConnectionInfo* c : rosbag::View(*bags.back()).getConnections())
+        if (c->datatype == "uav_dqn/Experience") experience_topics_.insert(c->topic);
     }
-    for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
-      if (c->datatype == "uav_dqn/Experience") experience_topics_.insert(c->topic);
     if (experience_topics_.empty())
       throw uav_dqn::ParamError(bag_path_ + ": the bag has no uav_dqn/Experience topic (*/experience); record the "
                                 "observations (train.launch records them; evaluate.launch with record_observations:=true)");
     std::vector<std::string> exp(experience_topics_.begin(), experience_topics_.end());
-    expected_ = rosbag::View(bag, rosbag::TopicQuery(exp)).size();
+    expected_ = 0;
+    for (const auto& bag : bags) expected_ += rosbag::View(*bag, rosbag::TopicQuery(exp)).size();
   }
 
   void onExperience(const uav_dqn::Experience::ConstPtr& e) {

@@ -2,7 +2,9 @@
 // directory is the learner's (parameter /learner/active_run_dir, tagged with this launch's
 // ~run_token so that a value left by an earlier run is never used), or ~run_dir when given.
 // Each start writes the next free NAME_N.bag there (~bag_name, "train"); the bag is closed and
-// indexed at shutdown.
+// indexed at shutdown. ~compression: none, lz4 (rosbag's own; small and fast) or bz2;
+// ~split_size_mb > 0 splits it into NAME_N_0.bag, NAME_N_1.bag, ... of about that size, so that a
+// crash leaves at most the last chunk to reindex (bag_eval and replay.launch read the chunks as one).
 #include <filesystem>
 
 #include <ros/ros.h>
@@ -28,9 +30,12 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     const std::string name = dir + "/" + p.text("bag_name", "train") + "_";
     int n = 0;
-    while (std::filesystem::exists(name + std::to_string(n) + ".bag") ||
-           std::filesystem::exists(name + std::to_string(n) + ".bag.active"))
-      ++n;
+    auto taken = [&](int k) {
+      for (const std::string suffix : {".bag", ".bag.active", "_0.bag", "_0.bag.active"})
+        if (std::filesystem::exists(name + std::to_string(k) + suffix)) return true;
+      return false;
+    };
+    while (taken(n)) ++n;
     rosbag::RecorderOptions opts;
     // Regexes are matched against the master's topics once a second of ROS time: with a lock-step
     // clock that stands still until the first step, literal names (~regex false) subscribe at once.
@@ -39,11 +44,23 @@ int main(int argc, char** argv) {
     opts.append_date = false;
     opts.prefix = name + std::to_string(n) + ".bag";
     opts.transport_hints = ros::TransportHints().tcpNoDelay();
+    const std::string compression = p.text("compression", "lz4");
+    if (compression == "lz4") opts.compression = rosbag::compression::LZ4;
+    else if (compression == "bz2") opts.compression = rosbag::compression::BZ2;
+    else if (compression != "none")
+      throw uav_dqn::ParamError("parameter " + p.fullName("compression") + " must be none, lz4 or bz2, got '" +
+                                compression + "'");
+    const int split_mb = p.integer("split_size_mb", 0, 0, 1 << 20);
+    if (split_mb > 0) {
+      opts.split = true;
+      opts.max_size = static_cast<uint64_t>(split_mb) * 1024 * 1024;
+    }
     std::vector<std::string> topics;
     if (!pnh.getParam("topics", topics) || topics.empty())
       throw uav_dqn::ParamError("parameter " + p.fullName("topics") + " must be a list of topic regexes");
     opts.topics = topics;
-    ROS_INFO("run_recorder: recording into %s", opts.prefix.c_str());
+    const std::string split = split_mb > 0 ? ", split every " + std::to_string(split_mb) + " MB" : "";
+    ROS_INFO("run_recorder: recording into %s (%s%s)", opts.prefix.c_str(), compression.c_str(), split.c_str());
     rosbag::Recorder recorder(opts);
     return recorder.run();
   } catch (const std::exception& e) {
