@@ -18,6 +18,7 @@
   <arg name="run_dir" default="" doc="where the bag, checkpoint and config go; empty: RUNS_ROOT/TIMESTAMP"/>
   <arg name="resume" default="false" doc="continue from the newest checkpoint (of run_dir, or under runs_root)"/>
   <arg name="torch_threads" default="2" doc="LibTorch threads of the learner"/>
+  <arg name="checkpoint_every_updates" default="1000" doc="the learner checkpoints every this many updates (and at the end)"/>
   <arg name="rviz" default="false"/>
   <arg name="end_with_learner" default="true" doc="the whole launch ends when the learner does"/>
   <arg name="algorithm_file" default="$(eval arg('algorithm') if '/' in arg('algorithm') else find('uav_dqn') + '/config/algorithms/' + arg('algorithm') + '.yaml')"/>
@@ -45,10 +46,14 @@
     <param name="run_dir" value="$(arg run_dir)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="torch_threads" value="$(arg torch_threads)"/>
+    <param name="checkpoint_every_updates" value="$(arg checkpoint_every_updates)"/>
     <param name="run_token" value="$(arg run_token)"/>
   </node>
 
-  <node if="$(arg record)" pkg="uav_dqn" type="run_recorder" name="run_recorder" output="screen">
+  <!-- The recorder respawns: a new one continues in the next bag (train_N+1), the training goes on.
+       Sim, reward, actor and learner are required: one dying ends the launch; resume:=true continues. -->
+  <node if="$(arg record)" pkg="uav_dqn" type="run_recorder" name="run_recorder" output="screen" respawn="true"
+        respawn_delay="1">
     <param name="run_token" value="$(arg run_token)"/>
     <param name="compression" value="$(arg bag_compression)"/>
     <param name="split_size_mb" value="$(arg bag_split_mb)"/>

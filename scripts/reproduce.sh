@@ -110,17 +110,8 @@ fi
 echo "$BUDGET" > "$OUT/settings.txt"
 echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --unseen-looks $UNSEEN_LOOKS --camera $CAMERA --appearance $APPEARANCE --agents $AGENTS --out $OUT" >> "$OUT/commands.txt"
 
-# Rosbag's reindex for a bag its recorder left .active (the run was stopped): afterwards it reads.
-reindex_bags() {  # RUN_DIR
-  local b
-  for b in "$1"/*.bag.active; do
-    [ -e "$b" ] || continue
-    echo "   reindexing $b (left by a stopped recorder)"
-    rosbag reindex --output-dir="$1" "$b" > /dev/null 2>&1 && mv -f "$b" "${b%.active}" \
-      || { echo "   cannot reindex $b; moved aside as $b.broken" >&2; mv -f "$b" "$b.broken"; }
-  done
-  rm -f "$1"/*.orig.active
-}
+# A bag its recorder left .active (the run was stopped) is reindexed: afterwards it reads.
+reindex_bags() { bash "$ROOT/scripts/reindex_bags.sh" "$1" || true; }
 
 fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they are there
   local dir="$1" log="$2" world="$3" label="$4"; shift 4

@@ -3,6 +3,8 @@
 # "Nothing open to the network"), the master and every node advertise 127.0.0.1 and, through the
 # loopback shim (src/tools/loopback_bind.c, preloaded), listen on loopback only.
 export PATH="/usr/bin:$PATH"
+# Node logs line by line into the launch's log file (rosconsole and Python buffer a file otherwise).
+export ROSCONSOLE_STDOUT_LINE_BUFFERED=1 PYTHONUNBUFFERED=1
 if [ -z "${ROS_IP:-}${ROS_HOSTNAME:-}" ]; then
   export ROS_IP=127.0.0.1
   if [ -f "$ROOT/catkin_ws/devel/lib/libuav_dqn_loopback.so" ]; then

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Soak test (not a CI test): train.launch for MINUTES of wall time, every node's resident memory
+# sampled every 30 s into OUT/rss.csv; at the end, per node, the RSS growth from the first sample
+# after the replay has filled (capacity frames received) to the last one (goal: under 5 %), and the
+# bag's size per hour and per 150,000 iterations.
+#   bash scripts/soak.sh [--minutes 60] [--algorithm tuned] [--out DIR] [train.launch args ...]
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MINUTES=60
+ALGORITHM=tuned
+OUT=""
+ARGS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --minutes) MINUTES="$2"; shift 2 ;;
+    --algorithm) ALGORITHM="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    *) ARGS+=("$1"); shift ;;
+  esac
+done
+[[ "$MINUTES" =~ ^[0-9]+$ ]] || { echo "soak.sh: --minutes takes an integer" >&2; exit 2; }
+case "$ALGORITHM" in */*) ;; *) ALGORITHM="$ROOT/config/algorithms/$ALGORITHM.yaml" ;; esac
+[ -f "$ALGORITHM" ] || { echo "soak.sh: no algorithm file $ALGORITHM" >&2; exit 2; }
+CAPACITY=$(grep -oE "capacity: *[0-9]+" "$ALGORITHM" | grep -oE "[0-9]+" | head -n 1)
+CAPACITY=${CAPACITY:-10000}
+OUT="${OUT:-$(mktemp -d /tmp/uav_dqn_soak_XXXXXX)}"
+mkdir -p "$OUT"
+# shellcheck disable=SC1091
+source "$ROOT/scripts/ros_env.sh"
+descendants() {  # PID: it and every process below it
+  local pids="$1" next
+  while :; do
+    next="$(ps -eo pid=,ppid= | awk -v set=" $pids " 'index(set, " " $2 " ") && !index(set, " " $1 " ") {print $1}')"
+    [ -z "$next" ] && break
+    pids="$pids $(echo $next)"
+  done
+  echo "$pids"
+}
+port=$((20000 + RANDOM % 20000))
+ROS_MASTER_URI="http://localhost:$port" setsid roslaunch -p "$port" uav_dqn train.launch algorithm:="$ALGORITHM" \
+  max_iterations:=0 run_dir:="$OUT/run" "${ARGS[@]}" > "$OUT/launch.log" 2>&1 &
+launch=$!
+trap 'kill -INT $launch 2>/dev/null' EXIT
+start=$(date +%s)
+echo "seconds,iteration,node,rss_kb" > "$OUT/rss.csv"
+while [ $(( $(date +%s) - start )) -lt $(( MINUTES * 60 )) ] && kill -0 "$launch" 2>/dev/null; do
+  sleep 30
+  it=$(grep -oE "learner: it [0-9]+" "$OUT/launch.log" | tail -n 1 | grep -oE "[0-9]+$")
+  for p in $(descendants "$launch"); do
+    name=$(tr '\0' '\n' < /proc/$p/cmdline 2>/dev/null | grep -oE "^__name:=.*" | cut -d= -f2)
+    [ -z "$name" ] && name=$(cat /proc/$p/comm 2>/dev/null)
+    rss=$(awk '/^VmRSS/ {print $2}' /proc/$p/status 2>/dev/null)
+    [ -n "$rss" ] && echo "$(( $(date +%s) - start )),${it:-0},$name,$rss" >> "$OUT/rss.csv"
+  done
+done
+elapsed=$(( $(date +%s) - start ))
+it=$(grep -oE "learner: it [0-9]+" "$OUT/launch.log" | tail -n 1 | grep -oE "[0-9]+$")
+kill -INT "$launch" 2>/dev/null
+wait "$launch" 2>/dev/null
+trap - EXIT
+bytes=$(cat "$OUT"/run/*.bag "$OUT"/run/*.bag.active 2>/dev/null | wc -c)
+/usr/bin/python3 - "$OUT/rss.csv" "$CAPACITY" "$elapsed" "${it:-0}" "$bytes" <<'EOF'
+import csv, sys
+path, capacity, elapsed, iterations, bag_bytes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
+rows = list(csv.DictReader(open(path)))
+worst = 0.0
+for node in sorted({r["node"] for r in rows}):
+    after = [r for r in rows if r["node"] == node and int(r["iteration"]) >= capacity]
+    if len(after) < 2:
+        print(f"{node}: fewer than two samples after the replay filled ({capacity} frames)")
+        continue
+    first, last = int(after[0]["rss_kb"]), int(after[-1]["rss_kb"])
+    growth = (last - first) / first * 100
+    worst = max(worst, growth)
+    print(f"{node}: {first / 1024:.1f} MiB -> {last / 1024:.1f} MiB over {int(after[-1]['seconds']) - int(after[0]['seconds'])} s "
+          f"after the replay filled: {growth:+.2f} %")
+hours = elapsed / 3600
+print(f"bag: {bag_bytes / 1e9:.2f} GB in {elapsed / 60:.1f} min and {iterations} iterations: "
+      f"{bag_bytes / 1e9 / hours if hours else 0:.2f} GB per hour, "
+      f"{bag_bytes / iterations * 150000 / 1e9 if iterations else 0:.2f} GB per 150k iterations")
+print(f"soak: minutes={elapsed / 60:.0f} rss_growth_max_percent={worst:.2f} (goal < 5)")
+EOF
