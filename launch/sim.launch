@@ -8,6 +8,7 @@
   <arg name="seed" default="0"/>
   <arg name="clock" default="sim" doc="sim: lock-step sim time on /clock (one sim per ROS graph); wall: stamps from the wall clock (several sims)"/>
   <arg name="save_octomap" default="" doc="if set, the world is also saved as this .ot file"/>
+  <arg name="unknown_space" default="occupied" doc="a scan's (.bt/.ot) unknown space: occupied (no starts there, solid to fly and to see) or free"/>
   <arg name="rviz" default="false"/>
   <arg name="markers" default="faces" doc="world/markers: faces (a TRIANGLE_LIST of the face rectangles) or voxels (a CUBE_LIST, large)"/>
   <arg name="start_jitter_m" default="0.0" doc="drawn starts: a world start moved by up to this much (m)"/>
@@ -24,6 +25,7 @@
       <param name="clock" value="$(arg clock)"/>
       <param name="markers" value="$(arg markers)"/>
       <param name="save_octomap" value="$(arg save_octomap)"/>
+      <param name="unknown_space" value="$(arg unknown_space)"/>
       <param name="start_jitter_m" value="$(arg start_jitter_m)"/>
       <param name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
     </node>

@@ -120,8 +120,10 @@ TEST(World, OctomapFilesRoundTrip) {
   EXPECT_NE(lo->getColor(), hi->getColor());  // colour varies with height
   EXPECT_EQ(lo->getColor(), c2.tree->search(2.05, 1.05, 0.05)->getColor());
   EXPECT_TRUE(c1.bounds.contains(Eigen::Vector3d(3.5, 1.5, 1.0)));
-  // With no start poses in the file, the simulator finds free ones.
-  Simulator sim(c1, SimConfig{});
+  // This map holds no observed free space: with unknown space occupied (the default) nothing is
+  // free, which the simulator says; read with unknown space free, it finds free start poses.
+  EXPECT_NE(errorOf([&] { Simulator(c1, SimConfig{}); }).find("unknown_space:=free"), std::string::npos);
+  Simulator sim(loadOctomapFile(bt, 0.5, UnknownSpace::kFree), SimConfig{});
   EXPECT_GE(sim.starts().size(), 1u);
   for (const auto& s : sim.starts()) EXPECT_FALSE(sim.collision().blocked(s.position));
 }
@@ -207,4 +209,44 @@ TEST(World, EmbeddedWorlds) {
   const Simulator room(loadWorld("compact_living_room", kWorlds), cfg);
   EXPECT_GE(room.starts().size(), 4u);
   EXPECT_GT(room.world().tree->getNumLeafNodes(), 20000u);
+}
+
+// A scan has holes and unknown space. By default unknown space is occupied: starts are sampled in
+// observed free space only, and rays through a hole in a wall hit the unknown space behind it
+// instead of returning NaN (scored as the best depth). UnknownSpace::kFree keeps the old reading.
+TEST(World, ScanUnknownSpaceIsOccupiedByDefault) {
+  octomap::ColorOcTree scan(0.1);
+  auto at = [&](double x, double y, double z) { return scan.coordToKey(x, y, z); };
+  const double L = 4.0, H = 2.5;
+  for (double x = 0.05; x < L; x += 0.1)
+    for (double y = 0.05; y < L; y += 0.1)
+      for (double z = 0.05; z < H; z += 0.1) {
+        const bool shell = x < 0.1 || y < 0.1 || z < 0.1 || x > L - 0.1 || y > L - 0.1 || z > H - 0.1;
+        const bool hole = x > L - 0.1 && y > 1.5 && y < 2.5 && z > 0.8 && z < 1.8;  // a window never scanned
+        const bool unscanned = x > 1 && x < 2 && y > 1 && y < 2 && z < 1.1;       // furniture never seen
+        if (hole || (unscanned && !shell)) continue;                                 // unknown
+        scan.updateNode(at(x, y, z), shell);
+      }
+  scan.updateInnerOccupancy();
+  const std::string path = (std::filesystem::temp_directory_path() / "uav_dqn_scan_test.ot").string();
+  saveOctree(scan, path);
+
+  SimConfig cfg;
+  cfg.camera.width = 160, cfg.camera.height = 90;
+  cfg.start_min_view_m = 0.5;  // a small room
+  Simulator occupied(loadOctomapFile(path), cfg);
+  ASSERT_FALSE(occupied.starts().empty());
+  for (const StartPose& s : occupied.starts()) {
+    const Eigen::Vector3d p = s.position;
+    EXPECT_TRUE(p.x() > 0.1 && p.x() < L - 0.1 && p.y() > 0.1 && p.y() < L - 0.1 && p.z() > 0.1 && p.z() < H - 0.1)
+        << "a start outside the building: " << p.transpose();
+    EXPECT_FALSE(p.x() > 0.8 && p.x() < 2.2 && p.y() > 0.8 && p.y() < 2.2 && p.z() < 1.3)
+        << "a start inside unscanned furniture: " << p.transpose();
+    EXPECT_LT(occupied.viewFrom(s).no_hit_fraction, 0.01) << "rays that hit nothing from " << p.transpose();
+  }
+  const StartPose facing_the_window{Eigen::Vector3d(3.0, 2.0, 1.3), 0.0, 0.0};
+  EXPECT_LT(occupied.viewFrom(facing_the_window).no_hit_fraction, 0.01);
+  Simulator free(loadOctomapFile(path, 0.5, UnknownSpace::kFree), cfg);
+  EXPECT_GT(free.viewFrom(facing_the_window).no_hit_fraction, 0.1) << "the window should let rays out";
+  std::filesystem::remove(path);
 }

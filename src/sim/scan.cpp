@@ -14,7 +14,20 @@ namespace uav_dqn::sim {
 using detail::hash01;
 using detail::scale;
 
-World loadOctomapFile(const std::string& path, double margin_m) {
+namespace {
+
+// The free leaves of a tree, as key cubes (the observed free space of a scan).
+template <typename Tree>
+std::vector<FreeLeaf> freeLeaves(const Tree& tree) {
+  std::vector<FreeLeaf> out;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it)
+    if (!tree.isNodeOccupied(*it)) out.push_back({it.getIndexKey(), 1 << (tree.getTreeDepth() - it.getDepth())});
+  return out;
+}
+
+}  // namespace
+
+World loadOctomapFile(const std::string& path, double margin_m, UnknownSpace unknown) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) throw WorldError(path + ": OctoMap file does not exist");
   const std::string ext = fs::path(path).extension().string();
@@ -42,10 +55,13 @@ World loadOctomapFile(const std::string& path, double margin_m) {
 
   World w;
   w.name = fs::path(path).stem().string();
+  w.unknown_is_occupied = unknown == UnknownSpace::kOccupied;
   if (auto* color = dynamic_cast<octomap::ColorOcTree*>(abstract.get())) {
     abstract.release();
     w.tree.reset(color);
+    if (w.unknown_is_occupied) w.known_free = freeLeaves(*color);
   } else if (auto* plain = dynamic_cast<octomap::OcTree*>(abstract.get())) {
+    if (w.unknown_is_occupied) w.known_free = freeLeaves(*plain);
     // Copy the occupied leaves at full depth and colour them deterministically.
     auto tree = std::make_shared<octomap::ColorOcTree>(plain->getResolution());
     const float occupied = tree->getClampingThresMaxLog();

@@ -131,7 +131,13 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   odom_frame_ = prefixed(ns, "odom");
 
   const ros::WallTime t0 = ros::WallTime::now();
-  sim_ = std::make_unique<sim::Simulator>(sim::loadWorld(world, worlds_dir), cfg);
+  // A scan's unknown space: occupied (default: not a start, not free to fly, seen as a surface) or free.
+  const std::string unknown = p.text("unknown_space", "occupied");
+  if (unknown != "occupied" && unknown != "free")
+    throw ParamError("parameter " + p.fullName("unknown_space") + " must be occupied or free, got '" + unknown + "'");
+  sim_ = std::make_unique<sim::Simulator>(
+      sim::loadWorld(world, worlds_dir, unknown == "free" ? sim::UnknownSpace::kFree : sim::UnknownSpace::kOccupied),
+      cfg);
   ROS_INFO("sim: world '%s' (%s): %zu face rectangles, %zu start poses, bounds [%.1f %.1f %.1f]..[%.1f %.1f %.1f] m, "
            "camera %dx%d, %d actions, appearance %s; built in %.2f s",
            sim_->world().name.c_str(), world.c_str(), sim_->mesh().rects.size(), sim_->starts().size(),

@@ -36,7 +36,8 @@ Simulator::Simulator(World world, SimConfig config)
     : world_(std::move(world)), config_(std::move(config)) {
   config_.validate();
   if (!world_.tree) throw WorldError("simulator: world '" + world_.name + "' has no OctoMap");
-  auto mesh = std::make_shared<VoxelMesh>(VoxelMesh::build(*world_.tree));
+  auto mesh = std::make_shared<VoxelMesh>(
+      VoxelMesh::build(*world_.tree, size_t(1) << 30, world_.unknown_is_occupied ? &world_.known_free : nullptr));
   if (world_.spec) mesh->assignMaterials(*world_.spec);
   mesh_ = mesh;
   renderer_ = std::make_unique<Renderer>(mesh_);
@@ -78,7 +79,12 @@ Simulator::Simulator(World world, SimConfig config)
       const StartPose start{p, mostOpenYaw(p), 0.0};
       if (viewFrom(start).view_m >= config_.start_min_view_m) starts_.push_back(start);
     }
-    if (starts_.empty()) throw WorldError("world '" + world_.name + "': no free start pose found inside its bounds");
+    if (starts_.empty())
+      throw WorldError("world '" + world_.name + "': no free start pose found inside its bounds" +
+                       (world_.unknown_is_occupied
+                            ? std::string(" (its unknown space counts as occupied: a map without observed free space "
+                                          "needs unknown_space:=free)")
+                            : std::string()));
   }
   state_.position = starts_.front().position;
   state_.yaw_rad = starts_.front().yaw_rad;

@@ -40,7 +40,8 @@ octomap::OcTreeKey VoxelGrid::key(const std::array<int, 3>& v) const {
                             static_cast<octomap::key_type>(origin_key[2] + v[2]));
 }
 
-VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_voxels) {
+VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_voxels,
+                           const std::vector<FreeLeaf>* known_free) {
   VoxelMesh mesh;
   VoxelGrid& g = mesh.grid;
   g.resolution = tree.getResolution();
@@ -73,7 +74,22 @@ VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_vox
   const octomap::point3d c0 = tree.keyToCoord(g.origin_key);
   g.origin = Eigen::Vector3d(c0.x(), c0.y(), c0.z()) - Eigen::Vector3d::Constant(g.resolution / 2);
 
-  g.occupancy.assign(total, 0);
+  g.occupancy.assign(total, known_free ? 1 : 0);
+  if (known_free) {
+    // Unknown space is solid: only the observed free cubes (clipped to the grid) are free.
+    for (const FreeLeaf& f : *known_free) {
+      int a0[3], a1[3];
+      for (int a = 0; a < 3; ++a) {
+        a0[a] = std::max(0, static_cast<int>(f.key[a]) - lo[a]);
+        a1[a] = std::min(g.dims[a], static_cast<int>(f.key[a]) - lo[a] + f.span);
+      }
+      for (int z = a0[2]; z < a1[2]; ++z)
+        for (int y = a0[1]; y < a1[1]; ++y)
+          if (a1[0] > a0[0])
+            std::fill_n(g.occupancy.begin() + (static_cast<size_t>(z) * g.dims[1] + y) * g.dims[0] + a0[0],
+                        a1[0] - a0[0], 0);
+    }
+  }
   for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const int span = 1 << (depth - it.getDepth());
@@ -124,7 +140,8 @@ VoxelMesh VoxelMesh::build(const octomap::ColorOcTree& tree, size_t max_grid_vox
                 std::array<int, 3> vox{};
                 vox[axis] = s, vox[ua] = u + i, vox[va] = v + j;
                 const octomap::ColorOcTreeNode* node = tree.search(g.key(vox));
-                const octomap::ColorOcTreeNode::Color c = node ? node->getColor() : octomap::ColorOcTreeNode::Color();
+                // A voxel without a node is unknown space made solid: a neutral grey.
+                const octomap::ColorOcTreeNode::Color c = node ? node->getColor() : octomap::ColorOcTreeNode::Color(96, 96, 104);
                 mesh.colors.push_back({c.r, c.g, c.b});
                 mesh.occlusion.push_back(occlusionOf(g, vox, axis, sign));
                 mesh.brightness.push_back(mesh.occlusion.back() / 255.0f);

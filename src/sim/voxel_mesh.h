@@ -58,7 +58,10 @@ struct VoxelMesh {
   std::vector<std::array<uint32_t, 4>> quads;      // vertex indices of each rect
 
   // Throws WorldError when the occupied extent is too large for a dense grid.
-  static VoxelMesh build(const octomap::ColorOcTree& tree, size_t max_grid_voxels = size_t(1) << 30);
+  // known_free: when given, only these cubes are free inside the grid (a scan whose unknown space
+  // is occupied); otherwise every voxel that is not an occupied leaf is free.
+  static VoxelMesh build(const octomap::ColorOcTree& tree, size_t max_grid_voxels = size_t(1) << 30,
+                         const std::vector<FreeLeaf>* known_free = nullptr);
   // The material behind every cell, from the solids that voxelised the tree (the last solid that
   // holds the voxel's centre, as buildOctree paints them).
   void assignMaterials(const WorldSpec& spec);

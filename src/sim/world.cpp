@@ -284,7 +284,7 @@ std::string worldToYaml(const WorldSpec& spec) {
   return std::string(out.c_str()) + "\n";
 }
 
-World loadWorld(const std::string& world_arg, const std::string& worlds_dir) {
+World loadWorld(const std::string& world_arg, const std::string& worlds_dir, UnknownSpace unknown) {
   namespace fs = std::filesystem;
   if (world_arg.rfind("random:", 0) == 0) {
     const std::string seed = world_arg.substr(7);
@@ -296,7 +296,7 @@ World loadWorld(const std::string& world_arg, const std::string& worlds_dir) {
     return buildWorld(generateWorld(GeneratorConfig{}, value));
   }
   const std::string ext = fs::path(world_arg).extension().string();
-  if (ext == ".bt" || ext == ".ot") return loadOctomapFile(world_arg);
+  if (ext == ".bt" || ext == ".ot") return loadOctomapFile(world_arg, 0.5, unknown);
   if (ext == ".yaml" || ext == ".yml") return buildWorld(loadWorldYaml(world_arg));
   const fs::path embedded = fs::path(worlds_dir) / (world_arg + ".yaml");
   if (world_arg.find('/') == std::string::npos && fs::exists(embedded)) return buildWorld(loadWorldYaml(embedded));

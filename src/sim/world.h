@@ -62,10 +62,22 @@ struct WorldSpec {
   const Material& material(const std::string& name) const;  // throws WorldError
 };
 
+// A free leaf of a scan: the cube of span^3 voxels from key.
+struct FreeLeaf {
+  octomap::OcTreeKey key;
+  int span = 1;
+};
+
+// What a scan's unknown space (neither occupied nor observed free) is: occupied (the default for
+// scans: not a start, not free to fly, and the camera sees it as a surface) or free.
+enum class UnknownSpace { kOccupied, kFree };
+
 // A world ready to simulate: the OctoMap is the single source of geometry and colour.
 struct World {
   std::string name;
   std::shared_ptr<const WorldSpec> spec;  // the description it was built from; null for scans
+  bool unknown_is_occupied = false;       // a scan loaded with UnknownSpace::kOccupied
+  std::vector<FreeLeaf> known_free;       // its observed free space (then everything else is solid)
   std::shared_ptr<octomap::ColorOcTree> tree;
   Eigen::AlignedBox3d bounds;
   std::vector<StartPose> starts;
@@ -111,11 +123,12 @@ std::shared_ptr<octomap::ColorOcTree> buildOctree(const WorldSpec& spec);
 // Loads a .bt or .ot file. A tree without colours gets a deterministic colouring by height and
 // position that still shows geometry. Bounds are the tree's occupied extent plus margin_m; start
 // poses are left empty (see findStartPoses).
-World loadOctomapFile(const std::string& path, double margin_m = 0.5);
+World loadOctomapFile(const std::string& path, double margin_m = 0.5, UnknownSpace unknown = UnknownSpace::kOccupied);
 
 // Resolves a world argument: an embedded name (a YAML file in worlds_dir), "random:<seed>", a YAML
 // path, or an OctoMap file (.bt / .ot).
-World loadWorld(const std::string& world_arg, const std::string& worlds_dir);
+World loadWorld(const std::string& world_arg, const std::string& worlds_dir,
+                UnknownSpace unknown = UnknownSpace::kOccupied);
 World buildWorld(const WorldSpec& spec);
 
 // Saves the world's tree as .ot (for octovis), atomically: a temporary file, then rename.
