@@ -41,9 +41,11 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
-  // Validation: episode i (counting the episodes this actor finished) starts at the sim's draw i,
-  // so that flight i starts at the same pose for every policy, whatever resets came before.
-  drawn_starts_ = p.flag("drawn_starts", false);
+  // Episode i (counting the episodes this actor finished) starts at the sim's draw i, a function of
+  // (the sim's seed, i) alone: the same seed gives the same starts (and looks) whatever start-up
+  // retries or watchdog resets came before, and flight i starts at the same pose for every policy.
+  // false: the sim's own draw per reset (its episode counter). A start_index >= 0 overrides both.
+  drawn_starts_ = p.flag("drawn_starts", true);
   expected_width_ = p.integer("image_width_px", 0, 0, 8192);
   expected_height_ = p.integer("image_height_px", 0, 0, 8192);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
@@ -193,7 +195,8 @@ bool ActorRos::start() {
 bool ActorRos::reset() {
   last_progress_ = ros::WallTime::now();
   ResetEpisode srv;
-  srv.request.start_index = drawn_starts_ ? ResetEpisode::Request::DRAWN_START : start_index_;
+  srv.request.start_index =
+      start_index_ < 0 && drawn_starts_ ? ResetEpisode::Request::DRAWN_START : start_index_;
   srv.request.draw = core_->episodes();
   if (!reset_.isValid()) reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   if (!reset_.call(srv) || !srv.response.success) {

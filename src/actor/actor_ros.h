@@ -72,7 +72,7 @@ class ActorRos {
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
-  bool drawn_starts_ = false;   // episode i starts at the sim's draw i (validation flights)
+  bool drawn_starts_ = true;    // episode i starts at the sim's draw i (see the constructor)
   bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
   // Before the first episode, wait for a recorder of action, experience and episode_stats, and for
   // this many more subscribers of episode_stats (an evaluation's report), so that they see it whole.
