@@ -202,3 +202,29 @@ solids: [{box: {min: [2.0, -2, -2], max: [2.1, 2, 2]}, material: m}]
                               "starts: [{position: [0.5,0.5,0.5], reach_m: -1}]\nsolids: []\n", "x"),
                WorldError);
 }
+
+// Bullet's quantized BVH addresses at most 2^21 triangles: a mesh above that (here 2^20 + 1 quads,
+// the wall last, its triangles past index 2^21) must still stop the body at the wall.
+TEST(Collision, MeshesBeyondTheQuantizedBvhLimitStillCollide) {
+  VoxelMesh mesh;
+  mesh.grid.resolution = 0.1;  // an empty grid: only the triangles collide
+  const size_t filler = size_t(1) << 20;
+  mesh.vertices.reserve(4 * (filler + 1));
+  mesh.quads.reserve(filler + 1);
+  auto quad = [&](const std::array<float, 3>& o, const std::array<float, 3>& du, const std::array<float, 3>& dv) {
+    const uint32_t base = static_cast<uint32_t>(mesh.vertices.size());
+    for (int c = 0; c < 4; ++c) {
+      const float u = (c == 1 || c == 2) ? 1.0f : 0.0f, v = c >= 2 ? 1.0f : 0.0f;
+      mesh.vertices.push_back({o[0] + u * du[0] + v * dv[0], o[1] + u * du[1] + v * dv[1], o[2] + u * du[2] + v * dv[2], 0});
+    }
+    mesh.quads.push_back({base, base + 1, base + 2, base + 3});
+  };
+  // Small squares on a floor far below, 1024 x 1024 of them.
+  for (size_t i = 0; i < filler; ++i)
+    quad({static_cast<float>(i % 1024) * 0.1f, static_cast<float>(i / 1024) * 0.1f, -50.0f}, {0.05f, 0, 0}, {0, 0.05f, 0});
+  quad({5.0f, -2.0f, -2.0f}, {0, 4.0f, 0}, {0, 0, 4.0f});  // the wall: the plane x = 5
+  const CollisionWorld c(mesh, 0.2);
+  const CollisionWorld::Sweep s = c.sweep({4.0, 0.0, 0.0}, {6.0, 0.0, 0.0});
+  ASSERT_TRUE(s.hit) << "the wall beyond 2^21 triangles was missed";
+  EXPECT_NEAR(4.0 + 2.0 * s.fraction, 4.8, 0.02);  // the sphere (r 0.2) touches x = 5 at 4.8
+}
