@@ -1,7 +1,7 @@
 <!-- Offline replay: a recorded bag played into a policy loaded from a checkpoint, evaluated on
      exactly the recorded observations (per step: its action and Q-values, agreement with the
      recorded action, TD error against the recorded rewards).
-     roslaunch uav_dqn replay.launch bag:=RUN/train_0.bag checkpoint:=RUN/checkpoint.pt
+     roslaunch uav_dqn replay.launch bag:="$(echo RUN/train_0_*.bag)" checkpoint:=RUN/checkpoint.pt
      The bag starts paused and replay_node starts it once it is connected. The recorded topics are
      played under /recorded (e.g. /recorded/uav0/experience) so that they never meet live ones; the
      outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
