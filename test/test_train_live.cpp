@@ -17,6 +17,7 @@
 #include <std_srvs/Trigger.h>
 
 #include "wait_for.h"
+#include "uav_dqn/Action.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -29,7 +30,7 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
   std::atomic<bool> restarted{false};
   std::atomic<uint32_t> policy_version{0};
   std::mutex m;
-  std::vector<std::string> actor_errors;
+  std::vector<std::string> actor_errors;  // and warnings
   ros::Subscriber exp = nh.subscribe<uav_dqn::Experience>("/uav0/experience", 100, [&](const auto& e) {
     ++experiences;
     policy_version = std::max<uint32_t>(policy_version, e->policy_version);
@@ -40,7 +41,7 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
     if (restarted && first_updates_after_restart < 0) first_updates_after_restart = static_cast<int64_t>(s->updates);
   });
   ros::Subscriber log = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [&](const auto& l) {
-    if (l->name == "/uav0/actor" && l->level == rosgraph_msgs::Log::ERROR) {
+    if (l->name == "/uav0/actor" && (l->level == rosgraph_msgs::Log::ERROR || l->level == rosgraph_msgs::Log::WARN)) {
       std::lock_guard<std::mutex> lock(m);
       actor_errors.push_back(l->msg);
     }
@@ -87,6 +88,16 @@ TEST(TrainLive, PolicyFlowsBadInputIsSkippedLearnerRestarts) {
       << "no error for an image with too few bytes; the actor's errors: " << allErrors();
   const uint64_t before = experiences;
   EXPECT_TRUE(waitFor([&] { return experiences > before + 20; }, 30.0)) << "the pipeline stopped after bad input";
+
+  // An action the sim does not take is answered (StepInfo STALE) and the actor says so.
+  ros::Publisher action = nh.advertise<uav_dqn::Action>("/uav0/action", 10);
+  ASSERT_TRUE(waitFor([&] { return action.getNumSubscribers() > 0; }, 10.0));
+  uav_dqn::Action stale;
+  stale.episode = 0, stale.step = 0, stale.index = 12;  // no episode 0: always stale
+  stale.source = uav_dqn::Action::SOURCE_SCRIPTED;
+  ASSERT_TRUE(waitFor([&] { return (polls++ % 20 == 0 ? action.publish(stale) : void()), errorSeen("the sim ignored an action: stale"); },
+                      20.0))
+      << "the actor did not log the sim's answer to a stale action; its messages: " << allErrors();
 
   // The learner killed: the actor keeps acting (on its last policy).
   struct KillLearnerAtExit {  // no learner outlives the test, whatever fails
