@@ -71,6 +71,12 @@ TEST(NodeParams, BadParametersAreClearErrors) {
        "<node ns=\"uav0\" pkg=\"uav_dqn\" type=\"reward_node\" name=\"reward\" required=\"true\" output=\"screen\">"
        "<param name=\"window_width_fraction\" value=\"1.5\"/></node>",
        "window_width_fraction"},
+      {"a network whose actions are not the sim's grid",
+       "<group ns=\"uav0\"><rosparam param=\"sim/actions/climb_angles_deg\">[0.0]</rosparam>"
+       "<rosparam param=\"sim/actions/yaw_angles_deg\">[-10.0, 0.0, 10.0]</rosparam>\n"
+       "<node pkg=\"uav_dqn\" type=\"actor_node\" name=\"actor\" required=\"true\" output=\"screen\">"
+       "<param name=\"algorithm\" value=\"$(find uav_dqn)/test/config/tiny.yaml\"/></node></group>",
+       "does not give the algorithm's 25 actions"},
       {"reward thresh of the wrong type",
        "<node ns=\"uav0\" pkg=\"uav_dqn\" type=\"reward_node\" name=\"reward\" required=\"true\" output=\"screen\">"
        "<param name=\"thresh_m\" value=\"far\"/></node>",

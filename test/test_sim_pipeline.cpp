@@ -191,6 +191,17 @@ TEST_F(SimPipeline, StepsResetsAndPublishesTheContract) {
   const auto bad = reset(1000);
   EXPECT_FALSE(bad.success);
   EXPECT_NE(bad.message.find("start_index 1000"), std::string::npos) << bad.message;
+  // A non-unit quaternion is normalised (w = z = 2: a yaw of 90 degrees); a zero one is refused.
+  srv.request.pose.orientation.w = 2.0, srv.request.pose.orientation.z = 2.0;
+  ASSERT_TRUE(reset_.call(srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  const auto& q = srv.response.pose.orientation;
+  EXPECT_NEAR(std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)), M_PI / 2, 1e-9);
+  srv.request.pose.orientation.w = 0.0, srv.request.pose.orientation.z = 0.0;
+  ASSERT_TRUE(reset_.call(srv));
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("zero or non-finite quaternion"), std::string::npos) << srv.response.message;
+  srv.request.pose.orientation.w = 1.0;
   srv.request.pose.position.z = -5.0;  // outside the bounds
   ASSERT_TRUE(reset_.call(srv));
   EXPECT_FALSE(srv.response.success);
