@@ -37,16 +37,6 @@ mkdir -p "$OUT"
 source "$ROOT/scripts/ros_env.sh"
 RANDOM=$SEED
 
-descendants() {  # PID: it and every process below it
-  local pids="$1" next
-  while :; do
-    next="$(ps -eo pid=,ppid= | awk -v set=" $pids " 'index(set, " " $2 " ") && !index(set, " " $1 " ") {print $1}')"
-    [ -z "$next" ] && break
-    pids="$pids $(echo $next)"
-  done
-  echo "$pids"
-}
-
 last_iteration() {  # LOG: the learner's last progress line's iteration
   grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0
 }

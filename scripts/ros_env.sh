@@ -18,3 +18,14 @@ set +u  # ROS's setup scripts read unset variables
 # shellcheck disable=SC1091
 source "$ROOT/catkin_ws/devel/setup.bash"
 set -u
+
+# The processes a launch started: PID and every process below it (fault_bench.sh, soak.sh).
+descendants() {  # PID: it and every process below it
+  local pids="$1" next
+  while :; do
+    next="$(ps -eo pid=,ppid= | awk -v set=" $pids " 'index(set, " " $2 " ") && !index(set, " " $1 " ") {print $1}')"
+    [ -z "$next" ] && break
+    pids="$pids $(echo $next)"
+  done
+  echo "$pids"
+}

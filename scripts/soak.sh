@@ -28,15 +28,6 @@ OUT="${OUT:-$(mktemp -d /tmp/uav_dqn_soak_XXXXXX)}"
 mkdir -p "$OUT"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"
-descendants() {  # PID: it and every process below it
-  local pids="$1" next
-  while :; do
-    next="$(ps -eo pid=,ppid= | awk -v set=" $pids " 'index(set, " " $2 " ") && !index(set, " " $1 " ") {print $1}')"
-    [ -z "$next" ] && break
-    pids="$pids $(echo $next)"
-  done
-  echo "$pids"
-}
 port=$((20000 + RANDOM % 20000))
 ROS_MASTER_URI="http://localhost:$port" setsid roslaunch -p "$port" uav_dqn train.launch algorithm:="$ALGORITHM" \
   max_iterations:=0 run_dir:="$OUT/run" "${ARGS[@]}" > "$OUT/launch.log" 2>&1 &
