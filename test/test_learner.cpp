@@ -114,6 +114,31 @@ TEST(Network, ShapesAndBurnInCarriesNoGradient) {
   EXPECT_NEAR(p[1].std(false).item<float>(), 1.0f, 1e-3);
 }
 
+TEST(Network, PreprocessMatchesLibTorchStandardisation) {
+  // The reference: LibTorch's std_mean over each frame (what preprocess() did before its own
+  // loop), here on a batch of sequences, a constant frame (std 0: clamped) included.
+  torch::manual_seed(3);
+  torch::Tensor frames = torch::randint(0, 256, {3, 2, 21, 21, 3}).to(torch::kUInt8);
+  frames[1][0].fill_(200);
+  const int64_t numel = 21 * 21 * 3;
+  torch::Tensor flat = frames.reshape({-1, numel}).to(torch::kFloat32);
+  auto [sd, mean] = torch::std_mean(flat, 1, false, true);
+  const torch::Tensor reference =
+      flat.sub(mean).div(sd.clamp_min(1.0 / std::sqrt(static_cast<double>(numel)))).view(frames.sizes()).permute({0, 1, 4, 2, 3});
+  const torch::Tensor f32 = preprocess(frames);
+  ASSERT_EQ(f32.scalar_type(), torch::kFloat32);
+  EXPECT_EQ(f32.sizes(), reference.sizes());
+  EXPECT_LT((f32 - reference).abs().max().item<float>(), 1e-5f);
+  EXPECT_EQ(f32[1][0].abs().max().item<float>(), 0.0f);  // a constant frame is all zeros
+  // bfloat16: the float32 values rounded (8 bits of mantissa: relative error under 2^-8).
+  const torch::Tensor b16 = preprocess(frames, torch::kBFloat16);
+  ASSERT_EQ(b16.scalar_type(), torch::kBFloat16);
+  EXPECT_LT((b16.to(torch::kFloat32) - reference).abs().max().item<float>(), 1e-2f);
+  // Anything but uint8 frames, or another output type, is refused.
+  EXPECT_THROW(preprocess(flat), std::invalid_argument);
+  EXPECT_THROW(preprocess(frames, torch::kFloat16), std::invalid_argument);
+}
+
 namespace {
 
 // Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.

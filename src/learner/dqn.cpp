@@ -136,7 +136,8 @@ UpdateStats DqnLearner::update() {
   if (!net.recurrent) {
     // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
     // the chain's last frame, which the replay pads into frame L.
-    const torch::Tensor x = preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})));  // [2, N, ...]
+    const torch::Tensor x =
+        preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})), online_->inputType());  // [2, N, ...]
     const torch::Tensor q = online_->forward(x, s_online, noise, {}, {}, 0, 1);                  // grad: frame 0
     q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);                     // [1, N]
     torch::NoGradGuard no_grad;
@@ -148,7 +149,7 @@ UpdateStats DqnLearner::update() {
     targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
     valid = torch::ones({1, N});
   } else {
-    const torch::Tensor x = preprocess(frames);
+    const torch::Tensor x = preprocess(frames, online_->inputType());
     const torch::Tensor reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
     RecurrentState initial;
     if (b.state_size > 0) {
@@ -367,7 +368,7 @@ ActResult Policy::act(const uint8_t* pixels, RecurrentState& state, double greed
   torch::NoGradGuard no_grad;
   const int64_t S = config_.input_size;
   const torch::Tensor x =
-      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8));
+      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8), net_->inputType());
   const torch::Tensor q = net_->forward(x, state, noise).reshape({-1}).contiguous();
   r.q.assign(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
   r.action = r.greedy ? static_cast<int>(std::max_element(r.q.begin(), r.q.end()) - r.q.begin())

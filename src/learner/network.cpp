@@ -2,6 +2,7 @@
 
 #include <cpuid.h>
 
+#include <ATen/Parallel.h>
 #include <ATen/autocast_mode.h>
 
 #include <cmath>
@@ -58,18 +59,49 @@ Precision resolvePrecision(const std::string& s) {
 
 const char* precisionName(Precision p) { return p == Precision::kBFloat16 ? "bfloat16" : "float32"; }
 
-torch::Tensor preprocess(const torch::Tensor& frames_u8) {
+namespace {
+
+// One frame: mean and std from exact integer sums of the bytes, then (x - mean) / std written as T.
+template <typename T>
+void standardise(const uint8_t* in, int64_t n, T* out) {
+  uint64_t sum = 0, squares = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const uint32_t v = in[i];
+    sum += v, squares += v * v;
+  }
+  const double mean = static_cast<double>(sum) / n;
+  const double var = std::max(0.0, (static_cast<double>(squares) - static_cast<double>(sum) * mean) / n);
+  const double sd = std::max(std::sqrt(var), 1.0 / std::sqrt(static_cast<double>(n)));
+  const float scale = static_cast<float>(1.0 / sd), offset = static_cast<float>(-mean / sd);
+  for (int64_t i = 0; i < n; ++i) out[i] = static_cast<T>(in[i] * scale + offset);
+}
+
+}  // namespace
+
+torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype) {
   // Standardise in the frames' own HWC layout, then view them as [..., 3, S, S]: that view is the
-  // channels-last memory format the convolutions want, so no copy is made on the way.
+  // channels-last memory format the convolutions want, so no copy is made on the way. One pass
+  // per frame over its bytes (LibTorch's std_mean and casts took ~8x longer, measured), written
+  // straight in the dtype the convolutions compute in.
+  if (frames_u8.scalar_type() != torch::kUInt8) throw std::invalid_argument("preprocess: frames must be uint8");
+  if (dtype != torch::kFloat32 && dtype != torch::kBFloat16)
+    throw std::invalid_argument("preprocess: the output is float32 or bfloat16");
   const int64_t d = frames_u8.dim();
   const int64_t numel = frames_u8.size(d - 1) * frames_u8.size(d - 2) * frames_u8.size(d - 3);
-  torch::Tensor flat = frames_u8.reshape({-1, numel}).to(torch::kFloat32);
-  auto [std, mean] = torch::std_mean(flat, 1, false, true);
-  flat.sub_(mean).div_(std.clamp_min_(1.0 / std::sqrt(static_cast<double>(numel))));
+  const torch::Tensor in = frames_u8.contiguous();
+  torch::Tensor out = torch::empty(in.sizes(), in.options().dtype(dtype));
+  const int64_t frames = numel > 0 ? in.numel() / numel : 0;
+  const uint8_t* src = in.data_ptr<uint8_t>();
+  at::parallel_for(0, frames, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t f = begin; f < end; ++f) {
+      if (dtype == torch::kFloat32) standardise(src + f * numel, numel, out.data_ptr<float>() + f * numel);
+      else standardise(src + f * numel, numel, out.data_ptr<c10::BFloat16>() + f * numel);
+    }
+  });
   std::vector<int64_t> perm;
   for (int64_t i = 0; i < d - 3; ++i) perm.push_back(i);
   perm.insert(perm.end(), {d - 1, d - 3, d - 2});
-  return flat.view(frames_u8.sizes()).permute(perm);
+  return out.permute(perm);
 }
 
 QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c), precision_(resolvePrecision(c.precision)) {
@@ -107,10 +139,11 @@ void QNetworkImpl::restoreLayout() {
 
 torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
   namespace F = torch::nn::functional;
-  torch::Tensor y = F::max_pool2d(torch::relu(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast))),
+  // In-place ReLUs: a convolution's backward needs its input, not its output (one copy less each).
+  torch::Tensor y = F::max_pool2d(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast)).relu_(),
                                   F::MaxPool2dFuncOptions(3).stride(2));
-  y = F::max_pool2d(torch::relu(conv2_(y)), F::MaxPool2dFuncOptions(2).stride(2));
-  y = torch::relu(conv3_(y));
+  y = F::max_pool2d(conv2_(y).relu_(), F::MaxPool2dFuncOptions(2).stride(2));
+  y = conv3_(y).relu_();
   return y.contiguous().flatten(1);  // the layout of the features does not depend on the conv's
 }
 

@@ -28,9 +28,9 @@ bool cpuHasBf16MatrixUnits();
 Precision resolvePrecision(const std::string& setting);
 const char* precisionName(Precision p);
 
-// uint8 HWC rgb frames [..., S, S, 3] -> float [..., 3, S, S] (a channels-last view), each image standardised
-// (x - mean) / max(std, 1/sqrt(numel)).
-torch::Tensor preprocess(const torch::Tensor& frames_u8);
+// uint8 HWC rgb frames [..., S, S, 3] -> [..., 3, S, S] (a channels-last view) in `dtype` (float32
+// or bfloat16), each image standardised (x - mean) / max(std, 1/sqrt(numel)).
+torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype = torch::kFloat32);
 
 class QNetworkImpl : public torch::nn::Module {
  public:
@@ -49,6 +49,10 @@ class QNetworkImpl : public torch::nn::Module {
   int64_t featureSize() const { return feature_size_; }
   const NetworkConfig& config() const { return config_; }
   Precision precision() const { return precision_; }
+  // The dtype its convolutions compute in: what preprocess() should give it.
+  torch::ScalarType inputType() const {
+    return precision_ == Precision::kBFloat16 ? torch::kBFloat16 : torch::kFloat32;
+  }
   // After loading weights: every parameter float32, the convolutions' weights channels-last.
   void restoreLayout();
   // The std of the backbone's features over the frames with gradient of the last forward (NaN before).
