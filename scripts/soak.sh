@@ -4,40 +4,64 @@
 # after the replay has filled (capacity frames received) to the last one (goal: under 5 %), and the
 # bag's size per hour and per 150,000 iterations.
 #   bash scripts/soak.sh [--minutes 60] [--algorithm tuned] [--out DIR] [train.launch args ...]
+# Or watch a train.launch that is already running (a reproduce.sh training, say) instead of
+# starting one: its log is the roslaunch's stdout, its algorithm and run_dir its arguments; it is
+# left running at the end.
+#   bash scripts/soak.sh --attach ROSLAUNCH_PID [--minutes 60] [--out DIR]
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MINUTES=60
 ALGORITHM=tuned
 OUT=""
+ATTACH=""
 ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) MINUTES="$2"; shift 2 ;;
     --algorithm) ALGORITHM="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    --attach) ATTACH="$2"; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) ARGS+=("$1"); shift ;;
   esac
 done
 [[ "$MINUTES" =~ ^[0-9]+$ ]] || { echo "soak.sh: --minutes takes an integer" >&2; exit 2; }
-case "$ALGORITHM" in */*) ;; *) ALGORITHM="$ROOT/config/algorithms/$ALGORITHM.yaml" ;; esac
-[ -f "$ALGORITHM" ] || { echo "soak.sh: no algorithm file $ALGORITHM" >&2; exit 2; }
-CAPACITY=$(grep -oE "capacity: *[0-9]+" "$ALGORITHM" | grep -oE "[0-9]+" | head -n 1)
-CAPACITY=${CAPACITY:-10000}
 OUT="${OUT:-$(mktemp -d /tmp/uav_dqn_soak_XXXXXX)}"
 mkdir -p "$OUT"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"
-port=$((20000 + RANDOM % 20000))
-ROS_MASTER_URI="http://localhost:$port" setsid roslaunch -p "$port" uav_dqn train.launch algorithm:="$ALGORITHM" \
-  max_iterations:=0 run_dir:="$OUT/run" "${ARGS[@]}" > "$OUT/launch.log" 2>&1 &
-launch=$!
-trap 'kill -INT $launch 2>/dev/null' EXIT
+if [ -n "$ATTACH" ]; then
+  [[ "$ATTACH" =~ ^[0-9]+$ ]] && tr '\0' ' ' < "/proc/$ATTACH/cmdline" 2>/dev/null | grep -q "roslaunch.*train.launch" \
+    || { echo "soak.sh: --attach $ATTACH is not a running roslaunch of train.launch" >&2; exit 2; }
+  launch_arg() { tr '\0' '\n' < "/proc/$ATTACH/cmdline" | grep -oE "^$1:=.*" | tail -n 1 | cut -d= -f2-; }
+  ALGORITHM="$(launch_arg algorithm)"; ALGORITHM="${ALGORITHM:-tuned}"
+  LOG="$(readlink "/proc/$ATTACH/fd/1")"
+  RUN="$(launch_arg run_dir)"
+  [ -f "$LOG" ] && [ -d "$RUN" ] || { echo "soak.sh: pid $ATTACH has no log file on stdout or no run_dir:= directory" >&2; exit 2; }
+  launch=$ATTACH
+else
+  LOG="$OUT/launch.log"
+  RUN="$OUT/run"
+fi
+case "$ALGORITHM" in */*) ;; *) ALGORITHM="$ROOT/config/algorithms/$ALGORITHM.yaml" ;; esac
+[ -f "$ALGORITHM" ] || { echo "soak.sh: no algorithm file $ALGORITHM" >&2; exit 2; }
+CAPACITY=$(grep -oE "capacity: *[0-9]+" "$ALGORITHM" | grep -oE "[0-9]+" | head -n 1)
+CAPACITY=${CAPACITY:-10000}
+if [ -z "$ATTACH" ]; then
+  port=$((20000 + RANDOM % 20000))
+  ROS_MASTER_URI="http://localhost:$port" setsid roslaunch -p "$port" uav_dqn train.launch algorithm:="$ALGORITHM" \
+    max_iterations:=0 run_dir:="$RUN" "${ARGS[@]}" > "$LOG" 2>&1 &
+  launch=$!
+  trap 'kill -INT $launch 2>/dev/null' EXIT
+fi
+last_iteration() { grep -oE "learner: it [0-9]+" "$LOG" | tail -n 1 | grep -oE "[0-9]+$" || echo 0; }
+bag_bytes() { cat "$RUN"/*.bag "$RUN"/*.bag.active 2>/dev/null | wc -c; }
 start=$(date +%s)
+it0=$(last_iteration) bytes0=$(bag_bytes)
 echo "seconds,iteration,node,rss_kb" > "$OUT/rss.csv"
 while [ $(( $(date +%s) - start )) -lt $(( MINUTES * 60 )) ] && kill -0 "$launch" 2>/dev/null; do
   sleep 30
-  it=$(grep -oE "learner: it [0-9]+" "$OUT/launch.log" | tail -n 1 | grep -oE "[0-9]+$")
+  it=$(last_iteration)
   for p in $(descendants "$launch"); do
     name=$(tr '\0' '\n' < /proc/$p/cmdline 2>/dev/null | grep -oE "^__name:=.*" | cut -d= -f2)
     [ -z "$name" ] && name=$(cat /proc/$p/comm 2>/dev/null)
@@ -46,12 +70,13 @@ while [ $(( $(date +%s) - start )) -lt $(( MINUTES * 60 )) ] && kill -0 "$launch
   done
 done
 elapsed=$(( $(date +%s) - start ))
-it=$(grep -oE "learner: it [0-9]+" "$OUT/launch.log" | tail -n 1 | grep -oE "[0-9]+$")
-kill -INT "$launch" 2>/dev/null
-wait "$launch" 2>/dev/null
-trap - EXIT
-bytes=$(cat "$OUT"/run/*.bag "$OUT"/run/*.bag.active 2>/dev/null | wc -c)
-/usr/bin/python3 - "$OUT/rss.csv" "$CAPACITY" "$elapsed" "${it:-0}" "$bytes" <<'EOF'
+iterations=$(( $(last_iteration) - it0 )) bytes=$(( $(bag_bytes) - bytes0 ))  # while it watched
+if [ -z "$ATTACH" ]; then
+  kill -INT "$launch" 2>/dev/null
+  wait "$launch" 2>/dev/null
+  trap - EXIT
+fi
+/usr/bin/python3 - "$OUT/rss.csv" "$CAPACITY" "$elapsed" "$iterations" "$bytes" <<'EOF'
 import csv, sys
 path, capacity, elapsed, iterations, bag_bytes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
 rows = list(csv.DictReader(open(path)))
