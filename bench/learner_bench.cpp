@@ -56,7 +56,9 @@ int main(int argc, char** argv) {
     while (std::fgets(line, sizeof(line), maps))
       if (std::strstr(line, "libblas") || std::strstr(line, "openblas")) blas = std::strchr(line, '/');
     std::fclose(maps);
-    std::printf("BLAS: %s", blas.back() == '\n' ? blas.c_str() : (blas + "\n").c_str());
+    if (blas.back() == '\n') blas.pop_back();
+    const std::string core = blasCore();
+    std::printf("BLAS: %s%s\n", blas.c_str(), core.empty() ? "" : (", OpenBLAS core " + core).c_str());
   }
   const double peak = matmulGflops(2.0);
   std::printf("matmul 1024x1024 on %d thread(s): %.1f GFLOP/s\n", threads, peak);

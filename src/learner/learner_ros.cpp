@@ -135,10 +135,11 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // For the run's recorder: where this run lives, tagged with the launch's run token.
   pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + run_dir_);
   publishWeights();
-  ROS_INFO("learner: %s (%s, %s arithmetic%s), %zu agent(s), run directory %s, %s", cfg.name.c_str(),
+  const std::string blas = learner::blasCore();
+  ROS_INFO("learner: %s (%s, %s arithmetic%s, BLAS %s), %zu agent(s), run directory %s, %s", cfg.name.c_str(),
            cfg.network.signature().c_str(), learner::precisionName(learner_->online()->precision()),
            learner::cpuHasBf16MatrixUnits() ? "; the CPU has bfloat16 matrix units" : "; the CPU has no bfloat16 matrix units",
-           agents_.size(), run_dir_.c_str(),
+           blas.empty() ? "not OpenBLAS" : ("OpenBLAS " + blas).c_str(), agents_.size(), run_dir_.c_str(),
            max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");
   updates_at_report_ = updates_at_progress_ = learner_->updates();
   env_at_report_ = env_at_progress_ = learner_->envSteps();

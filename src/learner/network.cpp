@@ -1,6 +1,7 @@
 #include "learner/network.h"
 
 #include <cpuid.h>
+#include <dlfcn.h>
 
 #include <ATen/Parallel.h>
 #include <ATen/autocast_mode.h>
@@ -48,6 +49,12 @@ bool cpuHasBf16MatrixUnits() {
   __cpuid_count(7, 1, a, b, c, d);
   const bool avx512_bf16 = (a >> 5) & 1u;
   return amx_bf16 || avx512_bf16;
+}
+
+std::string blasCore() {
+  using CoreName = char* (*)();
+  const auto name = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  return name ? name() : "";
 }
 
 Precision resolvePrecision(const std::string& s) {

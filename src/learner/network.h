@@ -24,6 +24,9 @@ enum class Precision { kFloat32, kBFloat16 };
 
 // Whether this CPU has bfloat16 matrix units (AMX-BF16 or AVX512-BF16), read from cpuid at run time.
 bool cpuHasBf16MatrixUnits();
+// The OpenBLAS core ("Haswell", "SkylakeX", ...) LibTorch's float32 matrix products run on (chosen
+// by OpenBLAS, or by OPENBLAS_CORETYPE), "" where the BLAS is not OpenBLAS.
+std::string blasCore();
 // "auto" (bfloat16 only where cpuHasBf16MatrixUnits()), "float32" or "bfloat16"; throws ConfigError.
 Precision resolvePrecision(const std::string& setting);
 const char* precisionName(Precision p);
