@@ -38,10 +38,6 @@
   </include>
 
   <node pkg="uav_dqn" type="learner_node" name="learner" output="screen" required="$(arg end_with_learner)">
-    <!-- Its LibTorch (OpenMP) threads sleep while they wait instead of spinning: the sim and the
-         actor share the cores, and with spinning threads any other load stalled the training (34
-         iterations/s fell to 3-5 while a build ran beside it, measured). -->
-    <env name="OMP_WAIT_POLICY" value="PASSIVE"/>
     <param name="algorithm" value="$(arg algorithm_file)"/>
     <param name="agents" value="$(arg agents)"/>
     <param name="seed" value="$(arg seed)"/>
