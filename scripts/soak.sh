@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Soak test (not a CI test): train.launch for MINUTES of wall time, every node's resident memory
-# sampled every 30 s into OUT/rss.csv; at the end, per node, the RSS growth from the first sample
-# after the replay has filled (capacity frames received) to the last one (goal: under 5 %), and the
-# bag's size per hour and per 150,000 iterations.
+# sampled every 30 s into OUT/rss.csv; at the end, per node, the RSS growth after the replay has
+# filled (capacity frames received): the median of the last ten minutes against that of the first ten
+# (goal: under 5 %), and the bag's size per hour and per 150,000 iterations.
 #   bash scripts/soak.sh [--minutes 60] [--algorithm tuned] [--out DIR] [train.launch args ...]
 # Or watch a train.launch that is already running (a reproduce.sh training, say) instead of
 # starting one: its log is the roslaunch's stdout, its algorithm and run_dir its arguments; it is
@@ -77,20 +77,26 @@ if [ -z "$ATTACH" ]; then
   trap - EXIT
 fi
 /usr/bin/python3 - "$OUT/rss.csv" "$CAPACITY" "$elapsed" "$iterations" "$bytes" <<'EOF'
-import csv, sys
+import csv, statistics, sys
 path, capacity, elapsed, iterations, bag_bytes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
 rows = list(csv.DictReader(open(path)))
+# Growth: the median of the first ten minutes after the replay filled against that of the last ten
+# (a third of the samples each when there are fewer): a checkpoint's buffers, freed again within a
+# sample or two, are no growth; the peak is printed beside it.
 worst = 0.0
 for node in sorted({r["node"] for r in rows}):
     after = [r for r in rows if r["node"] == node and int(r["iteration"]) >= capacity]
-    if len(after) < 2:
-        print(f"{node}: fewer than two samples after the replay filled ({capacity} frames)")
+    if len(after) < 3:
+        print(f"{node}: fewer than three samples after the replay filled ({capacity} frames)")
         continue
-    first, last = int(after[0]["rss_kb"]), int(after[-1]["rss_kb"])
+    w = min(20, len(after) // 3)
+    rss = [int(r["rss_kb"]) for r in after]
+    first, last = statistics.median(rss[:w]), statistics.median(rss[-w:])
     growth = (last - first) / first * 100
     worst = max(worst, growth)
-    print(f"{node}: {first / 1024:.1f} MiB -> {last / 1024:.1f} MiB over {int(after[-1]['seconds']) - int(after[0]['seconds'])} s "
-          f"after the replay filled: {growth:+.2f} %")
+    print(f"{node}: median {first / 1024:.1f} MiB -> {last / 1024:.1f} MiB ({w} samples each) over "
+          f"{int(after[-1]['seconds']) - int(after[0]['seconds'])} s after the replay filled: {growth:+.2f} %, "
+          f"peak {max(rss) / 1024:.1f} MiB")
 hours = elapsed / 3600
 print(f"bag: {bag_bytes / 1e9:.2f} GB in {elapsed / 60:.1f} min and {iterations} iterations: "
       f"{bag_bytes / 1e9 / hours if hours else 0:.2f} GB per hour, "
