@@ -7,12 +7,10 @@
 // Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads] [algorithm]
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <random>
-#include <regex>
 #include <stdexcept>
 
 #include <rosbag/bag.h>
@@ -22,6 +20,7 @@
 
 #include "args.h"
 #include "actor/actor_core.h"
+#include "evaluation/metrics.h"
 #include "learner/dqn.h"
 #include "reward/reward.h"
 #include "sim/simulator.h"
@@ -131,20 +130,10 @@ int main(int argc, char** argv) {
   }
   double random_sum = 0, train_sum = 0, upd_sum = 0;
   int random_n = 0, train_n = 0;
-  // The run's bag: train_0.bag, or its split chunks train_0_0.bag, train_0_1.bag, ... in order.
-  std::vector<std::pair<int, fs::path>> chunks;
-  const std::regex name(R"(train_0(?:_([0-9]+))?\.bag)");
-  for (const auto& e : fs::directory_iterator(run)) {
-    std::smatch m;
-    const std::string file = e.path().filename().string();
-    if (std::regex_match(file, m, name)) chunks.emplace_back(m[1].matched ? std::stoi(m[1]) : -1, e.path());
-  }
-  std::sort(chunks.begin(), chunks.end());
   std::vector<uav_dqn::TrainStats> reports;
   try {
-    if (chunks.empty()) throw std::runtime_error("no train_0.bag (or train_0_N.bag chunks) in " + run.string());
-    for (const auto& chunk : chunks) {
-      rosbag::Bag bag(chunk.second.string(), rosbag::bagmode::Read);
+    for (const std::string& chunk : uav_dqn::evaluation::runBags(run.string())) {
+      rosbag::Bag bag(chunk, rosbag::bagmode::Read);
       for (const auto& m : rosbag::View(bag, rosbag::TopicQuery("/learner/train_stats")))
         if (auto s = m.instantiate<uav_dqn::TrainStats>()) reports.push_back(*s);
     }

@@ -79,21 +79,7 @@ Run readRun(const std::string& path) {
   const fs::path p = fs::absolute(path);
   if (fs::is_directory(p)) {
     run.label = p.filename().string();
-    // train_N.bag, or its split chunks train_N_0.bag, train_N_1.bag, ..., in order.
-    const std::regex name(R"(train_(\d+)(?:_(\d+))?\.bag(\.active)?)");
-    std::vector<std::tuple<long, long, fs::path>> bags;
-    for (const auto& e : fs::directory_iterator(p)) {
-      std::smatch m;
-      const std::string f = e.path().filename().string();
-      if (!std::regex_match(f, m, name)) continue;
-      if (m[3].matched)
-        throw std::runtime_error(path + ": " + f + " was left by a stopped recorder: rosbag reindex it and drop "
-                                 ".active (scripts/reproduce.sh does) before reading the run");
-      bags.emplace_back(std::stol(m[1]), m[2].matched ? std::stol(m[2]) : -1, e.path());
-    }
-    std::sort(bags.begin(), bags.end());
-    if (bags.empty()) throw std::runtime_error(path + ": the run directory holds no train_0.bag");
-    for (const auto& [n, chunk, bag] : bags) readBagInto(bag.string(), run);
+    for (const std::string& bag : uav_dqn::evaluation::runBags(p.string())) readBagInto(bag, run);
   } else {
     run.label = p.parent_path().filename().string() + "_" + p.stem().string();
     readBagInto(path, run);

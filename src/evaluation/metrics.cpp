@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <regex>
 #include <stdexcept>
+#include <tuple>
 
 namespace uav_dqn::evaluation {
 
@@ -87,6 +90,26 @@ FlightSummary summarizeFlights(const std::vector<EpisodeRecord>& flights) {
 
 double improvementPercent(double a, double b) {
   return a == 0 ? std::numeric_limits<double>::quiet_NaN() : (b - a) / std::abs(a) * 100.0;
+}
+
+std::vector<std::string> runBags(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::regex name(R"(train_(\d+)(?:_(\d+))?\.bag(\.active)?)");
+  std::vector<std::tuple<long, long, std::string>> bags;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string f = e.path().filename().string();
+    if (!std::regex_match(f, m, name)) continue;
+    if (m[3].matched)
+      throw std::runtime_error(dir + ": " + f + " was left by a stopped recorder: rosbag reindex it and drop "
+                               ".active (scripts/reproduce.sh does) before reading the run");
+    bags.emplace_back(std::stol(m[1]), m[2].matched ? std::stol(m[2]) : -1, e.path().string());
+  }
+  if (bags.empty()) throw std::runtime_error(dir + ": the run directory holds no train_0.bag");
+  std::sort(bags.begin(), bags.end());
+  std::vector<std::string> paths;
+  for (const auto& b : bags) paths.push_back(std::get<2>(b));
+  return paths;
 }
 
 }  // namespace uav_dqn::evaluation

@@ -60,4 +60,9 @@ FlightSummary summarizeFlights(const std::vector<EpisodeRecord>& flights);
 // Improvement of b over a in percent: (b - a) / |a| * 100 (NaN when a is 0).
 double improvementPercent(double a, double b);
 
+// A run directory's bags in order: train_N.bag, or its split chunks train_N_0.bag, train_N_1.bag,
+// ... (N counts the launches of a resumed run). Throws std::runtime_error for a chunk a stopped
+// recorder left .active, or for a directory without any.
+std::vector<std::string> runBags(const std::string& dir);
+
 }  // namespace uav_dqn::evaluation
