@@ -5,6 +5,12 @@
 // indexed at shutdown. ~compression: none, lz4 (rosbag's own; small and fast) or bz2;
 // ~split_size_mb > 0 splits it into NAME_N_0.bag, NAME_N_1.bag, ... of about that size, so that a
 // crash leaves at most the last chunk to reindex (bag_eval and replay.launch read the chunks as one).
+// Memory: rosbag's recorder takes messages on ten spinner threads and frees them on its writer
+// thread; with glibc's default of one arena per thread the freed blocks stay spread over the
+// arenas and the RSS creeps up in steps over an hour. One arena and a malloc_trim every
+// ~trim_period_s (30) hand what the write queue and the closed chunks' indexes freed back.
+#include <malloc.h>
+
 #include <filesystem>
 
 #include <ros/ros.h>
@@ -13,6 +19,7 @@
 #include "common/params.h"
 
 int main(int argc, char** argv) {
+  mallopt(M_ARENA_MAX, 1);  // before any thread starts
   ros::init(argc, argv, "run_recorder");
   ros::NodeHandle nh, pnh("~");
   try {
@@ -61,6 +68,10 @@ int main(int argc, char** argv) {
     opts.topics = topics;
     const std::string split = split_mb > 0 ? ", split every " + std::to_string(split_mb) + " MB" : "";
     ROS_INFO("run_recorder: recording into %s (%s%s)", opts.prefix.c_str(), compression.c_str(), split.c_str());
+    const double trim_period = p.number("trim_period_s", 30.0, 0.0, 3600.0);  // 0: never
+    ros::WallTimer trim;
+    if (trim_period > 0)
+      trim = nh.createWallTimer(ros::WallDuration(trim_period), [](const ros::WallTimerEvent&) { malloc_trim(0); });
     rosbag::Recorder recorder(opts);
     return recorder.run();
   } catch (const std::exception& e) {
