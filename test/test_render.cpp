@@ -360,6 +360,50 @@ TEST(Render, RandomisedLooksPerEpisode) {
   EXPECT_EQ(first, again);
 }
 
+namespace {
+
+// The blur written the plain way, pixel by pixel: the oracle for blurRgb's row-wise passes.
+std::vector<uint8_t> blurPerPixel(std::vector<uint8_t> rgb, int width, int height, double sigma_px) {
+  if (!(sigma_px > 0.05)) return rgb;
+  const int radius = std::max(1, static_cast<int>(std::ceil(2.5 * sigma_px)));
+  std::vector<float> kernel(2 * radius + 1);
+  float sum = 0;
+  for (int i = -radius; i <= radius; ++i) sum += kernel[i + radius] = std::exp(-0.5f * i * i / (sigma_px * sigma_px));
+  for (float& k : kernel) k /= sum;
+  std::vector<float> tmp(rgb.size());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float acc = 0;
+        for (int i = -radius; i <= radius; ++i)
+          acc += kernel[i + radius] * rgb[(static_cast<size_t>(y) * width + std::clamp(x + i, 0, width - 1)) * 3 + c];
+        tmp[(static_cast<size_t>(y) * width + x) * 3 + c] = acc;
+      }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float acc = 0;
+        for (int i = -radius; i <= radius; ++i)
+          acc += kernel[i + radius] * tmp[(static_cast<size_t>(std::clamp(y + i, 0, height - 1)) * width + x) * 3 + c];
+        rgb[(static_cast<size_t>(y) * width + x) * 3 + c] = static_cast<uint8_t>(std::clamp(acc + 0.5f, 0.0f, 255.0f));
+      }
+  return rgb;
+}
+
+}  // namespace
+
+TEST(Render, BlurEqualsThePerPixelBlur) {
+  std::mt19937 rng(3);
+  for (const auto& [w, h] : {std::pair{320, 180}, std::pair{1, 7}, std::pair{5, 1}, std::pair{2, 3}, std::pair{103, 103}})
+    for (const double sigma : {0.04, 0.3, 0.61, 1.0, 2.7}) {
+      std::vector<uint8_t> img(static_cast<size_t>(w) * h * 3);
+      for (uint8_t& v : img) v = static_cast<uint8_t>(rng());
+      std::vector<uint8_t> fast = img;
+      blurRgb(fast.data(), w, h, sigma);
+      EXPECT_EQ(fast, blurPerPixel(img, w, h, sigma)) << w << "x" << h << " sigma " << sigma;
+    }
+}
+
 TEST(Render, CameraNoiseAndBlur) {
   std::vector<uint8_t> img(100 * 100 * 3, 128);
   std::vector<uint8_t> copy = img;

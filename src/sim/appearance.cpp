@@ -100,28 +100,36 @@ void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {
   float sum = 0;
   for (int i = -radius; i <= radius; ++i) sum += kernel[i + radius] = std::exp(-0.5f * i * i / (sigma_px * sigma_px));
   for (float& k : kernel) k /= sum;
-  std::vector<float> tmp(static_cast<size_t>(width) * height * 3);
-  // Horizontal pass into tmp, then vertical back into rgb; edges clamp.
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        float acc = 0;
-        for (int i = -radius; i <= radius; ++i) {
-          const int xx = std::clamp(x + i, 0, width - 1);
-          acc += kernel[i + radius] * rgb[(static_cast<size_t>(y) * width + xx) * 3 + c];
-        }
-        tmp[(static_cast<size_t>(y) * width + x) * 3 + c] = acc;
-      }
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        float acc = 0;
-        for (int i = -radius; i <= radius; ++i) {
-          const int yy = std::clamp(y + i, 0, height - 1);
-          acc += kernel[i + radius] * tmp[(static_cast<size_t>(yy) * width + x) * 3 + c];
-        }
-        rgb[(static_cast<size_t>(y) * width + x) * 3 + c] = static_cast<uint8_t>(std::clamp(acc + 0.5f, 0.0f, 255.0f));
-      }
+  // Separable, edges clamped: a horizontal pass into tmp, then a vertical one back into rgb. Each
+  // pass adds the taps in turn over whole rows (contiguous, so the compiler vectorises them); every
+  // output still sums its taps from left to right (top to bottom), as a per-pixel loop would.
+  const size_t row = static_cast<size_t>(width) * 3;
+  std::vector<float> tmp(row * height), padded(row + 6 * radius), acc(row);
+  float* const pad = padded.data() + 3 * radius;  // pad[3 * x + c] for x in [-radius, width + radius)
+  float* const sum_row = acc.data();
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* src = rgb + y * row;
+    for (size_t j = 0; j < row; ++j) pad[j] = src[j];
+    for (int x = 1; x <= radius; ++x)
+      for (int c = 0; c < 3; ++c) pad[-3 * x + c] = src[c], pad[row + 3 * (x - 1) + c] = src[row - 3 + c];
+    float* out = tmp.data() + y * row;
+    std::fill(out, out + row, 0.0f);
+    for (int i = 0; i <= 2 * radius; ++i) {
+      const float k = kernel[i];
+      const float* in = pad + 3 * (i - radius);
+      for (size_t j = 0; j < row; ++j) out[j] += k * in[j];
+    }
+  }
+  for (int y = 0; y < height; ++y) {
+    std::fill(sum_row, sum_row + row, 0.0f);
+    for (int i = 0; i <= 2 * radius; ++i) {
+      const float k = kernel[i];
+      const float* in = tmp.data() + std::clamp(y + i - radius, 0, height - 1) * row;
+      for (size_t j = 0; j < row; ++j) sum_row[j] += k * in[j];
+    }
+    uint8_t* dst = rgb + y * row;
+    for (size_t j = 0; j < row; ++j) dst[j] = static_cast<uint8_t>(std::clamp(sum_row[j] + 0.5f, 0.0f, 255.0f));
+  }
 }
 
 void addNoise(uint8_t* rgb, size_t bytes, double std_fraction, uint64_t noise_seed) {
