@@ -1,6 +1,7 @@
 // Render benchmark: frames per second of the project's renderer and of OctoMap's castRay over the
 // same poses in each embedded world, at 103x103 and 320x180 (and 320x180 with 2x2 supersampled RGB),
-// on one core.
+// on one core; and of the simulator's whole camera at 320x180 (render, then the camera's blur and
+// noise at the top of config/appearance/randomized.yaml's ranges: the training's worst case).
 // Usage: rosrun uav_dqn render_bench [worlds_dir]
 #include <chrono>
 #include <cmath>
@@ -45,6 +46,25 @@ double rendererFps(const Renderer& r, const std::vector<Eigen::Isometry3d>& ps, 
   return frames / seconds(t0);
 }
 
+// Simulator::render, the renderer plus the look's image effects as the sim node runs them, on a
+// flight like poses()'s (the steps' own cost is small beside the frame's).
+double cameraFps(Simulator& sim, double min_s) {
+  const CameraModel& cam = sim.config().camera;
+  std::vector<float> depth(cam.width * cam.height);
+  std::vector<uint8_t> rgb(cam.width * cam.height * 3);
+  std::mt19937 rng(7);
+  size_t frames = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (seconds(t0) < min_s) {
+    sim.reset(-1);
+    for (int s = 0; s < 40; ++s, ++frames) {
+      if (sim.step(std::uniform_int_distribution<int>(0, sim.config().actions.size() - 1)(rng)).collision) break;
+      sim.render(depth.data(), rgb.data());
+    }
+  }
+  return frames / seconds(t0);
+}
+
 double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam,
                   size_t max_poses) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,7 +90,7 @@ double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Iso
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
-  double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0;
+  double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0, camera_sum = 0;
   int worlds = 0;
   for (const std::string name : {"long_corridor", "compact_living_room"}) {
     SimConfig cfg;
@@ -86,15 +106,20 @@ int main(int argc, char** argv) {
     pedra_ss.supersample = 2;
     const double f320ss = rendererFps(renderer, ps, pedra_ss, 2.0);
     const double c103 = castRayFps(*sim.world().tree, ps, small, 60);
+    SimConfig effects = cfg;
+    effects.camera = pedra;
+    effects.appearance.blur_sigma_px = 1.0, effects.appearance.noise_std = 0.03;
+    Simulator camera_sim(loadWorld(name, dir), effects);
+    const double fcam = cameraFps(camera_sim, 2.0);
     std::printf("%-20s rects=%zu renderer: %8.0f fps at 103x103, %7.0f fps at 320x180, %7.0f with 2x2 supersampling; "
-                "castRay: %6.1f fps at 103x103; ratio %.0fx\n",
-                name.c_str(), sim.mesh().rects.size(), f103, f320, f320ss, c103, f103 / c103);
-    fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103;
+                "castRay: %6.1f fps at 103x103; ratio %.0fx; camera with blur and noise %7.0f fps at 320x180\n",
+                name.c_str(), sim.mesh().rects.size(), f103, f320, f320ss, c103, f103 / c103, fcam);
+    fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103, camera_sum += fcam;
     ++worlds;
   }
   std::printf("render_bench: fps_103=%.0f fps_320=%.0f fps_320_ss2=%.0f supersample_cost=%.2fx castray_fps_103=%.1f "
-              "ratio=%.1f\n",
+              "ratio=%.1f camera_fps_320=%.0f effects_cost=%.2fx\n",
               fps103_sum / worlds, fps320_sum / worlds, fps320ss_sum / worlds, fps320_sum / fps320ss_sum,
-              cast_sum / worlds, fps103_sum / cast_sum);
+              cast_sum / worlds, fps103_sum / cast_sum, camera_sum / worlds, fps320_sum / camera_sum);
   return 0;
 }

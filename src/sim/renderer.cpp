@@ -131,6 +131,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   size_t pix[16];
+  float norm[16];  // |d| of each centre ray in the optical frame (z = 1): Euclidean range = t * |d|
   for (int i = 0; i < 16; ++i) {
     rh.ray.org_x[i] = o.x(), rh.ray.org_y[i] = o.y(), rh.ray.org_z[i] = o.z();
     rh.ray.tnear[i] = 0.0f;
@@ -156,7 +157,9 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
           valid[i] = (x < W && y < H) ? -1 : 0;
           if (!valid[i]) continue;
           pix[i] = static_cast<size_t>(y) * W + x;
-          const Eigen::Vector3f d = R.col(0) * ((x + ox - cx) / fx) + R.col(1) * ((y + oy - cy) / fy) + R.col(2);
+          const float u = (x + ox - cx) / fx, v = (y + oy - cy) / fy;
+          if (centre) norm[i] = std::sqrt(u * u + v * v + 1.0f);
+          const Eigen::Vector3f d = R.col(0) * u + R.col(1) * v + R.col(2);
           rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
           rh.ray.tfar[i] = inf;
           rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
@@ -170,9 +173,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
           const float t = rh.ray.tfar[i];
           const float dx = rh.ray.dir_x[i], dy = rh.ray.dir_y[i], dz = rh.ray.dir_z[i];
           if (centre) {
-            // |d| in the optical frame: the Euclidean range is t * |d| (t is planar depth).
-            const float x = (idx % W - cx) / fx, y = (idx / W - cy) / fy;
-            const float range = hit ? t * std::sqrt(x * x + y * y + 1.0f) : inf;
+            const float range = hit ? t * norm[i] : inf;  // t is planar depth
             if (depth) depth[idx] = range <= max_range ? t : nan;
             if (hits) {
               PixelHit h{};
