@@ -113,7 +113,7 @@ add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
 install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
-  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros
+  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report

@@ -37,10 +37,6 @@ mkdir -p "$OUT"
 source "$ROOT/scripts/ros_env.sh"
 RANDOM=$SEED
 
-last_iteration() {  # LOG: the learner's last progress line's iteration
-  grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0
-}
-
 survived=0 lost_max=0 unreadable=0 orphans=0
 for ((t = 0; t < TRIALS; t++)); do
   node="${nodes[$((t % ${#nodes[@]}))]}"

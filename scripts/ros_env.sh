@@ -29,3 +29,8 @@ descendants() {  # PID: it and every process below it
   done
   echo "$pids"
 }
+
+# The learner's last progress line's iteration in a launch's LOG (0 before the first).
+last_iteration() {  # LOG
+  grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0
+}
