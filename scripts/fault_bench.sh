@@ -10,7 +10,7 @@
 #   bash scripts/fault_bench.sh [--trials 20] [--iterations 2500] [--nodes "learner actor sim reward run_recorder"]
 #                               [--algorithm FILE] [--seed S] [--out DIR]
 set -uo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 TRIALS=20
 nodes=(learner actor sim reward run_recorder)
 ITERATIONS=2500

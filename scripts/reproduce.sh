@@ -9,7 +9,7 @@
 #                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
 #                             [--distance-cap M] [--unseen-world random:SEED|none] [--unseen-looks yes|no]
 #                             [--camera pedra|small] [--appearance randomized|fixed] [--agents N] [--out DIR]
-#                             [--results DIR]
+#                             [--results DIR] [--from DIR]
 # Defaults: the paper's camera (320x180 rendered, 103x103 for the network) and a randomised look per
 # training episode.
 # Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
@@ -18,8 +18,11 @@
 # and a later call with other --seeds, --worlds or --algorithms adds them to the same report.
 # --results DIR copies what is worth committing (report, settings, commands, timings, metrics CSVs,
 # plots, flights.csv/md; no bags, no checkpoints) into DIR.
+# --from DIR starts a new --out from such a folder (a committed results/, on a new machine): its seeds
+# are kept as they are (flights and metrics; they are not trained again) and the report aggregates
+# them with the seeds this call trains, under the same settings.
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
 ITERATIONS=150000
 SEEDS="0 1 2"
@@ -34,6 +37,7 @@ FLIGHTS=10
 DISTANCE_CAP=100
 AGENTS=1
 OUT=""
+FROM=""
 ABLATIONS=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -51,7 +55,8 @@ while [ $# -gt 0 ]; do
     --appearance) APPEARANCE="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    --from) FROM="$2"; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -62,6 +67,10 @@ done
 for s in $SEEDS; do [[ "$s" =~ ^[0-9]+$ ]] || { echo "reproduce.sh: seed '$s' is not a non-negative integer" >&2; exit 2; }; done
 [ "$ABLATIONS" = 1 ] && ALGORITHMS="$ALGORITHMS plus_feature_noise plus_lstm plus_prioritized plus_dynamic_exploration"
 OUT="${OUT:-$HOME/uav_dqn_runs/reproduce_$(date +%Y%m%d-%H%M%S)}"
+if [ -n "$FROM" ]; then
+  [ -f "$FROM/settings.txt" ] || { echo "reproduce.sh: --from $FROM holds no settings.txt: not a results folder" >&2; exit 2; }
+  [ ! -f "$OUT/settings.txt" ] || { echo "reproduce.sh: --from starts a new reproduction, but $OUT holds one" >&2; exit 2; }
+fi
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 
@@ -103,6 +112,15 @@ unseen_world=$UNSEEN
 unseen_looks=$UNSEEN_LOOKS
 camera=$CAMERA
 appearance=$APPEARANCE"
+if [ -n "$FROM" ]; then  # the same files --results writes, nothing else (no policy/, no archive/)
+  if [ "$(cat "$FROM/settings.txt")" != "$BUDGET" ]; then
+    echo "reproduce.sh: $FROM was made with other settings:" >&2; cat "$FROM/settings.txt" >&2
+    echo "(use those to add seeds to it)" >&2; exit 2
+  fi
+  (cd "$FROM" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name settings.txt -o -name commands.txt \
+      -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv -o -name flights.md \) \
+      -type f -print | while read -r f; do mkdir -p "$OUT/$(dirname "$f")" && cp "$f" "$OUT/$f"; done)
+fi
 if [ -f "$OUT/settings.txt" ] && [ "$(cat "$OUT/settings.txt")" != "$BUDGET" ]; then
   echo "reproduce.sh: $OUT was made with other settings:" >&2; cat "$OUT/settings.txt" >&2
   echo "(use those, or another --out)" >&2; exit 2
@@ -124,11 +142,18 @@ fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they
   [ -f "$dir/flights.csv" ] || { echo "no flights.csv; see $log" >&2; exit 1; }
 }
 
+# A seed copied by --from: its flights, but neither a training nor a checkpoint here.
+imported() { [ -f "$1/flights/flights.csv" ] && [ ! -f "$1/done" ] && [ ! -f "$1/checkpoint.pt" ]; }
+
 EVAL_SEED=1000  # the validation's start draws: the same for every policy of a world
 for world in $WORLDS; do
   for algo in $ALGORITHMS; do
     for seed in $SEEDS; do
       run="$OUT/runs/$world/$algo/seed$seed"
+      if imported "$run"; then
+        echo "== $algo on $world, seed $seed: kept from $FROM"
+        continue
+      fi
       if [ ! -f "$run/done" ]; then
         resume=false
         if [ -f "$run/checkpoint.pt" ]; then
@@ -162,10 +187,16 @@ for world in $WORLDS; do
     [ "$UNSEEN" = none ] || fly "$OUT/reference/unseen/$policy" "$OUT/reference/unseen/$policy.log" "$UNSEEN" \
       "$policy" policy:="$policy"
   done
-  # The paper's figures: the first two algorithms' first seeds overlaid.
+  # The paper's figures: the first two algorithms' first seeds overlaid, from seeds trained here
+  # (an imported seed has no bags: its plots, copied by --from, stay).
   set -- $ALGORITHMS
-  first_seed="${SEEDS%% *}"
-  if [ $# -ge 2 ]; then
+  first_seed=""
+  for seed in $SEEDS; do
+    imported "$OUT/runs/$world/$1/seed$seed" || { first_seed=$seed; break; }
+  done
+  if [ -z "$first_seed" ]; then
+    :
+  elif [ $# -ge 2 ]; then
     mkdir -p "$OUT/plots/$world"
     rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed" "$OUT/runs/$world/$2/seed$first_seed" \
       --labels "$1,$2" --out "$OUT/plots/$world" > "$OUT/plots/$world/table.txt"

@@ -4,7 +4,7 @@
 # are. Extra arguments go to roslaunch, e.g.
 #   bash scripts/run_main.sh algorithm:=traditional world:=compact_living_room max_iterations:=20000
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 bash "$ROOT/scripts/setup.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only

@@ -2,7 +2,7 @@
 # Sets up whatever is missing (scripts/setup.sh), builds and runs every test: gtest unit tests of
 # the cores and the rostest integration tests. Last line: "N passed, N failed"; exit 1 on failure.
 set -uo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 bash "$ROOT/scripts/setup.sh" || { echo "0 passed, 1 failed"; exit 1; }
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only

@@ -3,7 +3,7 @@
 # Idempotent: when nothing is missing it only runs an incremental build.
 # Usage (as root on Debian 12): bash scripts/setup.sh
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
 PACKAGES=(
   build-essential cmake git pkg-config

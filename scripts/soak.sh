@@ -9,7 +9,7 @@
 # left running at the end.
 #   bash scripts/soak.sh --attach ROSLAUNCH_PID [--minutes 60] [--out DIR]
 set -uo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 MINUTES=60
 ALGORITHM=tuned
 OUT=""
@@ -54,14 +54,13 @@ if [ -z "$ATTACH" ]; then
   launch=$!
   trap 'kill -INT $launch 2>/dev/null' EXIT
 fi
-last_iteration() { grep -oE "learner: it [0-9]+" "$LOG" | tail -n 1 | grep -oE "[0-9]+$" || echo 0; }
 bag_bytes() { cat "$RUN"/*.bag "$RUN"/*.bag.active 2>/dev/null | wc -c; }
 start=$(date +%s)
-it0=$(last_iteration) bytes0=$(bag_bytes)
+it0=$(last_iteration "$LOG") bytes0=$(bag_bytes)
 echo "seconds,iteration,node,rss_kb" > "$OUT/rss.csv"
 while [ $(( $(date +%s) - start )) -lt $(( MINUTES * 60 )) ] && kill -0 "$launch" 2>/dev/null; do
   sleep 30
-  it=$(last_iteration)
+  it=$(last_iteration "$LOG")
   for p in $(descendants "$launch"); do
     name=$(tr '\0' '\n' < /proc/$p/cmdline 2>/dev/null | grep -oE "^__name:=.*" | cut -d= -f2)
     [ -z "$name" ] && name=$(cat /proc/$p/comm 2>/dev/null)
@@ -70,7 +69,7 @@ while [ $(( $(date +%s) - start )) -lt $(( MINUTES * 60 )) ] && kill -0 "$launch
   done
 done
 elapsed=$(( $(date +%s) - start ))
-iterations=$(( $(last_iteration) - it0 )) bytes=$(( $(bag_bytes) - bytes0 ))  # while it watched
+iterations=$(( $(last_iteration "$LOG") - it0 )) bytes=$(( $(bag_bytes) - bytes0 ))  # while it watched
 if [ -z "$ATTACH" ]; then
   kill -INT "$launch" 2>/dev/null
   wait "$launch" 2>/dev/null

@@ -268,3 +268,69 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);
 }
+
+// reproduce.sh --from: a new reproduction starts from a committed results folder; the seeds it
+// holds are kept (nothing trained or flown again here: every piece is there) and reported, a
+// results folder made with other settings or a folder that is none are refused.
+TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
+  const fs::path d = dir();
+  const fs::path from = d / "results";
+  const std::string settings =
+      "iterations=1000\nflights=2\ndistance_cap_m=100\nagents=1\nunseen_world=none\nunseen_looks=yes\ncamera=pedra\n"
+      "appearance=randomized\n";
+  fs::create_directories(from);
+  std::ofstream(from / "settings.txt") << settings;
+  std::ofstream(from / "commands.txt") << "2026-12-15T19:48:00Z abc1234 bash scripts/reproduce.sh (the first session)\n";
+  const char* header = "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n";
+  auto flights = [&](const fs::path& p, double m) {
+    fs::create_directories(p);
+    std::ofstream(p / "flights.csv") << header << "0,uav0,1,10," << m << ",0.01,1,crash\n1,uav0,2,10," << m + 2
+                                     << ",0.01,1,distance cap\n";
+  };
+  for (int seed : {0, 1}) {
+    const fs::path run = from / "runs/long_corridor/tuned" / ("seed" + std::to_string(seed));
+    flights(run / "flights", 30 + 10 * seed);
+    flights(run / "unseen_looks_flights", 20);
+    fs::create_directories(from / "metrics/long_corridor/tuned");
+    std::ofstream(from / "metrics/long_corridor/tuned" / ("seed" + std::to_string(seed) + "_metrics.csv"))
+        << "bag,episodes,stable_from,r_ave,d_ave_m,r_max,d_max_m,peak_memory_bytes,greedy_probability\nx,10,0,"
+        << 2 + seed << ",5,9,20,100,0.5\n";
+  }
+  for (const std::string policy : {"random", "reactive"}) {
+    flights(from / "reference/long_corridor" / policy, 5);
+    flights(from / "reference/unseen_looks/long_corridor" / policy, 4);
+  }
+  fs::create_directories(from / "policy");
+  std::ofstream(from / "policy/policy.pt") << "not copied";
+  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/reproduce.sh";
+  const std::string common = " --iterations 1000 --flights 2 --worlds long_corridor --algorithms tuned "
+                             "--unseen-world none --from " + from.string();
+  const std::string out = (d / "out").string(), log = (d / "log.txt").string();
+  auto text = [](const fs::path& p) {
+    std::ifstream f(p);
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  ASSERT_EQ(std::system((script + common + " --seeds '0 1' --out " + out + " --results " + (d / "res").string() + " > " +
+                         log + " 2>&1").c_str()),
+            0)
+      << text(log);
+  EXPECT_NE(text(log).find("== tuned on long_corridor, seed 1: kept from"), std::string::npos) << text(log);
+  // Called through catkin_ws/src/uav_dqn, the script finds the repository's workspace (no setup run).
+  EXPECT_EQ(text(log).find("[setup]"), std::string::npos) << text(log);
+  const std::string report = text(d / "out/report.md");
+  // Two seeds (means 31 and 41 m): an interval across seeds, 2 of 4 flights successes.
+  EXPECT_NE(report.find("| tuned | 2 | 36.00 ± 63.53 (n=2) | 2/4 (50 %) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("abc1234 bash scripts/reproduce.sh (the first session)"), std::string::npos) << report;
+  EXPECT_TRUE(fs::exists(d / "res/runs/long_corridor/tuned/seed1/flights/flights.csv"));
+  EXPECT_FALSE(fs::exists(d / "out/policy"));
+  // Other settings, an OUT that holds a reproduction, a folder that is not a results folder: refused.
+  EXPECT_NE(std::system((script + common + " --seeds 0 --flights 3 --out " + (d / "o2").string() + " > " + log + " 2>&1").c_str()), 0);
+  EXPECT_NE(text(log).find("was made with other settings"), std::string::npos) << text(log);
+  EXPECT_NE(std::system((script + common + " --seeds 0 --out " + out + " > " + log + " 2>&1").c_str()), 0);
+  EXPECT_NE(text(log).find("but " + out + " holds one"), std::string::npos) << text(log);
+  EXPECT_NE(std::system((script + " --from " + (d / "none").string() + " --out " + (d / "o3").string() + " > " + log +
+                         " 2>&1").c_str()),
+            0);
+  EXPECT_NE(text(log).find("holds no settings.txt"), std::string::npos) << text(log);
+  fs::remove_all(d);
+}

@@ -83,6 +83,13 @@ void standardise(const uint8_t* in, int64_t n, T* out) {
   for (int64_t i = 0; i < n; ++i) out[i] = static_cast<T>(in[i] * scale + offset);
 }
 
+template <typename T>
+void standardiseFrames(const uint8_t* in, int64_t frames, int64_t numel, T* out) {
+  at::parallel_for(0, frames, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t f = begin; f < end; ++f) standardise(in + f * numel, numel, out + f * numel);
+  });
+}
+
 }  // namespace
 
 torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype) {
@@ -99,12 +106,8 @@ torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype
   torch::Tensor out = torch::empty(in.sizes(), in.options().dtype(dtype));
   const int64_t frames = numel > 0 ? in.numel() / numel : 0;
   const uint8_t* src = in.data_ptr<uint8_t>();
-  at::parallel_for(0, frames, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t f = begin; f < end; ++f) {
-      if (dtype == torch::kFloat32) standardise(src + f * numel, numel, out.data_ptr<float>() + f * numel);
-      else standardise(src + f * numel, numel, out.data_ptr<c10::BFloat16>() + f * numel);
-    }
-  });
+  if (dtype == torch::kFloat32) standardiseFrames(src, frames, numel, out.data_ptr<float>());
+  else standardiseFrames(src, frames, numel, out.data_ptr<c10::BFloat16>());
   std::vector<int64_t> perm;
   for (int64_t i = 0; i < d - 3; ++i) perm.push_back(i);
   perm.insert(perm.end(), {d - 1, d - 3, d - 2});
