@@ -164,10 +164,15 @@ for world in $WORLDS; do
           echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
           rm -rf "$run"; mkdir -p "$run"
         fi
-        timed train "$world" "$algo" "$seed" launch "$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$').log" \
+        log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$').log"
+        timed train "$world" "$algo" "$seed" launch "$log" \
           train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
           max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
-          || { echo "training failed; see the newest $run/train_*.log" >&2; exit 1; }
+          || { echo "training failed; see $log" >&2; exit 1; }
+        # roslaunch ends with 0 when it is interrupted too: done only when the learner said so.
+        grep -qE "learner: [0-9]+ iterations and [0-9]+ updates: done" "$log" || {
+          echo "reproduce.sh: the training of $algo on $world, seed $seed, stopped before $ITERATIONS iterations" \
+               "(see $log); the same command resumes it" >&2; exit 1; }
         touch "$run/done"
       fi
       fly "$run/flights" "$run/flights.log" "$world" "$algo" checkpoint:="$run/checkpoint.pt"

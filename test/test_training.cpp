@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <regex>
 #include <map>
 #include <set>
 
@@ -24,15 +26,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Runs train.launch to its end on its own master; returns roslaunch's exit status.
-int train(const std::string& args, int timeout_s) {
+// Runs train.launch to its end on its own master; returns roslaunch's exit status (and its output).
+int train(const std::string& args, int timeout_s, std::string* output = nullptr) {
   const int port = uav_dqn::freePort();
+  const std::string log = fs::temp_directory_path().string() + "/uav_dqn_train_" + std::to_string(port) + ".log";
   const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
                           std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) +
                           " uav_dqn train.launch algorithm:=" + UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml " + args +
-                          " > " + fs::temp_directory_path().string() + "/uav_dqn_train_" + std::to_string(port) +
-                          ".log 2>&1";
-  return WEXITSTATUS(std::system(cmd.c_str()));
+                          " > " + log + " 2>&1";
+  const int status = WEXITSTATUS(std::system(cmd.c_str()));
+  if (output) {
+    std::ifstream f(log);
+    *output = std::string((std::istreambuf_iterator<char>(f)), {});
+  }
+  return status;
 }
 
 struct BagSummary {
@@ -64,8 +71,13 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_run_" + std::to_string(::getpid()));
   fs::remove_all(run);
   // The first run's bag lz4-compressed and split into ~2 MB chunks (train_0_0.bag, train_0_1.bag, ...).
-  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 bag_split_mb:=2 run_dir:=" + run.string(), 240), 0)
+  std::string log;
+  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 bag_split_mb:=2 run_dir:=" + run.string(), 240,
+                  &log),
+            0)
       << "the run did not end by itself in time";
+  // The line reproduce.sh takes as a finished training (roslaunch exits 0 when interrupted too).
+  EXPECT_TRUE(std::regex_search(log, std::regex("learner: [0-9]+ iterations and [0-9]+ updates: done"))) << log;
   EXPECT_TRUE(fs::exists(run / "checkpoint.pt"));
   EXPECT_TRUE(fs::exists(run / "algorithm.yaml"));
   EXPECT_FALSE(fs::exists(run / "train_0.bag"));
