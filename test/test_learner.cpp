@@ -290,6 +290,17 @@ TEST(Bootstrapping, ATwoStepChainLearnsGammaTimesTheReward) {
     c.network.feature_noise_std = 0;
     c.update.gamma = 0.8;
     if (std::string(variant) == "traditional n_step 2") c.update.n_step = 2;
+    if (std::string(variant) == "improved") {
+      // The shipped preset's sequences: A and B in one unrolled sequence, so that Q(B) is trained
+      // at the LSTM state after A, the state its target for A is read at. (From stored zero
+      // states, sequences of one step trained Q(B) at a state the target never sees: 1.18 and
+      // 0.95 in float32.)
+      const LearnerConfig shipped = loadLearnerConfig(std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/improved.yaml");
+      c.replay.sequence_length = shipped.replay.sequence_length;
+      c.replay.burn_in = shipped.replay.burn_in;
+      c.replay.stored_state = shipped.replay.stored_state;
+      c.update.batch_size = shipped.update.batch_size * 4;  // the chain is shorter than L
+    }
     const auto [qa, qb] = trainChain(c);
     std::printf("%s: Q(A) %.3f (expected 0.8), Q(B) %.3f (expected 1)\n", variant, qa, qb);
     EXPECT_NEAR(qb, 1.0, 0.1) << variant;
