@@ -66,7 +66,7 @@ for ((t = 0; t < TRIALS; t++)); do
   resumed_at=""
   for ((r = 1; r <= 3; r++)); do
     bash "$ROOT/scripts/reindex_bags.sh" "$run" > /dev/null
-    grep -q "updates: done" "$OUT/trial${t}_$((r - 1)).log" && break
+    training_done "$OUT/trial${t}_$((r - 1)).log" && break
     port=$((20000 + RANDOM % 20000))
     ports="$ports $port"
     resume=true  # killed before its first checkpoint: nothing to resume, start again
@@ -76,7 +76,8 @@ for ((t = 0; t < TRIALS; t++)); do
       resume:="$resume" bag_split_mb:=4 checkpoint_every_updates:=200 > "$OUT/trial${t}_$r.log" 2>&1
     [ -z "$resumed_at" ] && resumed_at=$(grep -oE "resumed .* at [0-9]+ updates" "$OUT/trial${t}_$r.log" | grep -oE "[0-9]+ updates" | grep -oE "[0-9]+")
   done
-  done_log="$(grep -l "updates: done" "$OUT"/trial${t}_*.log 2>/dev/null | head -n 1)"
+  done_log=""
+  for f in "$OUT"/trial${t}_*.log; do training_done "$f" && { done_log=$f; break; }; done
   lost=0
   [ -n "$resumed_at" ] && [ "$resumed_at" -lt "$saved" ] && lost=$((saved - resumed_at))
   [ "$lost" -gt "$lost_max" ] && lost_max=$lost

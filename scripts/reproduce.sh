@@ -112,14 +112,20 @@ unseen_world=$UNSEEN
 unseen_looks=$UNSEEN_LOOKS
 camera=$CAMERA
 appearance=$APPEARANCE"
-if [ -n "$FROM" ]; then  # the same files --results writes, nothing else (no policy/, no archive/)
+# What is worth committing (report, settings, commands, timings, metrics, plots, flights; no bags,
+# no checkpoints, nothing under a results folder's policy/ or archive/), from SRC into DST.
+copy_results() {  # SRC DST
+  mkdir -p "$2"
+  (cd "$1" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name report.md -o -name settings.txt \
+      -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv \
+      -o -name flights.md \) -type f -exec cp --parents {} "$(cd "$2" && pwd)" \;)
+}
+if [ -n "$FROM" ]; then
   if [ "$(cat "$FROM/settings.txt")" != "$BUDGET" ]; then
     echo "reproduce.sh: $FROM was made with other settings:" >&2; cat "$FROM/settings.txt" >&2
     echo "(use those to add seeds to it)" >&2; exit 2
   fi
-  (cd "$FROM" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name settings.txt -o -name commands.txt \
-      -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv -o -name flights.md \) \
-      -type f -print | while read -r f; do mkdir -p "$OUT/$(dirname "$f")" && cp "$f" "$OUT/$f"; done)
+  copy_results "$FROM" "$OUT"
 fi
 if [ -f "$OUT/settings.txt" ] && [ "$(cat "$OUT/settings.txt")" != "$BUDGET" ]; then
   echo "reproduce.sh: $OUT was made with other settings:" >&2; cat "$OUT/settings.txt" >&2
@@ -169,8 +175,7 @@ for world in $WORLDS; do
           train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
           max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
           || { echo "training failed; see $log" >&2; exit 1; }
-        # roslaunch ends with 0 when it is interrupted too: done only when the learner said so.
-        grep -qE "learner: [0-9]+ iterations and [0-9]+ updates: done" "$log" || {
+        training_done "$log" || {
           echo "reproduce.sh: the training of $algo on $world, seed $seed, stopped before $ITERATIONS iterations" \
                "(see $log); the same command resumes it" >&2; exit 1; }
         touch "$run/done"
@@ -195,20 +200,16 @@ for world in $WORLDS; do
   # The paper's figures: the first two algorithms' first seeds overlaid, from seeds trained here
   # (an imported seed has no bags: its plots, copied by --from, stay).
   set -- $ALGORITHMS
+  set -- "${@:1:2}"
   first_seed=""
-  for seed in $SEEDS; do
+  [ $# -ge 1 ] && for seed in $SEEDS; do
     imported "$OUT/runs/$world/$1/seed$seed" || { first_seed=$seed; break; }
   done
-  if [ -z "$first_seed" ]; then
-    :
-  elif [ $# -ge 2 ]; then
+  if [ -n "$first_seed" ]; then
+    plotted=()
+    for a in "$@"; do plotted+=("$OUT/runs/$world/$a/seed$first_seed"); done
     mkdir -p "$OUT/plots/$world"
-    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed" "$OUT/runs/$world/$2/seed$first_seed" \
-      --labels "$1,$2" --out "$OUT/plots/$world" > "$OUT/plots/$world/table.txt"
-    rm -f "$OUT/plots/$world/"*.csv
-  elif [ $# -eq 1 ]; then
-    mkdir -p "$OUT/plots/$world"
-    rosrun uav_dqn bag_eval "$OUT/runs/$world/$1/seed$first_seed" --labels "$1" --out "$OUT/plots/$world" \
+    rosrun uav_dqn bag_eval "${plotted[@]}" --labels "$(IFS=,; echo "$*")" --out "$OUT/plots/$world" \
       > "$OUT/plots/$world/table.txt"
     rm -f "$OUT/plots/$world/"*.csv
   fi
@@ -217,9 +218,6 @@ done
 /usr/bin/python3 "$ROOT/scripts/report.py" "$OUT"
 echo "report: $OUT/report.md"
 if [ -n "$RESULTS" ]; then
-  mkdir -p "$RESULTS"
-  (cd "$OUT" && find . \( -name report.md -o -name settings.txt -o -name commands.txt -o -name timings.csv \
-      -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv -o -name flights.md \) -type f \
-      -exec cp --parents {} "$(cd "$RESULTS" && pwd)" \;)
+  copy_results "$OUT" "$RESULTS"
   echo "results: $RESULTS"
 fi

@@ -30,6 +30,12 @@ descendants() {  # PID: it and every process below it
   echo "$pids"
 }
 
+# Whether the learner in a launch's LOG finished its run (max_iterations and the updates due);
+# roslaunch exits 0 when it is interrupted too, so its status does not tell.
+training_done() {  # LOG
+  grep -qE "learner: [0-9]+ iterations and [0-9]+ updates: done" "$1" 2>/dev/null
+}
+
 # The learner's last progress line's iteration in a launch's LOG (0 before the first).
 last_iteration() {  # LOG
   grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0

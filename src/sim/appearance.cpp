@@ -104,9 +104,8 @@ void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {
   // pass adds the taps in turn over whole rows (contiguous, so the compiler vectorises them); every
   // output still sums its taps from left to right (top to bottom), as a per-pixel loop would.
   const size_t row = static_cast<size_t>(width) * 3;
-  std::vector<float> tmp(row * height), padded(row + 6 * radius), acc(row);
+  std::vector<float> tmp(row * height), padded(row + 6 * radius), sum_row(row);
   float* const pad = padded.data() + 3 * radius;  // pad[3 * x + c] for x in [-radius, width + radius)
-  float* const sum_row = acc.data();
   for (int y = 0; y < height; ++y) {
     const uint8_t* src = rgb + y * row;
     for (size_t j = 0; j < row; ++j) pad[j] = src[j];
@@ -121,7 +120,7 @@ void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {
     }
   }
   for (int y = 0; y < height; ++y) {
-    std::fill(sum_row, sum_row + row, 0.0f);
+    std::fill(sum_row.begin(), sum_row.end(), 0.0f);
     for (int i = 0; i <= 2 * radius; ++i) {
       const float k = kernel[i];
       const float* in = tmp.data() + std::clamp(y + i - radius, 0, height - 1) * row;
