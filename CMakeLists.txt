@@ -84,6 +84,9 @@ target_link_libraries(uav_dqn_loopback dl)
 add_executable(export_policy src/tools/export_policy.cpp)
 add_executable(bag_eval src/evaluation/bag_eval.cpp)
 add_executable(flight_report src/evaluation/flight_report.cpp)
+add_executable(flight_steps src/evaluation/flight_steps.cpp)
+target_link_libraries(flight_steps uav_dqn_evaluation ${catkin_LIBRARIES})
+add_dependencies(flight_steps ${${PROJECT_NAME}_EXPORTED_TARGETS})
 target_link_libraries(flight_report uav_dqn_evaluation uav_dqn_params)
 add_executable(replay_node src/evaluation/replay_node.cpp)
 target_link_libraries(replay_node uav_dqn_policy_replay uav_dqn_params)
@@ -116,7 +119,7 @@ install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report
+install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report flight_steps
   replay_node render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -145,8 +148,9 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_data_path ${${PROJECT_NAME}_EXPORTED_TARGETS})
   uav_dqn_core_test(test_bag_eval uav_dqn_evaluation)
   target_link_libraries(test_bag_eval ${catkin_LIBRARIES})
-  add_dependencies(test_bag_eval bag_eval ${${PROJECT_NAME}_EXPORTED_TARGETS})
-  target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>")
+  add_dependencies(test_bag_eval bag_eval flight_steps ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>"
+    UAV_DQN_FLIGHT_STEPS="$<TARGET_FILE:flight_steps>")
   uav_dqn_core_test(test_metrics uav_dqn_policy_replay)
   target_link_libraries(test_metrics uav_dqn_evaluation)
   catkin_add_gtest(test_fault_bench test/test_fault_bench.cpp)

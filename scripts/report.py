@@ -11,6 +11,7 @@ import csv
 import glob
 import math
 import os
+import re
 import sys
 
 # Two-sided 95 % quantiles of Student's t for 1..30 degrees of freedom (then the normal's 1.96).
@@ -180,6 +181,116 @@ def verdict_lines(lines, found, goal):
     lines.append("")
 
 
+GAMMA = 0.99  # every preset's discount (config/algorithms/*.yaml): what a Q-value estimates
+
+
+def action_grid():
+    """(climb angles, yaw angles) in degrees of the sim's action grid (config/sim.yaml);
+    action index = climb index * len(yaw angles) + yaw index, yaw positive to the left."""
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "sim.yaml")) as f:
+        text = f.read()
+    return tuple([float(x) for x in re.search(key + r":\s*\[([^\]]*)\]", text).group(1).split(",")]
+                 for key in ("climb_angles_deg", "yaw_angles_deg"))
+
+
+def steps_of(path):
+    """The flights of a steps.csv (flight_steps), each a list of its rows in step order."""
+    flights = {}
+    for r in read_rows(path):
+        flights.setdefault(int(r["flight"]), []).append(r)
+    return [flights[k] for k in sorted(flights)]
+
+
+def share(part, whole):
+    return f"{100.0 * part / whole:.0f} %" if whole else "n/a"
+
+
+def steps_beside(flights, ref_dir):
+    """{policy: [steps.csv beside each of its flights.csv]} for the trained policies ({policy: [flights.csv]})
+    and the reference policies in ref_dir; where flight_steps has not run, none."""
+    found = {name: [p for p in (os.path.join(os.path.dirname(f), "steps.csv") for f in paths) if os.path.exists(p)]
+             for name, paths in flights.items()}
+    for ref in ("random", "reactive"):
+        found[ref] = [p for p in [os.path.join(ref_dir, ref, "steps.csv")] if os.path.exists(p)]
+    return found
+
+
+def behaviour_lines(lines, out, steps, heading=None):
+    """What the policies did, from their flights' steps.csv ({policy: [paths]}, first seed first): the
+    actions they took, their Q-values against the discounted return that followed, how and where their
+    flights ended, and the first seed's flights seen from above."""
+    steps = {name: paths for name, paths in steps.items() if paths}
+    if not steps:
+        return
+    climbs, yaws = action_grid()
+    lines += [heading, ""] if heading else []
+    lines += ["What the policies do, from their flights step by step (flight_steps: steps.csv beside each "
+              "flights.csv). Yaw is positive to the left; a decision is one action.", "",
+              "| policy | decisions | turn right | straight | turn left | climb down | level | climb up | most taken |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    flights = {name: [f for p in paths for f in steps_of(p)] for name, paths in steps.items()}
+    for name, fl in flights.items():
+        acts = [int(r["action"]) for f in fl for r in f if int(r["action"]) >= 0]
+        yaw = [yaws[a % len(yaws)] for a in acts]
+        climb = [climbs[a // len(yaws)] for a in acts]
+        top = max(sorted(set(acts)), key=acts.count) if acts else None  # ties: the lowest index
+        most = (f"yaw {yaws[top % len(yaws)]:+.1f}°, climb {climbs[top // len(yaws)]:+.0f}° "
+                f"({share(acts.count(top), len(acts))})" if top is not None else "n/a")
+        lines.append(f"| {name} | {len(acts)} | {share(sum(y < 0 for y in yaw), len(yaw))} | "
+                     f"{share(sum(y == 0 for y in yaw), len(yaw))} | {share(sum(y > 0 for y in yaw), len(yaw))} | "
+                     f"{share(sum(c < 0 for c in climb), len(climb))} | {share(sum(c == 0 for c in climb), len(climb))} | "
+                     f"{share(sum(c > 0 for c in climb), len(climb))} | {most} |")
+    lines.append("")
+    valued = {}
+    for name, fl in flights.items():
+        q_first, g_first, err, q_far, q_near = [], [], [], [], []
+        for f in fl:
+            q = [num(r["q_value"]) for r in f]
+            if not f or not all(x is not None and math.isfinite(x) for x in q[:-1]):
+                continue
+            r = [num(x["reward"]) for x in f]
+            g = [0.0] * len(f)  # g[t]: the discounted return after decision t (rewards of observations t+1, ...)
+            for t in range(len(f) - 2, -1, -1):
+                g[t] = r[t + 1] + GAMMA * (g[t + 1] if t + 1 < len(f) - 1 else 0.0)
+            q_first.append(q[0])
+            if f[-1]["end_reason"] in ("crash", "collision"):  # a terminal end: g is the whole return
+                g_first.append(g[0])
+                err += [q[t] - g[t] for t in range(len(f) - 1)]
+                q_far += [q[t] for t in range(len(f) - 1) if len(f) - 1 - t > 10]
+                q_near += [q[t] for t in range(max(0, len(f) - 4), len(f) - 1)]
+        if q_first:
+            valued[name] = (q_first, g_first, err, q_far, q_near)
+    if valued:
+        lines += [f"Q-values of the greedy action against the discounted return (gamma {GAMMA}) that followed it; "
+                  "the return is whole only for flights that ended by crashing, so those are compared. A policy "
+                  "that sees a crash coming has lower Q-values just before it.", "",
+                  "| policy | Q at the first decision | return after it (crashed flights) | Q - return, every decision "
+                  "of a crashed flight | Q more than 10 decisions before a crash | Q in the last 3 decisions |",
+                  "|---|---|---|---|---|---|"]
+        for name, (qf, gf, err, far, near) in valued.items():
+            lines.append(f"| {name} | {fmt(mean_ci(qf), 2)} | {fmt(mean_ci(gf), 2)} | {fmt(mean_ci(err), 2)} | "
+                         f"{fmt(mean_ci(far), 2)} | {fmt(mean_ci(near), 2)} |")
+        lines.append("")
+    lines += ["How the flights ended: a *crash* is the reward's (the central depth window fell below its "
+              "threshold: the camera saw it coming), a *collision* the simulator's (the body touched something, "
+              "often beside or below the view). The depth score is the central window's at the last decision.", "",
+              "| policy | flights | crash | collision | distance cap | timeout | distance at a crash or collision (m) "
+              "| depth score at the last decision before it |", "|---|---|---|---|---|---|---|---|"]
+    for name, fl in flights.items():
+        ends = [f[-1]["end_reason"] for f in fl if f]
+        hit = [f for f in fl if f and f[-1]["end_reason"] in ("crash", "collision")]
+        lines.append(f"| {name} | {len(ends)} | {ends.count('crash')} | {ends.count('collision')} | "
+                     f"{ends.count('distance cap')} | {ends.count('timeout')} | "
+                     f"{fmt(mean_ci([num(f[-1]['distance_m']) for f in hit]), 2)} | "
+                     f"{fmt(mean_ci([num(f[-2]['depth_score']) for f in hit if len(f) > 1]), 3)} |")
+    lines.append("")
+    for name, paths in steps.items():
+        png = os.path.join(os.path.dirname(paths[0]), "trajectories.png")
+        if os.path.exists(png):
+            lines.append(f"![{name}: flights from above]({os.path.relpath(png, out)})")
+    lines.append("")
+
+
 def main(out):
     s = settings(out)
     runs = os.path.join(out, "runs")
@@ -214,6 +325,8 @@ def main(out):
                          (f"{diff[0]:+.2f} ± {diff[1]:.2f} m (95 % Welch interval across seeds)" if diff else
                           "undecided (fewer than two seeds each)") + ".")
             lines.append("")
+        behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", world)),
+                        "### What the policies do")
         lines += ["### Training metrics (Tables 2-3: Eqs. 14-17 over the stable phase)", "",
                   "The metrics are earned while exploring: the greedy probability is the schedule's mean over the "
                   "stable phase (Eq. 6 and the linear schedule differ), so they compare learning, not policies.", ""]
@@ -255,6 +368,7 @@ def main(out):
                     flights[algo] = paths
             found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), [])
             verdict_lines(lines, found, goal=False)
+            behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen_looks", world)))
     unseen = s.get("unseen_world", "none")
     if unseen != "none":
         lines += [f"## Generalisation: {unseen}, a generated world no policy was trained in", ""]
@@ -266,6 +380,7 @@ def main(out):
                     flights[f"{algo} (trained on {world})"] = paths
         found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), [])
         verdict_lines(lines, found, goal=False)
+        behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen")))
     timing = os.path.join(out, "timings.csv")
     if os.path.exists(timing):
         totals = {}

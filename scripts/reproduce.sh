@@ -17,7 +17,7 @@
 # So an interrupted reproduction continues where it stopped when run again with the same --out,
 # and a later call with other --seeds, --worlds or --algorithms adds them to the same report.
 # --results DIR copies what is worth committing (report, settings, commands, timings, metrics CSVs,
-# plots, flights.csv/md; no bags, no checkpoints) into DIR.
+# plots, flights.csv/md, each flight set's steps.csv and trajectories.png; no bags, no checkpoints) into DIR.
 # --from DIR starts a new --out from such a folder (a committed results/, on a new machine): its seeds
 # are kept as they are (flights and metrics; they are not trained again) and the report aggregates
 # them with the seeds this call trains, under the same settings.
@@ -118,7 +118,7 @@ copy_results() {  # SRC DST
   mkdir -p "$2"
   (cd "$1" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name report.md -o -name settings.txt \
       -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv \
-      -o -name flights.md \) -type f -exec cp --parents {} "$(cd "$2" && pwd)" \;)
+      -o -name flights.md -o -name steps.csv -o -name trajectories.png \) -type f -exec cp --parents {} "$(cd "$2" && pwd)" \;)
 }
 if [ -n "$FROM" ]; then
   if [ "$(cat "$FROM/settings.txt")" != "$BUDGET" ]; then
@@ -137,15 +137,20 @@ echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || 
 # A bag its recorder left .active (the run was stopped) is reindexed: afterwards it reads.
 reindex_bags() { bash "$ROOT/scripts/reindex_bags.sh" "$1" || true; }
 
-fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they are there
+fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they are there, and their steps
   local dir="$1" log="$2" world="$3" label="$4"; shift 4
-  [ -f "$dir/flights.csv" ] && return 0
-  echo "== fly $label on $world: $FLIGHTS validation flights"
-  rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
-  timed fly "$world" "$label" - launch "$log" evaluate.launch world:="$world" label:="$label" seed:="$EVAL_SEED" \
-    flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" record_observations:=false run_dir:="$dir" camera:="$CAMERA" "$@" \
-    || { echo "validation flights failed; see $log" >&2; exit 1; }
-  [ -f "$dir/flights.csv" ] || { echo "no flights.csv; see $log" >&2; exit 1; }
+  if [ ! -f "$dir/flights.csv" ]; then
+    echo "== fly $label on $world: $FLIGHTS validation flights"
+    rm -rf "$dir"; mkdir -p "$(dirname "$dir")"
+    timed fly "$world" "$label" - launch "$log" evaluate.launch world:="$world" label:="$label" seed:="$EVAL_SEED" \
+      flights:="$FLIGHTS" distance_cap_m:="$DISTANCE_CAP" record_observations:=false run_dir:="$dir" camera:="$CAMERA" "$@" \
+      || { echo "validation flights failed; see $log" >&2; exit 1; }
+    [ -f "$dir/flights.csv" ] || { echo "no flights.csv; see $log" >&2; exit 1; }
+  fi
+  # What each flight did (steps.csv, trajectories.png), from its bag; flights copied by --from have none.
+  if [ ! -f "$dir/steps.csv" ] && [ -f "$dir/flights_0.bag" ]; then
+    rosrun uav_dqn flight_steps "$dir" --label "$label" >> "$log" 2>&1 || { echo "flight_steps failed; see $log" >&2; exit 1; }
+  fi
 }
 
 # A seed copied by --from: its flights, but neither a training nor a checkpoint here.

@@ -12,7 +12,10 @@
 
 #include "evaluation/metrics.h"
 #include "evaluation/plot.h"
+#include "uav_dqn/Action.h"
 #include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/StepInfo.h"
+#include "uav_dqn/StepReward.h"
 #include "uav_dqn/TrainStats.h"
 
 using namespace uav_dqn::evaluation;
@@ -135,9 +138,9 @@ void writeRunWithRandomPhase(const std::string& path) {
   bag.close();
 }
 
-std::pair<int, std::string> run(const std::string& args) {
+std::pair<int, std::string> run(const std::string& args, const std::string& tool = kBagEval) {
   std::string out;
-  FILE* p = popen((kBagEval + " " + args + " 2>&1").c_str(), "r");
+  FILE* p = popen((tool + " " + args + " 2>&1").c_str(), "r");
   char buf[512];
   while (std::fgets(buf, sizeof(buf), p)) out += buf;
   const int status = pclose(p);
@@ -219,6 +222,126 @@ TEST(BagEval, BadBagsAreClearErrors) {
   EXPECT_NE(out.find("bag_eval: "), std::string::npos) << out;
   EXPECT_NE(out.find("cut.bag"), std::string::npos) << out;
   fs::remove_all(d);
+}
+
+namespace {
+
+const std::string kFlightSteps = UAV_DQN_FLIGHT_STEPS;
+
+// Two validation flights of uav0, as evaluate.launch records them: flight 0 decides actions 12
+// (level, straight; Q 2) and 3 (climb -12, yaw +10.7; Q 1), then crashes at 0.8 m; flight 1 decides
+// action 24 (climb +12, yaw +21.3; Q 3) and reaches its cap. A STALE answer (no observation) is
+// in between. Without `complete`, flight 1's last reward is missing (a bag cut short).
+void writeFlights(const std::string& path, bool complete = true) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  double t = 1;
+  auto obs = [&](uint32_t episode, uint32_t step, double x, double distance, float reward, bool crash, uint8_t status) {
+    uav_dqn::StepInfo s;
+    s.header.stamp = ros::Time(t += 0.1);
+    s.episode = episode, s.step = step, s.distance_m = distance, s.status = status;
+    s.pose.position.x = status == uav_dqn::StepInfo::STEPPED ? x : 99.0, s.pose.position.z = 2.0;
+    s.pose.orientation.z = std::sin(M_PI / 8), s.pose.orientation.w = std::cos(M_PI / 8);  // yaw 45 degrees
+    bag.write("/uav0/step_info", s.header.stamp, s);
+    if (status != uav_dqn::StepInfo::STEPPED || (!complete && episode == 2 && step == 1)) return;
+    uav_dqn::StepReward r;
+    r.header.stamp = s.header.stamp;
+    r.episode = episode, r.step = step, r.reward = reward, r.depth_score = crash ? 0.05f : reward, r.crash = crash;
+    bag.write("/uav0/reward", r.header.stamp, r);
+  };
+  auto act = [&](uint32_t episode, uint32_t step, uint16_t index, float q) {
+    uav_dqn::Action a;
+    a.header.stamp = ros::Time(t);
+    a.episode = episode, a.step = step, a.index = index, a.source = uav_dqn::Action::SOURCE_GREEDY, a.q_value = q;
+    bag.write("/uav0/action", a.header.stamp, a);
+  };
+  auto end = [&](uint32_t episode, uint32_t steps, double distance, uint8_t reason) {
+    uav_dqn::EpisodeStats e;
+    e.header.stamp = ros::Time(t);
+    e.agent = "uav0", e.episode = episode, e.steps = steps, e.safe_flight_distance_m = distance, e.end_reason = reason;
+    bag.write("/uav0/episode_stats", e.header.stamp, e);
+  };
+  const uint8_t ok = uav_dqn::StepInfo::STEPPED;
+  obs(1, 0, 0.0, 0.0, 0.5f, false, ok), act(1, 0, 12, 2.0f);
+  obs(1, 1, 0.4, 0.4, 0.5f, false, ok), act(1, 1, 3, 1.0f);
+  obs(1, 2, 0.8, 0.8, -1.0f, true, ok), end(1, 2, 0.8, uav_dqn::EpisodeStats::END_CRASH);
+  obs(2, 0, 5.0, 0.0, 0.5f, false, ok), act(2, 0, 24, 3.0f);
+  obs(2, 0, 0.0, 0.0, 0.0f, false, uav_dqn::StepInfo::STALE);
+  obs(2, 1, 5.4, 0.4, 0.5f, false, ok), end(2, 1, 0.4, uav_dqn::EpisodeStats::END_DISTANCE);
+}
+
+std::string text(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), {});
+}
+
+}  // namespace
+
+// flight_steps: one row per observation of every flight, joined from step_info, reward and action
+// (a STALE answer left out), in flight order; the top view written; bad bags are clear errors.
+TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
+  const fs::path d = dir() / "flights";
+  fs::create_directories(d);
+  writeFlights((d / "flights_0.bag").string());
+  const auto [status, out] = run(d.string() + " --label tuned", kFlightSteps);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("2 flights of tuned"), std::string::npos) << out;
+  EXPECT_EQ(text(d / "steps.csv"),
+            "flight,agent,episode,step,x_m,y_m,z_m,yaw_deg,distance_m,reward,depth_score,crash,collision,action,source,"
+            "q_value,end_reason\n"
+            "0,uav0,1,0,0,0,2,45,0,0.5,0.5,0,0,12,1,2,\n"
+            "0,uav0,1,1,0.4,0,2,45,0.4,0.5,0.5,0,0,3,1,1,\n"
+            "0,uav0,1,2,0.8,0,2,45,0.8,-1,0.05,1,0,-1,-1,nan,crash\n"
+            "1,uav0,2,0,5,0,2,45,0,0.5,0.5,0,0,24,1,3,\n"
+            "1,uav0,2,1,5.4,0,2,45,0.4,0.5,0.5,0,0,-1,-1,nan,distance cap\n");
+  const cv::Mat top = cv::imread((d / "trajectories.png").string());
+  EXPECT_FALSE(top.empty());
+  // Bad input: no bag, a bag without the step topics, a bag cut short, a bag that is none.
+  EXPECT_NE(run((d / "none").string(), kFlightSteps).second.find("no such bag"), std::string::npos);
+  {
+    rosbag::Bag bag((d / "stats_only.bag").string(), rosbag::bagmode::Write);
+    bag.write("/uav0/episode_stats", ros::Time(1.0), uav_dqn::EpisodeStats());
+  }
+  EXPECT_NE(run((d / "stats_only.bag").string(), kFlightSteps).second.find("no uav_dqn/StepInfo topic"),
+            std::string::npos);
+  writeFlights((d / "cut.bag").string(), false);
+  const auto [cut_status, cut] = run((d / "cut.bag").string() + " --out " + (d / "cut").string(), kFlightSteps);
+  EXPECT_EQ(cut_status, 1);
+  EXPECT_NE(cut.find("flight 1 (uav0, episode 2) has no reward for step 1 of its 1"), std::string::npos) << cut;
+  EXPECT_FALSE(fs::exists(d / "cut/steps.csv"));
+  std::ofstream(d / "junk.bag") << "not a bag";
+  EXPECT_NE(run((d / "junk.bag").string(), kFlightSteps).second.find("cannot read the bag"), std::string::npos);
+  EXPECT_EQ(run("", kFlightSteps).first, 2);
+  fs::remove_all(d.parent_path());
+}
+
+// The report's behaviour section from flight_steps' files: action shares on the sim's grid, Q
+// against the discounted return that followed (crashed flights), how flights ended.
+TEST(Report, BehaviourFromTheFlightsSteps) {
+  const fs::path d = dir() / "repro";
+  const fs::path seed0 = d / "runs/w/tuned/seed0/flights", reactive = d / "reference/w/reactive";
+  fs::create_directories(seed0);
+  fs::create_directories(reactive);
+  std::ofstream(d / "settings.txt") << "iterations=1000\nflights=2\ndistance_cap_m=50\nagents=1\nunseen_world=none\n";
+  const std::string flights_csv =
+      "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n"
+      "0,uav0,1,2,0.8,0.01,0,crash\n1,uav0,2,1,0.4,0.01,0.5,distance cap\n";
+  writeFlights((d / "flights_0.bag").string());
+  for (const fs::path& p : {seed0, reactive}) {
+    std::ofstream(p / "flights.csv") << flights_csv;
+    ASSERT_EQ(run((d / "flights_0.bag").string() + " --out " + p.string(), kFlightSteps).first, 0);
+  }
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py " + d.string()).c_str()), 0);
+  const std::string report = text(d / "report.md");
+  // Actions 12 (climb 0, yaw 0), 3 (climb -12, yaw +10.7), 24 (climb +12, yaw +21.3); the tie goes to the lowest.
+  EXPECT_NE(report.find("| tuned | 3 | 0 % | 33 % | 67 % | 33 % | 33 % | 33 % | yaw +10.7°, climb -12° (33 %) |"),
+            std::string::npos) << report;
+  // Flight 0: returns after its decisions -1 and 0.5 - 0.99 = -0.49; Q 2 and 1: errors 2.49 and 2;
+  // Q at the first decisions 2 and 3: 2.5 +- 12.706 * 0.5.
+  EXPECT_NE(report.find("| tuned | 2.50 ± 6.35 (n=2) | -0.49 (n=1) | 2.25 ± 3.11 (n=2) | n/a | 1.50 ± 6.35 (n=2) |"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("| reactive | 2 | 1 | 0 | 1 | 0 | 0.80 (n=1) | 0.500 (n=1) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("](runs/w/tuned/seed0/flights/trajectories.png)"), std::string::npos) << report;
+  fs::remove_all(d.parent_path());
 }
 
 // The reproduction report from known pieces: means with Student-t intervals across seeds, the
@@ -306,10 +429,6 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   const std::string common = " --iterations 1000 --flights 2 --worlds long_corridor --algorithms tuned "
                              "--unseen-world none --from " + from.string();
   const std::string out = (d / "out").string(), log = (d / "log.txt").string();
-  auto text = [](const fs::path& p) {
-    std::ifstream f(p);
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
   ASSERT_EQ(std::system((script + common + " --seeds '0 1' --out " + out + " --results " + (d / "res").string() + " > " +
                          log + " 2>&1").c_str()),
             0)
