@@ -2,12 +2,15 @@
 // checkpoints and exported policies, determinism.
 #include <gtest/gtest.h>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
 
+#include "common/process.h"
 #include "learner/dqn.h"
 
 using namespace uav_dqn::learner;
@@ -487,6 +490,33 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   Policy wrong(small(false).network, 0);
   EXPECT_THROW(wrong.loadWeights(a.exportPolicy()), CheckpointError);
   EXPECT_THROW(wrong.loadWeights("junk"), CheckpointError);
+}
+
+// glibc keeps freed memory below M_TRIM_THRESHOLD (1 GiB, tuneProcess): without handing back what a
+// checkpoint's save and load leave free (the archive's record, its byte copy, the replaced replay),
+// a resumed learner held 2.1 GB where a fresh one held 0.6. After a load, the process holds the
+// replay it read, not its copies.
+TEST(Checkpoint, ALoadHoldsTheReplayNotItsCopies) {
+  LearnerConfig c = small(false);
+  c.replay.capacity = 20000;  // 20000 frames of 64 x 64 x 3: 246 MB
+  const double replay_bytes = 20000.0 * kSize * kSize * 3;
+  const std::string path = tmpFile("big.ckpt");
+  {
+    DqnLearner a(c);
+    std::mt19937_64 rng(1);
+    fillOneStepEpisodes(a, 10000, 3, 1.0f, rng);
+    a.saveCheckpoint(path, true);
+  }
+  malloc_trim(0);  // what the first learner freed: not this load's
+  const double before = static_cast<double>(uav_dqn::residentBytes());
+  DqnLearner b(c);
+  b.loadCheckpoint(path);
+  const double grown = static_cast<double>(uav_dqn::residentBytes()) - before;
+  std::printf("load: resident memory +%.0f MB for a replay of %.0f MB\n", grown / 1e6, replay_bytes / 1e6);
+  EXPECT_EQ(b.replay().size(), 20000u);
+  EXPECT_LT(grown, 1.3 * replay_bytes) << "resident memory grew by " << grown / 1e6 << " MB for a replay of "
+                                       << replay_bytes / 1e6 << " MB";
+  fs::remove(path);
 }
 
 TEST(Export, PresetPolicySizesAndCompactBfloat16Policies) {

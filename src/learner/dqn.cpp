@@ -63,6 +63,12 @@ QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string&
   return net;
 }
 
+// A checkpoint's save or load frees copies as large as the replay (the archive's record, its bytes,
+// the replaced buffer); under tuneProcess's 1 GiB trim threshold glibc would keep them all (a
+// resumed learner held 2.1 GB, a fresh one 0.6). Handed back here, once per checkpoint: the update
+// loop's own buffers stay allocated, so its pages are not faulted again.
+void releaseFreedMemory() { malloc_trim(0); }
+
 }  // namespace
 
 torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
@@ -270,6 +276,7 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
     std::remove(tmp.c_str());
     throw CheckpointError(path + ": cannot move the written checkpoint into place");
   }
+  releaseFreedMemory();
 }
 
 void DqnLearner::loadCheckpoint(const std::string& path) {
@@ -309,12 +316,15 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     at::Generator generator = at::detail::getDefaultCPUGenerator();
     generator.set_state(torch_rng);
   } catch (const CheckpointError&) {
+    releaseFreedMemory();
     throw;
   } catch (const std::exception& e) {
     std::string what = e.what();
     if (const auto* c10e = dynamic_cast<const c10::Error*>(&e)) what = c10e->what_without_backtrace();
+    releaseFreedMemory();
     throw CheckpointError(path + ": corrupt or incompatible checkpoint: " + what.substr(0, 300));
   }
+  releaseFreedMemory();
 }
 
 Policy::Policy(const NetworkConfig& config, uint64_t seed) : config_(config), rng_(seed) {
