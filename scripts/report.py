@@ -262,7 +262,8 @@ def behaviour_lines(lines, out, steps, heading=None):
             valued[name] = (q_first, g_first, err, q_far, q_near)
     if valued:
         lines += [f"Q-values of the greedy action against the discounted return (gamma {GAMMA}) that followed it; "
-                  "the return is whole only for flights that ended by crashing, so those are compared. A policy "
+                  "the return is whole only for flights that ended by crashing, so those are compared (they are the "
+                  "flights with the lowest returns: a Q-value that is right on average lies above them). A policy "
                   "that sees a crash coming has lower Q-values just before it.", "",
                   "| policy | Q at the first decision | return after it (crashed flights) | Q - return, every decision "
                   "of a crashed flight | Q more than 10 decisions before a crash | Q in the last 3 decisions |",

@@ -149,7 +149,7 @@ fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they
   fi
   # What each flight did (steps.csv, trajectories.png), from its bag; flights copied by --from have none.
   if [ ! -f "$dir/steps.csv" ] && [ -f "$dir/flights_0.bag" ]; then
-    rosrun uav_dqn flight_steps "$dir" --label "$label" >> "$log" 2>&1 || { echo "flight_steps failed; see $log" >&2; exit 1; }
+    rosrun uav_dqn flight_steps "$dir" --label "$label" --world "$world" >> "$log" 2>&1 || { echo "flight_steps failed; see $log" >&2; exit 1; }
   fi
 }
 

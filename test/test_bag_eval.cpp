@@ -83,6 +83,19 @@ TEST(Plot, CurvesPassThroughTheirPoints) {
   EXPECT_THROW(empty.render(), std::invalid_argument);
   EXPECT_THROW(empty.add({"bad", {1.0, 2.0}, {1.0}, cv::Scalar(0, 0, 0), 1}), std::invalid_argument);
   EXPECT_EQ(movingAverage({1, 3, 5, 7}, 2), (std::vector<double>{1, 2, 4, 6}));
+  // A backdrop: its cells drawn grey under the series, its extent inside the axes.
+  LinePlot map("t", "x", "y", 640, 400);
+  map.add({"", {0.0, 1.0}, {0.0, 1.0}, cv::Scalar(200, 0, 0), 1});
+  cv::Mat cells = cv::Mat::zeros(2, 4, CV_8UC1);
+  cells.at<uint8_t>(1, 3) = 255;  // x in [4.5, 5), y in [0.5, 1)
+  map.setBackdrop({cells, 3.0, 0.0, 0.5});
+  const cv::Mat m = map.render();
+  const cv::Vec3b grey = m.at<cv::Vec3b>(map.toPixel(4.75, 0.75)), empty_cell = m.at<cv::Vec3b>(map.toPixel(3.75, 0.75));
+  EXPECT_EQ(grey, cv::Vec3b(190, 190, 190));
+  EXPECT_EQ(empty_cell, cv::Vec3b(255, 255, 255));
+  EXPECT_LT(map.toPixel(5.0, 1.0).x, 640 - 30);  // the backdrop's right edge is on the plot
+  EXPECT_THROW(map.setBackdrop({cv::Mat::zeros(2, 2, CV_32F), 0, 0, 1}), std::invalid_argument);
+  EXPECT_THROW(map.setBackdrop({cells, 0, 0, 0}), std::invalid_argument);
 }
 
 namespace {
@@ -295,6 +308,16 @@ TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
             "1,uav0,2,1,5.4,0,2,45,0.4,0.5,0.5,0,0,-1,-1,nan,distance cap\n");
   const cv::Mat top = cv::imread((d / "trajectories.png").string());
   EXPECT_FALSE(top.empty());
+  // Over a world: its walls under the flights; a world that is none is a clear error, nothing written.
+  const auto [map_status, map_out] = run(d.string() + " --out " + (d / "map").string() + " --world long_corridor", kFlightSteps);
+  EXPECT_EQ(map_status, 0) << map_out;
+  const cv::Mat with_map = cv::imread((d / "map/trajectories.png").string());
+  ASSERT_FALSE(with_map.empty());
+  EXPECT_GT(cv::countNonZero(cv::Mat(with_map == cv::Scalar(190, 190, 190)).reshape(1)), 100);
+  const auto [bad_status, bad_world] = run(d.string() + " --out " + (d / "none_world").string() + " --world nowhere", kFlightSteps);
+  EXPECT_EQ(bad_status, 1);
+  EXPECT_NE(bad_world.find("--world nowhere: "), std::string::npos) << bad_world;
+  EXPECT_FALSE(fs::exists(d / "none_world"));
   // Bad input: no bag, a bag without the step topics, a bag cut short, a bag that is none.
   EXPECT_NE(run((d / "none").string(), kFlightSteps).second.find("no such bag"), std::string::npos);
   {

@@ -12,7 +12,7 @@ namespace uav_dqn::evaluation {
 
 namespace {
 
-const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kWhite(255, 255, 255);
+const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kWhite(255, 255, 255), kBackdrop(190, 190, 190);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 // About five round tick values covering [lo, hi].
@@ -43,6 +43,12 @@ void LinePlot::add(Series s, Layer layer) {
   (layer == kBack ? back_ : front_).push_back(std::move(s));
 }
 
+void LinePlot::setBackdrop(Backdrop b) {
+  if (!b.cells.empty() && b.cells.type() != CV_8UC1) throw std::invalid_argument("plot backdrop: cells must be CV_8U");
+  if (!(b.cell > 0)) throw std::invalid_argument("plot backdrop: the cell size must be positive");
+  backdrop_ = std::move(b);
+}
+
 cv::Point LinePlot::toPixel(double x, double y) const {
   const double u = area_.x + (x - x0_) / (x1_ - x0_) * area_.width;
   const double v = area_.y + area_.height - (y - y0_) / (y1_ - y0_) * area_.height;
@@ -60,6 +66,11 @@ cv::Mat LinePlot::render() {
         ymin = std::min(ymin, s.y[i]), ymax = std::max(ymax, s.y[i]);
       }
   if (!std::isfinite(xmin)) throw std::invalid_argument("plot '" + title_ + "' has no finite point");
+  const Backdrop& b = backdrop_;
+  if (!b.cells.empty()) {
+    xmin = std::min(xmin, b.x0), xmax = std::max(xmax, b.x0 + b.cells.cols * b.cell);
+    ymin = std::min(ymin, b.y0), ymax = std::max(ymax, b.y0 + b.cells.rows * b.cell);
+  }
   if (xmax - xmin < 1e-12) xmin -= 0.5, xmax += 0.5;
   if (ymax - ymin < 1e-12) ymin -= 0.5, ymax += 0.5;
   const double px = 0.02 * (xmax - xmin), py = 0.05 * (ymax - ymin);
@@ -83,6 +94,12 @@ cv::Mat LinePlot::render() {
     const cv::Size sz = cv::getTextSize(s, kFont, 0.45, 1, &base);
     cv::putText(img, s, {area_.x - sz.width - 8, v + sz.height / 2}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
+  for (int r = 0; r < b.cells.rows; ++r)
+    for (int c = 0; c < b.cells.cols; ++c)
+      if (b.cells.at<uint8_t>(r, c))
+        cv::rectangle(img, cv::Rect(toPixel(b.x0 + c * b.cell, b.y0 + (r + 1) * b.cell),
+                                    toPixel(b.x0 + (c + 1) * b.cell, b.y0 + r * b.cell)),
+                      kBackdrop, cv::FILLED);
   cv::rectangle(img, area_, kBlack, 1);
   for (const Series& s : series) {
     std::vector<cv::Point> run;
