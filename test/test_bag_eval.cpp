@@ -313,7 +313,13 @@ TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
   EXPECT_EQ(map_status, 0) << map_out;
   const cv::Mat with_map = cv::imread((d / "map/trajectories.png").string());
   ASSERT_FALSE(with_map.empty());
-  EXPECT_GT(cv::countNonZero(cv::Mat(with_map == cv::Scalar(190, 190, 190)).reshape(1)), 100);
+  auto grey = [](const cv::Mat& img) {  // pixels of the backdrop's colour
+    cv::Mat mask;
+    cv::inRange(img, cv::Scalar(190, 190, 190), cv::Scalar(190, 190, 190), mask);
+    return cv::countNonZero(mask);
+  };
+  // The corridor's walls; without --world only a few anti-aliased text pixels share the colour.
+  EXPECT_GT(grey(with_map), grey(top) + 1000);
   const auto [bad_status, bad_world] = run(d.string() + " --out " + (d / "none_world").string() + " --world nowhere", kFlightSteps);
   EXPECT_EQ(bad_status, 1);
   EXPECT_NE(bad_world.find("--world nowhere: "), std::string::npos) << bad_world;
