@@ -6,6 +6,12 @@
 
 namespace uav_dqn::evaluation {
 
+// EpisodeStats.end_reason as the reports write it (flights.csv, steps.csv).
+inline const char* endReasonName(int reason) {
+  static const char* names[] = {"crash", "collision", "timeout", "distance cap", "aborted"};
+  return reason >= 0 && reason < 5 ? names[reason] : "unknown";
+}
+
 inline EpisodeRecord toRecord(const uav_dqn::EpisodeStats& s) {
   EpisodeRecord r;
   r.agent = s.agent, r.episode = s.episode, r.iteration = s.iteration, r.end_time_s = s.header.stamp.toSec();

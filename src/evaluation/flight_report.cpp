@@ -20,13 +20,9 @@
 
 namespace fs = std::filesystem;
 using uav_dqn::evaluation::EpisodeRecord;
+using uav_dqn::evaluation::endReasonName;
 
 namespace {
-
-const char* endName(int reason) {
-  static const char* names[] = {"crash", "collision", "timeout", "distance cap", "aborted"};
-  return reason >= 0 && reason < 5 ? names[reason] : "unknown";
-}
 
 std::string spreadText(const uav_dqn::evaluation::Spread& s, const char* unit, int digits) {
   char buf[200];
@@ -58,7 +54,7 @@ class FlightReport {
     const EpisodeRecord r = uav_dqn::evaluation::toRecord(*s);
     flights_seen_.push_back(r);
     ROS_INFO("flight %zu/%d: %.2f m in %u steps, %.4f s per metre, ended by %s", flights_seen_.size(), flights_,
-             r.distance_m, r.steps, r.time_per_metre_s, endName(r.end_reason));
+             r.distance_m, r.steps, r.time_per_metre_s, endReasonName(r.end_reason));
     if (static_cast<int>(flights_seen_.size()) == flights_) finish();
   }
 
@@ -72,10 +68,10 @@ class FlightReport {
     for (size_t i = 0; i < flights_seen_.size(); ++i) {
       const EpisodeRecord& e = flights_seen_[i];
       csv << i << ',' << e.agent << ',' << e.episode << ',' << e.steps << ',' << e.distance_m << ','
-          << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endName(e.end_reason) << '\n';
+          << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endReasonName(e.end_reason) << '\n';
       char row[200];
       std::snprintf(row, sizeof row, "| %zu | %.2f | %.4f | %u | %s |\n", i, e.distance_m, e.time_per_metre_s, e.steps,
-                    endName(e.end_reason));
+                    endReasonName(e.end_reason));
       md << row;
     }
     const std::string distance = spreadText(f.distance_m, "m", 2), time = spreadText(f.time_per_metre_s, "s", 4);

@@ -29,6 +29,7 @@
 #include <rosbag/view.h>
 
 #include "common/atomic_file.h"
+#include "evaluation/episode_record.h"
 #include "evaluation/plot.h"
 #include "sim/world.h"
 #include "uav_dqn/Action.h"
@@ -48,11 +49,6 @@ std::string agentOf(const std::string& topic) {
   const size_t first = topic.find_first_not_of('/');
   const size_t slash = topic.find('/', first);
   return first == std::string::npos || slash == std::string::npos ? "" : topic.substr(first, slash - first);
-}
-
-const char* endName(int reason) {
-  static const char* names[] = {"crash", "collision", "timeout", "distance cap", "aborted"};
-  return reason >= 0 && reason < 5 ? names[reason] : "unknown";
 }
 
 struct Flight {
@@ -132,7 +128,7 @@ std::string stepsCsv(const Bag& b, const std::string& path, std::vector<Flight>&
           << p.position.z << ',' << yawDeg(p.orientation) << ',' << o->second.distance_m << ',' << r->second.reward << ','
           << r->second.depth_score << ',' << int(r->second.crash) << ',' << int(o->second.collision || r->second.collision)
           << ',';
-      if (last) csv << "-1,-1,nan," << endName(e.end_reason) << '\n';
+      if (last) csv << "-1,-1,nan," << endReasonName(e.end_reason) << '\n';
       else csv << a->second.index << ',' << int(a->second.source) << ',' << a->second.q_value << ",\n";
       f.x.push_back(p.position.x), f.y.push_back(p.position.y), f.z.push_back(p.position.z);
     }
@@ -179,7 +175,7 @@ cv::Mat trajectories(const std::vector<Flight>& flights, const std::string& labe
   for (size_t i = 0; i < flights.size(); ++i) {
     const Flight& f = flights[i];
     char name[120];
-    std::snprintf(name, sizeof name, "%zu: %.1f m, %s", i, f.stats.safe_flight_distance_m, endName(f.stats.end_reason));
+    std::snprintf(name, sizeof name, "%zu: %.1f m, %s", i, f.stats.safe_flight_distance_m, endReasonName(f.stats.end_reason));
     const cv::Scalar c = paletteColour(i);
     plot.add({name, f.x, f.y, c, 2});
     const bool crashed = f.stats.end_reason == uav_dqn::EpisodeStats::END_CRASH ||

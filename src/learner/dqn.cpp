@@ -68,6 +68,9 @@ QNetwork readNetwork(torch::serialize::InputArchive& archive, const std::string&
 // resumed learner held 2.1 GB, a fresh one 0.6). Handed back here, once per checkpoint: the update
 // loop's own buffers stay allocated, so its pages are not faulted again.
 void releaseFreedMemory() { malloc_trim(0); }
+struct ReleaseFreedMemoryOnExit {
+  ~ReleaseFreedMemoryOnExit() { releaseFreedMemory(); }
+};
 
 }  // namespace
 
@@ -280,6 +283,7 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
 }
 
 void DqnLearner::loadCheckpoint(const std::string& path) {
+  const ReleaseFreedMemoryOnExit release;  // also after a failed load
   if (!std::filesystem::exists(path)) throw CheckpointError(path + ": checkpoint does not exist");
   try {
     torch::serialize::InputArchive archive;
@@ -316,15 +320,12 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     at::Generator generator = at::detail::getDefaultCPUGenerator();
     generator.set_state(torch_rng);
   } catch (const CheckpointError&) {
-    releaseFreedMemory();
     throw;
   } catch (const std::exception& e) {
     std::string what = e.what();
     if (const auto* c10e = dynamic_cast<const c10::Error*>(&e)) what = c10e->what_without_backtrace();
-    releaseFreedMemory();
     throw CheckpointError(path + ": corrupt or incompatible checkpoint: " + what.substr(0, 300));
   }
-  releaseFreedMemory();
 }
 
 Policy::Policy(const NetworkConfig& config, uint64_t seed) : config_(config), rng_(seed) {
