@@ -34,8 +34,11 @@ class SimPipeline : public ::testing::Test {
     action_pub_ = nh_.advertise<uav_dqn::Action>("action", 10);
     reset_ = nh_.serviceClient<uav_dqn::ResetEpisode>("reset");
     ASSERT_TRUE(reset_.waitForExistence(ros::Duration(60.0))) << "no reset service";
+    // Each topic connects on its own: wait for all those the tests read (step_info included, or
+    // the answer to a refused action can go out before its connection is up).
     ASSERT_TRUE(waitSpinning([&] { return action_pub_.getNumSubscribers() > 0 && rgb_sub_.getNumPublishers() > 0 &&
-                                     reward_sub_.getNumPublishers() > 0 && depth_sub_.getNumPublishers() > 0; },
+                                     reward_sub_.getNumPublishers() > 0 && depth_sub_.getNumPublishers() > 0 &&
+                                     info_sub2_.getNumPublishers() > 0; },
                         30.0));
   }
 
