@@ -181,13 +181,24 @@ def verdict_lines(lines, found, goal):
     lines.append("")
 
 
-GAMMA = 0.99  # every preset's discount (config/algorithms/*.yaml): what a Q-value estimates
+CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config")
+
+
+def preset_gamma(name):
+    """The discount of preset `name` (config/algorithms/NAME.yaml): what its Q-values estimate; None
+    where there is no such preset (the reference policies)."""
+    path = os.path.join(CONFIG, "algorithms", name + ".yaml")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        m = re.search(r"^\s*gamma:\s*([0-9.eE+-]+)", f.read(), re.M)
+    return float(m.group(1)) if m else None
 
 
 def action_grid():
     """(climb angles, yaw angles) in degrees of the sim's action grid (config/sim.yaml);
     action index = climb index * len(yaw angles) + yaw index, yaw positive to the left."""
-    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "sim.yaml")) as f:
+    with open(os.path.join(CONFIG, "sim.yaml")) as f:
         text = f.read()
     return tuple([float(x) for x in re.search(key + r":\s*\[([^\]]*)\]", text).group(1).split(",")]
                  for key in ("climb_angles_deg", "yaw_angles_deg"))
@@ -243,6 +254,9 @@ def behaviour_lines(lines, out, steps, heading=None):
     lines.append("")
     valued = {}
     for name, fl in flights.items():
+        gamma = preset_gamma(name)
+        if gamma is None:  # a reference policy: no Q-values
+            continue
         q_first, g_first, err, q_far, q_near = [], [], [], [], []
         for f in fl:
             q = [num(r["q_value"]) for r in f]
@@ -251,7 +265,7 @@ def behaviour_lines(lines, out, steps, heading=None):
             r = [num(x["reward"]) for x in f]
             g = [0.0] * len(f)  # g[t]: the discounted return after decision t (rewards of observations t+1, ...)
             for t in range(len(f) - 2, -1, -1):
-                g[t] = r[t + 1] + GAMMA * (g[t + 1] if t + 1 < len(f) - 1 else 0.0)
+                g[t] = r[t + 1] + gamma * (g[t + 1] if t + 1 < len(f) - 1 else 0.0)
             q_first.append(q[0])
             if f[-1]["end_reason"] in ("crash", "collision"):  # a terminal end: g is the whole return
                 g_first.append(g[0])
@@ -259,17 +273,17 @@ def behaviour_lines(lines, out, steps, heading=None):
                 q_far += [q[t] for t in range(len(f) - 1) if len(f) - 1 - t > 10]
                 q_near += [q[t] for t in range(max(0, len(f) - 4), len(f) - 1)]
         if q_first:
-            valued[name] = (q_first, g_first, err, q_far, q_near)
+            valued[name] = (gamma, q_first, g_first, err, q_far, q_near)
     if valued:
-        lines += [f"Q-values of the greedy action against the discounted return (gamma {GAMMA}) that followed it; "
+        lines += ["Q-values of the greedy action against the discounted return (at the preset's gamma) that followed it; "
                   "the return is whole only for flights that ended by crashing, so those are compared (they are the "
                   "flights with the lowest returns: a Q-value that is right on average lies above them). A policy "
                   "that sees a crash coming has lower Q-values just before it.", "",
-                  "| policy | Q at the first decision | return after it (crashed flights) | Q - return, every decision "
+                  "| policy | gamma | Q at the first decision | return after it (crashed flights) | Q - return, every decision "
                   "of a crashed flight | Q more than 10 decisions before a crash | Q in the last 3 decisions |",
-                  "|---|---|---|---|---|---|"]
-        for name, (qf, gf, err, far, near) in valued.items():
-            lines.append(f"| {name} | {fmt(mean_ci(qf), 2)} | {fmt(mean_ci(gf), 2)} | {fmt(mean_ci(err), 2)} | "
+                  "|---|---|---|---|---|---|---|"]
+        for name, (gamma, qf, gf, err, far, near) in valued.items():
+            lines.append(f"| {name} | {gamma:g} | {fmt(mean_ci(qf), 2)} | {fmt(mean_ci(gf), 2)} | {fmt(mean_ci(err), 2)} | "
                          f"{fmt(mean_ci(far), 2)} | {fmt(mean_ci(near), 2)} |")
         lines.append("")
     lines += ["How the flights ended: a *crash* is the reward's (the central depth window fell below its "

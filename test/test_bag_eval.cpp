@@ -365,8 +365,8 @@ TEST(Report, BehaviourFromTheFlightsSteps) {
   EXPECT_NE(report.find("| tuned | 3 | 0 % | 33 % | 67 % | 33 % | 33 % | 33 % | yaw +10.7°, climb -12° (33 %) |"),
             std::string::npos) << report;
   // Flight 0: returns after its decisions -1 and 0.5 - 0.99 = -0.49; Q 2 and 1: errors 2.49 and 2;
-  // Q at the first decisions 2 and 3: 2.5 +- 12.706 * 0.5.
-  EXPECT_NE(report.find("| tuned | 2.50 ± 6.35 (n=2) | -0.49 (n=1) | 2.25 ± 3.11 (n=2) | n/a | 1.50 ± 6.35 (n=2) |"),
+  // Q at the first decisions 2 and 3: 2.5 +- 12.706 * 0.5. The discount is the tuned preset's (0.99).
+  EXPECT_NE(report.find("| tuned | 0.99 | 2.50 ± 6.35 (n=2) | -0.49 (n=1) | 2.25 ± 3.11 (n=2) | n/a | 1.50 ± 6.35 (n=2) |"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| reactive | 2 | 1 | 0 | 1 | 0 | 0.80 (n=1) | 0.500 (n=1) |"), std::string::npos) << report;
   EXPECT_NE(report.find("](runs/w/tuned/seed0/flights/trajectories.png)"), std::string::npos) << report;
