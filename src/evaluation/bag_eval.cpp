@@ -21,10 +21,8 @@
 #include <string>
 #include <vector>
 
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-
 #include "common/atomic_file.h"
+#include "evaluation/bag_read.h"
 #include "evaluation/episode_record.h"
 #include "evaluation/metrics.h"
 #include "evaluation/plot.h"
@@ -46,29 +44,15 @@ struct Run {
 
 // One bag's episodes and learner statistics, appended to `run`.
 void readBagInto(const std::string& path, Run& run) {
-  rosbag::Bag bag;
-  try {
-    bag.open(path, rosbag::bagmode::Read);
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(path + ": cannot read the bag (truncated, still recording, or not a bag): " + e.what());
-  }
-  bool any_stats_topic = false;
-  for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
-    any_stats_topic |= c->datatype == "uav_dqn/EpisodeStats";
-  if (!any_stats_topic) throw std::runtime_error(path + ": the bag has no uav_dqn/EpisodeStats topic (*/episode_stats)");
-  try {
-    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
-      if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) {
-        run.episodes.push_back(toRecord(*s));
-      } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
-        if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
-        run.learner_steps.push_back(static_cast<double>(t->env_steps));
-        run.learner_memory_mib.push_back(t->memory_rss_bytes / 1048576.0);
-      }
+  forEachMessage(path, {"uav_dqn/EpisodeStats"}, "*/episode_stats", [&](const rosbag::MessageInstance& m) {
+    if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) {
+      run.episodes.push_back(toRecord(*s));
+    } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
+      if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
+      run.learner_steps.push_back(static_cast<double>(t->env_steps));
+      run.learner_memory_mib.push_back(t->memory_rss_bytes / 1048576.0);
     }
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(path + ": the bag is damaged: " + e.what());
-  }
+  });
 }
 
 // A bag, or a run directory: its train_0.bag, train_1.bag, ... (a resumed run) read as one run.

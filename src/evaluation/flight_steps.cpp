@@ -25,10 +25,8 @@
 #include <tuple>
 #include <vector>
 
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-
 #include "common/atomic_file.h"
+#include "evaluation/bag_read.h"
 #include "evaluation/episode_record.h"
 #include "evaluation/plot.h"
 #include "sim/world.h"
@@ -64,35 +62,21 @@ struct Bag {
 };
 
 Bag read(const std::string& path) {
-  rosbag::Bag bag;
-  try {
-    bag.open(path, rosbag::bagmode::Read);
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(path + ": cannot read the bag (truncated, still recording, or not a bag): " + e.what());
-  }
-  std::map<std::string, bool> types;
-  for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections()) types[c->datatype] = true;
-  for (const char* t : {"uav_dqn/StepInfo", "uav_dqn/StepReward", "uav_dqn/Action", "uav_dqn/EpisodeStats"})
-    if (!types.count(t))
-      throw std::runtime_error(path + ": the bag has no " + t + " topic (record step_info, reward, action and "
-                               "episode_stats, as evaluate.launch does)");
   Bag b;
-  try {
-    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
-      const std::string agent = agentOf(m.getTopic());
-      if (auto s = m.instantiate<uav_dqn::StepInfo>()) {
-        if (s->status == uav_dqn::StepInfo::STEPPED) b.observations[{agent, s->episode, s->step}] = *s;
-      } else if (auto r = m.instantiate<uav_dqn::StepReward>()) {
-        b.rewards[{agent, r->episode, r->step}] = *r;
-      } else if (auto a = m.instantiate<uav_dqn::Action>()) {
-        b.actions[{agent, a->episode, a->step}] = *a;
-      } else if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) {
-        b.ends.push_back(*e);
-      }
-    }
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(path + ": the bag is damaged: " + e.what());
-  }
+  forEachMessage(path, {"uav_dqn/StepInfo", "uav_dqn/StepReward", "uav_dqn/Action", "uav_dqn/EpisodeStats"},
+                 "record step_info, reward, action and episode_stats, as evaluate.launch does",
+                 [&](const rosbag::MessageInstance& m) {
+                   const std::string agent = agentOf(m.getTopic());
+                   if (auto s = m.instantiate<uav_dqn::StepInfo>()) {
+                     if (s->status == uav_dqn::StepInfo::STEPPED) b.observations[{agent, s->episode, s->step}] = *s;
+                   } else if (auto r = m.instantiate<uav_dqn::StepReward>()) {
+                     b.rewards[{agent, r->episode, r->step}] = *r;
+                   } else if (auto a = m.instantiate<uav_dqn::Action>()) {
+                     b.actions[{agent, a->episode, a->step}] = *a;
+                   } else if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) {
+                     b.ends.push_back(*e);
+                   }
+                 });
   if (b.ends.empty()) throw std::runtime_error(path + ": the bag holds no finished flight (EpisodeStats)");
   return b;
 }

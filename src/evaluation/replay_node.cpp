@@ -20,6 +20,7 @@
 
 #include "common/atomic_file.h"
 #include "common/params.h"
+#include "evaluation/bag_read.h"
 #include "evaluation/policy_replay.h"
 #include "learner/config.h"
 #include "uav_dqn/Experience.h"
@@ -94,13 +95,11 @@ class ReplayNode {
       if (!fs::exists(path)) throw uav_dqn::ParamError(path + ": no such bag");
       bags.push_back(std::make_unique<rosbag::Bag>());
       try {
-        bags.back()->open(path, rosbag::bagmode::Read);
-      } catch (const rosbag::BagException& e) {
-        throw uav_dqn::ParamError(path + ": cannot read the bag (truncated, still recording, or not a bag): " +
-                                  e.what());
+        uav_dqn::evaluation::openBag(*bags.back(), path);
+      } catch (const std::runtime_error& e) {
+        throw uav_dqn::ParamError(e.what());
       }
-      for (const rosbag::ConnectionInfo* c : rosbag::View(*bags.back()).getConnections())
-        if (c->datatype == "uav_dqn/Experience") experience_topics_.insert(c->topic);
+      experience_topics_.merge(uav_dqn::evaluation::topicsOf(*bags.back(), "uav_dqn/Experience"));
     }
     if (experience_topics_.empty())
       throw uav_dqn::ParamError(bag_path_ + ": the bag has no uav_dqn/Experience topic (*/experience); record the "
