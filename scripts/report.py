@@ -369,7 +369,9 @@ def main(out):
             lines.append("")
         plots = sorted(glob.glob(os.path.join(out, "plots", world, "*.png")))
         if plots:
-            lines += ["### Plots (first seed)", ""]
+            seed_file = os.path.join(out, "plots", world, "seed.txt")  # reproduce.sh: the seed it plotted
+            seed = open(seed_file).read().strip() if os.path.exists(seed_file) else None
+            lines += [f"### Plots (seed {seed})" if seed else "### Plots (first seed)", ""]
             lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, out)})" for p in plots]
             lines.append("")
     if s.get("unseen_looks", "no") == "yes":

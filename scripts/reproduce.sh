@@ -217,6 +217,7 @@ for world in $WORLDS; do
     rosrun uav_dqn bag_eval "${plotted[@]}" --labels "$(IFS=,; echo "$*")" --out "$OUT/plots/$world" \
       > "$OUT/plots/$world/table.txt"
     rm -f "$OUT/plots/$world/"*.csv
+    echo "$first_seed" > "$OUT/plots/$world/seed.txt"  # the report names it
   fi
 done
 

@@ -395,6 +395,9 @@ TEST(Report, TablesIntervalsAndVerdicts) {
     }
   fs::create_directories(d / "reference/w/reactive");
   std::ofstream(d / "reference/w/reactive/flights.csv") << header << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
+  fs::create_directories(d / "plots/w");
+  std::ofstream(d / "plots/w/tuned_distance.png") << "png";
+  std::ofstream(d / "plots/w/seed.txt") << "1\n";  // reproduce.sh plotted seed 1 (seed 0 imported, no bags)
   const std::string cmd = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py " + d.string();
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream f(d / "report.md");
@@ -417,6 +420,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "against the reactive policy: **undecided (one seed: no interval across seeds)**."),
             std::string::npos) << report;
   EXPECT_NE(report.find("- improved - traditional flight distance: +4.00 ± 0.00 m"), std::string::npos) << report;
+  EXPECT_NE(report.find("### Plots (seed 1)\n\n![tuned_distance.png](plots/w/tuned_distance.png)"), std::string::npos)
+      << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);
 }
