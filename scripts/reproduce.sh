@@ -72,7 +72,9 @@ if [ -n "$FROM" ]; then
   [ ! -f "$OUT/settings.txt" ] || { echo "reproduce.sh: --from starts a new reproduction, but $OUT holds one" >&2; exit 2; }
 fi
 mkdir -p "$OUT"
-OUT="$(cd "$OUT" && pwd)"
+OUT="$(cd "$OUT" && pwd)"  # absolute, as FROM and RESULTS: copy_results reads them from inside another folder
+[ -z "$FROM" ] || FROM="$(cd "$FROM" && pwd)"
+[ -z "$RESULTS" ] || { mkdir -p "$RESULTS"; RESULTS="$(cd "$RESULTS" && pwd)"; }
 
 [ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
 # shellcheck disable=SC1091
@@ -114,11 +116,11 @@ camera=$CAMERA
 appearance=$APPEARANCE"
 # What is worth committing (report, settings, commands, timings, metrics, plots, flights; no bags,
 # no checkpoints, nothing under a results folder's policy/ or archive/), from SRC into DST.
-copy_results() {  # SRC DST
+copy_results() {  # SRC DST (absolute paths); a copy that fails ends the script
   mkdir -p "$2"
   (cd "$1" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name report.md -o -name settings.txt \
       -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv \
-      -o -name flights.md -o -name steps.csv -o -name trajectories.png \) -type f -exec cp --parents {} "$(cd "$2" && pwd)" \;)
+      -o -name flights.md -o -name steps.csv -o -name trajectories.png \) -type f -exec cp --parents -t "$2" {} +)
 }
 if [ -n "$FROM" ]; then
   if [ "$(cat "$FROM/settings.txt")" != "$BUDGET" ]; then

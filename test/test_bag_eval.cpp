@@ -460,13 +460,16 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   fs::create_directories(from / "policy");
   std::ofstream(from / "policy/policy.pt") << "not copied";
   const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/reproduce.sh";
-  const std::string common = " --iterations 1000 --flights 2 --worlds long_corridor --algorithms tuned "
-                             "--unseen-world none --from " + from.string();
+  const std::string settings_args = " --iterations 1000 --flights 2 --worlds long_corridor --algorithms tuned "
+                                    "--unseen-world none";
+  const std::string common = settings_args + " --from " + from.string();
   const std::string out = (d / "out").string(), log = (d / "log.txt").string();
-  ASSERT_EQ(std::system((script + common + " --seeds '0 1' --out " + out + " --results " + (d / "res").string() + " > " +
-                         log + " 2>&1").c_str()),
+  // Folders relative to where it is called, as the README's command gives them.
+  ASSERT_EQ(std::system(("cd " + d.string() + " && " + script + settings_args +
+                         " --from results --seeds '0 1' --out out --results res > " + log + " 2>&1").c_str()),
             0)
       << text(log);
+  EXPECT_EQ(text(log).find("cp:"), std::string::npos) << text(log);
   EXPECT_NE(text(log).find("== tuned on long_corridor, seed 1: kept from"), std::string::npos) << text(log);
   // Called through catkin_ws/src/uav_dqn, the script finds the repository's workspace (no setup run).
   EXPECT_EQ(text(log).find("[setup]"), std::string::npos) << text(log);
