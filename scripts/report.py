@@ -400,15 +400,22 @@ def main(out):
         behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen")))
     timing = os.path.join(out, "timings.csv")
     if os.path.exists(timing):
+        # A training resumed after a stop has several rows: one seed's training is their sum.
+        pieces = {}
+        for i, r in enumerate(read_rows(timing)):
+            unit = r["seed"] if r["phase"] == "train" else i  # a flight set is one row
+            key = (r["phase"], r["world"], r["policy"], r.get("machine") or "not recorded", unit)
+            pieces[key] = pieces.get(key, 0) + int(r["milliseconds"])
         totals = {}
-        for r in read_rows(timing):
-            key = (r["phase"], r["world"], r["policy"])
-            n, ms = totals.get(key, (0, 0))
-            totals[key] = (n + 1, ms + int(r["milliseconds"]))
-        lines += ["## Wall time (this machine)", "", "| phase | world | policy | runs | total (s) | per run (s) |",
-                  "|---|---|---|---|---|---|"]
-        for (phase, world, policy), (n, ms) in sorted(totals.items()):
-            lines.append(f"| {phase} | {world} | {policy} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
+        for (phase, world, policy, machine, _), ms in pieces.items():
+            n, total = totals.get((phase, world, policy, machine), (0, 0))
+            totals[(phase, world, policy, machine)] = (n + 1, total + ms)
+        lines += ["## Wall time", "", "Training per seed (the sum of its pieces where it was stopped and resumed), "
+                  "flights per set of flights; on the machine each ran on.", "",
+                  "| phase | world | policy | machine | seeds or flight sets | total (s) | each (s) |",
+                  "|---|---|---|---|---|---|---|"]
+        for (phase, world, policy, machine), (n, ms) in sorted(totals.items()):
+            lines.append(f"| {phase} | {world} | {policy} | {machine} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
         lines.append(f"\nAll phases: {sum(ms for _, ms in totals.values()) / 1000 / 60:.1f} min.")
     tmp = os.path.join(out, "report.md.tmp")
     with open(tmp, "w") as f:

@@ -102,9 +102,15 @@ timed() {  # PHASE WORLD POLICY SEED COMMAND...
   local phase="$1" world="$2" policy="$3" seed="$4"; shift 4
   local t0; t0=$(date +%s%N)
   "$@"
-  echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 ))" >> "$OUT/timings.csv"
+  echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"
 }
-[ -f "$OUT/timings.csv" ] || echo "phase,world,policy,seed,milliseconds" > "$OUT/timings.csv"
+# The machine each phase ran on (seeds of one report may come from several): CPU, cores, precision.
+MACHINE="$(lscpu | sed -n 's/^Model name: *//p' | head -1 | tr -d ',') / $(nproc) cores / $(
+  grep -qE 'amx_bf16|avx512_bf16' /proc/cpuinfo && echo "bfloat16 units" || echo "no bfloat16 units")"
+[ -f "$OUT/timings.csv" ] || echo "phase,world,policy,seed,milliseconds,machine" > "$OUT/timings.csv"
+if [ "$(head -1 "$OUT/timings.csv")" = "phase,world,policy,seed,milliseconds" ]; then  # before the machine column
+  sed -i '1s/$/,machine/; 2,$s/$/,not recorded/' "$OUT/timings.csv"
+fi
 # One budget per results folder: seeds, worlds and algorithms may be added later, not mixed budgets.
 BUDGET="iterations=$ITERATIONS
 flights=$FLIGHTS

@@ -398,6 +398,10 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   fs::create_directories(d / "plots/w");
   std::ofstream(d / "plots/w/tuned_distance.png") << "png";
   std::ofstream(d / "plots/w/seed.txt") << "1\n";  // reproduce.sh plotted seed 1 (seed 0 imported, no bags)
+  // A training stopped and resumed (two rows of seed 0), two flight sets, on two machines.
+  std::ofstream(d / "timings.csv") << "phase,world,policy,seed,milliseconds,machine\ntrain,w,tuned,0,1000,CPU A\n"
+                                      "train,w,tuned,0,2000,CPU A\ntrain,w,tuned,1,5000,CPU B\nfly,w,tuned,-,500,CPU A\n"
+                                      "fly,w,tuned,-,700,CPU A\n";
   const std::string cmd = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py " + d.string();
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream f(d / "report.md");
@@ -420,6 +424,9 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "against the reactive policy: **undecided (one seed: no interval across seeds)**."),
             std::string::npos) << report;
   EXPECT_NE(report.find("- improved - traditional flight distance: +4.00 ± 0.00 m"), std::string::npos) << report;
+  EXPECT_NE(report.find("| train | w | tuned | CPU A | 1 | 3 | 3.0 |\n| train | w | tuned | CPU B | 1 | 5 | 5.0 |"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("| fly | w | tuned | CPU A | 2 | 1 | 0.6 |"), std::string::npos) << report;
   EXPECT_NE(report.find("### Plots (seed 1)\n\n![tuned_distance.png](plots/w/tuned_distance.png)"), std::string::npos)
       << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
