@@ -184,11 +184,15 @@ def verdict_lines(lines, found, goal):
 CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config")
 
 
-def preset_gamma(name):
-    """The discount of preset `name` (config/algorithms/NAME.yaml): what its Q-values estimate; None
-    where there is no such preset (the reference policies)."""
-    path = os.path.join(CONFIG, "algorithms", name + ".yaml")
-    if not os.path.exists(path):
+def preset_gamma(label):
+    """The discount of the algorithm a policy's label names ("tuned", "plus_lstm", "tuned (trained on
+    long_corridor)"; found as reproduce.sh finds it): what its Q-values estimate; None where there is
+    no such algorithm (the reference policies)."""
+    algo = label.split(" (")[0]
+    paths = [os.path.join(CONFIG, "algorithms", algo + ".yaml"),
+             os.path.join(CONFIG, "algorithms", "ablations", algo + ".yaml"), algo]
+    path = next((p for p in paths if p.endswith(".yaml") and os.path.isfile(p)), None)
+    if path is None:
         return None
     with open(path) as f:
         m = re.search(r"^\s*gamma:\s*([0-9.eE+-]+)", f.read(), re.M)

@@ -348,14 +348,16 @@ TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
 TEST(Report, BehaviourFromTheFlightsSteps) {
   const fs::path d = dir() / "repro";
   const fs::path seed0 = d / "runs/w/tuned/seed0/flights", reactive = d / "reference/w/reactive";
-  fs::create_directories(seed0);
-  fs::create_directories(reactive);
-  std::ofstream(d / "settings.txt") << "iterations=1000\nflights=2\ndistance_cap_m=50\nagents=1\nunseen_world=none\n";
+  // The same flights again as those in the unseen world: labelled "tuned (trained on w)" there.
+  const fs::path unseen = d / "runs/w/tuned/seed0/unseen_flights", unseen_reactive = d / "reference/unseen/reactive";
+  fs::create_directories(d);
+  std::ofstream(d / "settings.txt") << "iterations=1000\nflights=2\ndistance_cap_m=50\nagents=1\nunseen_world=random:7\n";
   const std::string flights_csv =
       "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n"
       "0,uav0,1,2,0.8,0.01,0,crash\n1,uav0,2,1,0.4,0.01,0.5,distance cap\n";
   writeFlights((d / "flights_0.bag").string());
-  for (const fs::path& p : {seed0, reactive}) {
+  for (const fs::path& p : {seed0, reactive, unseen, unseen_reactive}) {
+    fs::create_directories(p);
     std::ofstream(p / "flights.csv") << flights_csv;
     ASSERT_EQ(run((d / "flights_0.bag").string() + " --out " + p.string(), kFlightSteps).first, 0);
   }
@@ -368,6 +370,7 @@ TEST(Report, BehaviourFromTheFlightsSteps) {
   // Q at the first decisions 2 and 3: 2.5 +- 12.706 * 0.5. The discount is the tuned preset's (0.99).
   EXPECT_NE(report.find("| tuned | 0.99 | 2.50 ± 6.35 (n=2) | -0.49 (n=1) | 2.25 ± 3.11 (n=2) | n/a | 1.50 ± 6.35 (n=2) |"),
             std::string::npos) << report;
+  EXPECT_NE(report.find("| tuned (trained on w) | 0.99 | 2.50 ± 6.35 (n=2) | -0.49 (n=1) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| reactive | 2 | 1 | 0 | 1 | 0 | 0.80 (n=1) | 0.500 (n=1) |"), std::string::npos) << report;
   EXPECT_NE(report.find("](runs/w/tuned/seed0/flights/trajectories.png)"), std::string::npos) << report;
   fs::remove_all(d.parent_path());
