@@ -173,7 +173,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_training test/test_training.cpp)
   target_link_libraries(test_training ${catkin_LIBRARIES} gtest_main)
-  add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder
+  add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder bag_eval flight_report flight_steps
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   catkin_add_gtest(test_evaluation test/test_evaluation.cpp)

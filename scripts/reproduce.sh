@@ -183,7 +183,8 @@ for world in $WORLDS; do
           echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
           rm -rf "$run"; mkdir -p "$run"
         fi
-        log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$').log"
+        # train_N.log for the Nth piece of a training (grep -c exits 1 when it counts none: || true)
+        log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$' || true).log"
         timed train "$world" "$algo" "$seed" launch "$log" \
           train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
           max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \

@@ -1,6 +1,6 @@
 // Whole training runs, each in its own roslaunch on a free port: a short run with two agents ends
 // by itself with a final checkpoint and a closed bag that holds every recorded topic; a resumed run
-// continues its counters.
+// continues its counters; reproduce.sh trains, flies and reports a seed on a fresh folder.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -118,4 +118,44 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   EXPECT_GT(b.last_updates, a.last_updates);
   EXPECT_EQ(b.last_env_steps, 800u);
   fs::remove_all(run);
+}
+
+// reproduce.sh end to end on a fresh folder, as a user starts it: one seed of a preset trained
+// (a few hundred iterations), flown beside the reference policies, reported; called again, it keeps
+// every finished piece (nothing trained or flown twice).
+TEST(Reproduce, TrainsFliesAndReportsASeedThenKeepsIt) {
+  const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string cmd = "cd " + d.string() + " && timeout 400 bash " + UAV_DQN_SOURCE_DIR +
+                          "/scripts/reproduce.sh --iterations 300 --seeds 0 --worlds compact_living_room --algorithms "
+                          "tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no --camera small "
+                          "--out out > log.txt 2>&1";
+  auto log = [&] {
+    std::ifstream f(d / "log.txt");
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
+  const fs::path seed0 = d / "out/runs/compact_living_room/tuned/seed0";
+  EXPECT_TRUE(fs::exists(seed0 / "done"));
+  EXPECT_TRUE(fs::exists(seed0 / "train_0.log"));
+  EXPECT_TRUE(std::regex_search(log(), std::regex("== train tuned on compact_living_room, seed 0, 300 iterations")))
+      << log();
+  for (const fs::path& f : {seed0 / "flights/flights.csv", seed0 / "flights/steps.csv",
+                            d / "out/reference/compact_living_room/reactive/flights.csv",
+                            d / "out/metrics/compact_living_room/tuned/seed0_metrics.csv"})
+    EXPECT_TRUE(fs::exists(f)) << f;
+  std::ifstream report(d / "out/report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), {});
+  EXPECT_NE(text.find("| tuned | 1 |"), std::string::npos) << text;
+  std::ifstream timings(d / "out/timings.csv");
+  std::string header, first;
+  std::getline(timings, header), std::getline(timings, first);
+  EXPECT_EQ(header, "phase,world,policy,seed,milliseconds,machine");
+  EXPECT_TRUE(std::regex_search(first, std::regex("^train,compact_living_room,tuned,0,[0-9]+,.+ cores / "))) << first;
+
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
+  EXPECT_EQ(log().find("== train"), std::string::npos) << log();
+  EXPECT_EQ(log().find("== fly"), std::string::npos) << log();
+  fs::remove_all(d);
 }
