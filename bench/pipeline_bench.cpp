@@ -118,7 +118,8 @@ int main(int argc, char** argv) {
   const int port = uav_dqn::freePort();
   const int64_t max_it = cfg.exploration.wait_before_train + training;
   const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " roslaunch -p " +
-                          std::to_string(port) + " uav_dqn train.launch torch_threads:=" + std::to_string(threads) +
+                          std::to_string(port) + " uav_dqn train.launch algorithm:=" + algorithm_file +
+                          " torch_threads:=" + std::to_string(threads) +
                           " max_iterations:=" + std::to_string(max_it) +
                           " run_dir:=" + run.string() + " > " + run.string() + ".log 2>&1";
   std::printf("running the pipeline for %ld iterations (%ld random, %d training): %s\n", static_cast<long>(max_it),
@@ -126,6 +127,12 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "pipeline_bench: the pipeline failed, see %s.log\n", run.string().c_str());
+    return 1;
+  }
+  // The run's own copy of its configuration: the pipeline ran the algorithm measured alone.
+  if (learner::loadLearnerConfig((run / "algorithm.yaml").string()).name != cfg.name) {
+    std::fprintf(stderr, "pipeline_bench: the pipeline ran another algorithm than %s (see %s)\n", cfg.name.c_str(),
+                 (run / "algorithm.yaml").string().c_str());
     return 1;
   }
   double random_sum = 0, train_sum = 0, upd_sum = 0;
