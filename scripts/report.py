@@ -88,6 +88,13 @@ class Flights:
 
     def __init__(self, paths):
         self.per_seed = [flights_of(p) for p in paths]  # [(d, t, ok), ...]
+        # A trained policy's flights are RUN/seedN/<set>/flights.csv: each seed's name.
+        self.names = [os.path.basename(os.path.dirname(os.path.dirname(p))) for p in paths]
+
+    def each_seed(self):
+        """Each seed's mean flight and successes, e.g. 'seed0 41.10 (5/10), seed1 48.12 (6/10)'."""
+        return ", ".join(f"{name} {sum(d) / len(d):.2f} ({sum(o)}/{len(o)})"
+                         for name, (d, _, o) in zip(self.names, self.per_seed) if d)
 
     def seeds(self):
         return len(self.per_seed)
@@ -141,7 +148,7 @@ def difference(a, b):
 def flight_table(lines, world_dir_flights, ref_dir, algos):
     """Rows of the flight table for the trained policies and the references; returns {policy: Flights}."""
     lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
-              "processing time per metre (s) |", "|---|---|---|---|---|---|"]
+              "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]
     found = {}
     for algo, paths in world_dir_flights.items():
         if paths:
@@ -154,7 +161,8 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
         ok, n = f.success()
         label = f"{name} (reference)" if name in ("random", "reactive") else name
         lines.append(f"| {label} | {f.seeds() if name not in ('random', 'reactive') else '-'} | {fmt(f.distance(), 2)} | "
-                     f"{ok}/{n} ({100.0 * ok / n:.0f} %) | {fmt(f.pooled(), 2)} | {fmt(f.time(), 4)} |")
+                     f"{ok}/{n} ({100.0 * ok / n:.0f} %) | {fmt(f.pooled(), 2)} | {fmt(f.time(), 4)} | "
+                     f"{f.each_seed() if name not in ('random', 'reactive') else '-'} |")
     lines.append("")
     return found
 

@@ -414,7 +414,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 6.00 ± 0.00 (n=2) | 0/2 (0 %) |"), std::string::npos) << report;
-  EXPECT_NE(report.find("| improved | 3 | 8.00 ± 0.00 (n=3) | 3/6 (50 %) | 8.00 ± 0.00 (n=6) |"), std::string::npos)
+  EXPECT_NE(report.find("| improved | 3 | 8.00 ± 0.00 (n=3) | 3/6 (50 %) | 8.00 ± 0.00 (n=6) | 0.0100 ± 0.0000 (n=6) | "
+                        "seed0 8.00 (1/2), seed1 8.00 (1/2), seed2 8.00 (1/2) |"), std::string::npos)
       << report;
   EXPECT_NE(report.find("- traditional: 4.00 m against the reactive policy's 6.00 m (-33 %), success 0/6 against 0/2; "
                         "against the reactive policy: **does not beat (it flies less far, intervals apart)**."),
