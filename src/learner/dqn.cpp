@@ -92,6 +92,11 @@ ReplayConfig replayLayout(const LearnerConfig& c) {
 void tuneProcess(int threads) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // One arena: the thresholds above govern the main arena only. A thread's own arena (the learner
+  // node updates in a thread of its own, torch computes in OpenMP threads) is made of heaps of at
+  // most 64 MB that glibc unmaps once they are free and maps again on the next update (measured in
+  // a training: 18k page faults per second in the learner). Effective for threads started after it.
+  mallopt(M_ARENA_MAX, 1);
   at::set_num_threads(threads);
 }
 
