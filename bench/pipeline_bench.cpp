@@ -3,7 +3,8 @@
 // transport, and the learner's share (the pipeline's updates/s over the learner's own, measured in
 // the same run at the same threads and precision). The transport share compares the random phase
 // (before wait_before_train, no updates) of the pipeline with the same work in one process without
-// ROS: render, reward, the actor's core (ActorCore, as in the node), replay.
+// ROS: render (the same camera and randomised looks), reward, the actor's core (ActorCore, as in the
+// node), replay.
 // Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads] [algorithm]
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <stdexcept>
 
 #include <rosbag/bag.h>
+#include <yaml-cpp/yaml.h>
 #include <rosbag/view.h>
 
 #include "common/free_port.h"
@@ -35,9 +37,28 @@ double now() { return std::chrono::duration<double>(std::chrono::steady_clock::n
 
 // The actor's and the learner's per-step work of the random phase, in one process: the same
 // ActorCore as the actor node, the same replay as the learner.
+// The sim as train.launch runs it by default: the paper's camera (config/camera/pedra.yaml) and a
+// look drawn per episode (config/appearance/randomized.yaml).
+sim::SimConfig trainingSim() {
+  const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/";
+  sim::SimConfig c;
+  const YAML::Node cam = YAML::LoadFile(dir + "camera/pedra.yaml")["sim"]["camera"];
+  c.camera.width = cam["width_px"].as<int>(), c.camera.height = cam["height_px"].as<int>();
+  c.camera.hfov_rad = cam["hfov_deg"].as<double>() * M_PI / 180.0;
+  const YAML::Node r = YAML::LoadFile(dir + "appearance/randomized.yaml")["randomization"];
+  auto range = [&](const char* key) { return std::make_pair(r[key][0].as<double>(), r[key][1].as<double>()); };
+  c.randomization.enabled = r["enabled"].as<bool>();
+  c.randomization.material_gain = range("material_gain"), c.randomization.light_azimuth_deg = range("light_azimuth_deg");
+  c.randomization.light_elevation_deg = range("light_elevation_deg");
+  c.randomization.light_intensity = range("light_intensity"), c.randomization.ambient = range("ambient");
+  c.randomization.exposure = range("exposure"), c.randomization.gamma = range("gamma");
+  c.randomization.noise_std = range("noise_std"), c.randomization.blur_sigma_px = range("blur_sigma_px");
+  return c;
+}
+
 double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
   sim::Simulator sim(sim::loadWorld("long_corridor", std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds"),
-                     sim::SimConfig{});
+                     trainingSim());
   reward::DepthReward reward(reward::RewardConfig{});
   actor::ActorConfig ac;
   ac.seed = 1;
