@@ -111,7 +111,7 @@ target_link_libraries(render_bench uav_dqn_sim)
 add_executable(learner_bench bench/learner_bench.cpp)
 target_link_libraries(learner_bench uav_dqn_learner)
 add_executable(pipeline_bench bench/pipeline_bench.cpp)
-target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core uav_dqn_evaluation yaml-cpp ${catkin_LIBRARIES})
+target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core uav_dqn_evaluation ${catkin_LIBRARIES})
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------

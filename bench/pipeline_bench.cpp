@@ -15,7 +15,6 @@
 #include <stdexcept>
 
 #include <rosbag/bag.h>
-#include <yaml-cpp/yaml.h>
 #include <rosbag/view.h>
 
 #include "common/free_port.h"
@@ -35,27 +34,17 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// The actor's and the learner's per-step work of the random phase, in one process: the same
-// ActorCore as the actor node, the same replay as the learner.
-// The sim as train.launch runs it by default: the paper's camera (config/camera/pedra.yaml) and a
-// look drawn per episode (config/appearance/randomized.yaml).
+// The sim as train.launch runs it by default: the paper's camera (config/camera/pedra.yaml: 320 x
+// 180) and a look drawn per episode (config/appearance/randomized.yaml).
 sim::SimConfig trainingSim() {
-  const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/";
   sim::SimConfig c;
-  const YAML::Node cam = YAML::LoadFile(dir + "camera/pedra.yaml")["sim"]["camera"];
-  c.camera.width = cam["width_px"].as<int>(), c.camera.height = cam["height_px"].as<int>();
-  c.camera.hfov_rad = cam["hfov_deg"].as<double>() * M_PI / 180.0;
-  const YAML::Node r = YAML::LoadFile(dir + "appearance/randomized.yaml")["randomization"];
-  auto range = [&](const char* key) { return std::make_pair(r[key][0].as<double>(), r[key][1].as<double>()); };
-  c.randomization.enabled = r["enabled"].as<bool>();
-  c.randomization.material_gain = range("material_gain"), c.randomization.light_azimuth_deg = range("light_azimuth_deg");
-  c.randomization.light_elevation_deg = range("light_elevation_deg");
-  c.randomization.light_intensity = range("light_intensity"), c.randomization.ambient = range("ambient");
-  c.randomization.exposure = range("exposure"), c.randomization.gamma = range("gamma");
-  c.randomization.noise_std = range("noise_std"), c.randomization.blur_sigma_px = range("blur_sigma_px");
+  c.camera.width = 320, c.camera.height = 180;
+  c.randomization = sim::loadAppearanceRanges(std::string(UAV_DQN_SOURCE_DIR) + "/config/appearance/randomized.yaml");
   return c;
 }
 
+// The actor's and the learner's per-step work of the random phase, in one process: the same
+// ActorCore as the actor node, the same replay as the learner.
 double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
   sim::Simulator sim(sim::loadWorld("long_corridor", std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds"),
                      trainingSim());

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 namespace uav_dqn::sim {
 namespace {
 
@@ -91,6 +93,26 @@ Appearance drawAppearance(const Appearance& fixed, const AppearanceRanges& range
     for (float& c : g) c = static_cast<float>(pick(ranges.material_gain));
   for (float& c : a.tint) c = static_cast<float>(pick(ranges.material_gain));
   return a;
+}
+
+AppearanceRanges loadAppearanceRanges(const std::string& yaml_path) {
+  const YAML::Node r = YAML::LoadFile(yaml_path)["randomization"];
+  AppearanceRanges ranges;
+  ranges.enabled = r["enabled"].as<bool>();
+  auto read = [&](const char* key, std::pair<double, double>& out) {
+    if (r[key]) out = {r[key][0].as<double>(), r[key][1].as<double>()};
+  };
+  read("material_gain", ranges.material_gain);
+  read("light_azimuth_deg", ranges.light_azimuth_deg);
+  read("light_elevation_deg", ranges.light_elevation_deg);
+  read("light_intensity", ranges.light_intensity);
+  read("ambient", ranges.ambient);
+  read("exposure", ranges.exposure);
+  read("gamma", ranges.gamma);
+  read("noise_std", ranges.noise_std);
+  read("blur_sigma_px", ranges.blur_sigma_px);
+  ranges.validate();
+  return ranges;
 }
 
 void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {

@@ -50,6 +50,10 @@ struct AppearanceRanges {
   void validate() const;  // throws std::invalid_argument naming the bad range
 };
 
+// The `randomization:` block of an appearance file (config/appearance/randomized.yaml), validated;
+// keys it omits keep their defaults. Throws (YAML::Exception, std::invalid_argument) naming what is wrong.
+AppearanceRanges loadAppearanceRanges(const std::string& yaml_path);
+
 // The look of draw `draw` (an episode or a validation flight) under seed `seed`: a function of
 // (seed, draw) alone. Disabled ranges give `fixed` unchanged.
 Appearance drawAppearance(const Appearance& fixed, const AppearanceRanges& ranges, uint64_t seed, uint64_t draw,

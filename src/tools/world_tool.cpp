@@ -17,7 +17,6 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "sim/simulator.h"
 
@@ -38,26 +37,6 @@ StartPose parsePose(const Simulator& sim, const std::string& text) {
   if (v.size() != 4 || !std::isfinite(v[0] + v[1] + v[2] + v[3]))
     throw std::invalid_argument("pose '" + text + "' is not start:I or x,y,z,yaw_deg");
   return StartPose{Eigen::Vector3d(v[0], v[1], v[2]), v[3] * M_PI / 180.0, 0.0};
-}
-
-AppearanceRanges trainingLooks(const std::string& path) {
-  const YAML::Node r = YAML::LoadFile(path)["randomization"];
-  AppearanceRanges ranges;
-  ranges.enabled = r["enabled"].as<bool>();
-  auto read = [&](const char* key, std::pair<double, double>& out) {
-    if (r[key]) out = {r[key][0].as<double>(), r[key][1].as<double>()};
-  };
-  read("material_gain", ranges.material_gain);
-  read("light_azimuth_deg", ranges.light_azimuth_deg);
-  read("light_elevation_deg", ranges.light_elevation_deg);
-  read("light_intensity", ranges.light_intensity);
-  read("ambient", ranges.ambient);
-  read("exposure", ranges.exposure);
-  read("gamma", ranges.gamma);
-  read("noise_std", ranges.noise_std);
-  read("blur_sigma_px", ranges.blur_sigma_px);
-  ranges.validate();
-  return ranges;
 }
 
 // One row: the RGB image beside its depth.
@@ -81,7 +60,7 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
              bool small, int looks) {
   SimConfig cfg;
   if (!small) cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml
-  cfg.randomization = trainingLooks(std::string(UAV_DQN_SOURCE_DIR) + "/config/appearance/randomized.yaml");
+  cfg.randomization = loadAppearanceRanges(std::string(UAV_DQN_SOURCE_DIR) + "/config/appearance/randomized.yaml");
   cfg.randomization.enabled = false;
   Simulator sim(loadWorld(world, dir), cfg);
   const StartPose pose = parsePose(sim, pose_text);
