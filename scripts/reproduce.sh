@@ -9,7 +9,7 @@
 #                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
 #                             [--distance-cap M] [--unseen-world random:SEED|none] [--unseen-looks yes|no]
 #                             [--camera pedra|small] [--appearance randomized|fixed] [--agents N] [--out DIR]
-#                             [--results DIR] [--from DIR]
+#                             [--results DIR] [--from DIR] [--jobs N]
 # Defaults: the paper's camera (320x180 rendered, 103x103 for the network) and a randomised look per
 # training episode.
 # Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
@@ -21,6 +21,8 @@
 # --from DIR starts a new --out from such a folder (a committed results/, on a new machine): its seeds
 # are kept as they are (flights and metrics; they are not trained again) and the report aggregates
 # them with the seeds this call trains, under the same settings.
+# --jobs N runs up to N trainings at once (each takes about 3 cores: 2 learner threads, the sim, the
+# actor); the validation flights always run one at a time, after every training.
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
@@ -39,6 +41,7 @@ AGENTS=1
 OUT=""
 FROM=""
 ABLATIONS=0
+JOBS=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --iterations) ITERATIONS="$2"; shift 2 ;;
@@ -49,6 +52,7 @@ while [ $# -gt 0 ]; do
     --flights) FLIGHTS="$2"; shift 2 ;;
     --distance-cap) DISTANCE_CAP="$2"; shift 2 ;;
     --agents) AGENTS="$2"; shift 2 ;;
+    --jobs) JOBS="$2"; shift 2 ;;
     --unseen-world) UNSEEN="$2"; shift 2 ;;
     --unseen-looks) UNSEEN_LOOKS="$2"; shift 2 ;;
     --camera) CAMERA="$2"; shift 2 ;;
@@ -56,11 +60,11 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
     --from) FROM="$2"; shift 2 ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-for n in "$ITERATIONS" "$FLIGHTS" "$AGENTS"; do
+for n in "$ITERATIONS" "$FLIGHTS" "$AGENTS" "$JOBS"; do
   [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: '$n' is not a positive integer" >&2; exit 2; }
 done
 [[ "$DISTANCE_CAP" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "reproduce.sh: --distance-cap '$DISTANCE_CAP' is not a number" >&2; exit 2; }
@@ -165,35 +169,66 @@ fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they
 imported() { [ -f "$1/flights/flights.csv" ] && [ ! -f "$1/done" ] && [ ! -f "$1/checkpoint.pt" ]; }
 
 EVAL_SEED=1000  # the validation's start draws: the same for every policy of a world
+
+train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; non-zero when it failed or stopped
+  local world="$1" algo="$2" seed="$3" run="$OUT/runs/$1/$2/seed$3" resume=false log
+  if [ -f "$run/checkpoint.pt" ]; then
+    resume=true
+    echo "== resume $algo on $world, seed $seed, from its last checkpoint"
+    reindex_bags "$run"
+  else
+    echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
+    rm -rf "$run" && mkdir -p "$run" || return 1
+  fi
+  # train_N.log for the Nth piece of a training (grep -c exits 1 when it counts none: || true)
+  log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$' || true).log"
+  timed train "$world" "$algo" "$seed" launch "$log" \
+    train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
+    max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
+    || { echo "reproduce.sh: the training of $algo on $world, seed $seed, failed; see $log" >&2; return 1; }
+  training_done "$log" || {
+    echo "reproduce.sh: the training of $algo on $world, seed $seed, stopped before $ITERATIONS iterations" \
+         "(see $log); the same command resumes it" >&2; return 1; }
+  touch "$run/done"
+}
+
+# First every training that is not done, up to --jobs at once (each on a master of its own: the
+# port base moves on per job), then the validation flights one at a time, so that nothing else runs
+# beside a flight whose processing time per metre is measured.
 for world in $WORLDS; do
   for algo in $ALGORITHMS; do
     for seed in $SEEDS; do
       run="$OUT/runs/$world/$algo/seed$seed"
       if imported "$run"; then
         echo "== $algo on $world, seed $seed: kept from $FROM"
-        continue
-      fi
-      if [ ! -f "$run/done" ]; then
-        resume=false
-        if [ -f "$run/checkpoint.pt" ]; then
-          resume=true
-          echo "== resume $algo on $world, seed $seed, from its last checkpoint"
-          reindex_bags "$run"
+      elif [ ! -f "$run/done" ]; then
+        if [ "$JOBS" = 1 ]; then
+          train_seed "$world" "$algo" "$seed" || exit 1
         else
-          echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
-          rm -rf "$run"; mkdir -p "$run"
+          while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+          train_seed "$world" "$algo" "$seed" &
+          PORT=$(( PORT + 10 ))
         fi
-        # train_N.log for the Nth piece of a training (grep -c exits 1 when it counts none: || true)
-        log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$' || true).log"
-        timed train "$world" "$algo" "$seed" launch "$log" \
-          train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
-          max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
-          || { echo "training failed; see $log" >&2; exit 1; }
-        training_done "$log" || {
-          echo "reproduce.sh: the training of $algo on $world, seed $seed, stopped before $ITERATIONS iterations" \
-               "(see $log); the same command resumes it" >&2; exit 1; }
-        touch "$run/done"
       fi
+    done
+  done
+done
+wait
+for world in $WORLDS; do
+  for algo in $ALGORITHMS; do
+    for seed in $SEEDS; do
+      run="$OUT/runs/$world/$algo/seed$seed"
+      imported "$run" || [ -f "$run/done" ] || {
+        echo "reproduce.sh: $algo on $world, seed $seed, is not trained (its message is above); no flights" >&2; exit 1; }
+    done
+  done
+done
+
+for world in $WORLDS; do
+  for algo in $ALGORITHMS; do
+    for seed in $SEEDS; do
+      run="$OUT/runs/$world/$algo/seed$seed"
+      imported "$run" && continue
       fly "$run/flights" "$run/flights.log" "$world" "$algo" checkpoint:="$run/checkpoint.pt"
       [ "$UNSEEN_LOOKS" = no ] || fly "$run/unseen_looks_flights" "$run/unseen_looks_flights.log" "$world" "$algo" \
         checkpoint:="$run/checkpoint.pt" appearance:=unseen

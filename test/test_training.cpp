@@ -123,36 +123,43 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 // reproduce.sh end to end on a fresh folder, as a user starts it: one seed of a preset trained
 // (a few hundred iterations), flown beside the reference policies, reported; called again, it keeps
 // every finished piece (nothing trained or flown twice).
-TEST(Reproduce, TrainsFliesAndReportsASeedThenKeepsIt) {
+TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
-  const std::string cmd = "cd " + d.string() + " && timeout 400 bash " + UAV_DQN_SOURCE_DIR +
-                          "/scripts/reproduce.sh --iterations 300 --seeds 0 --worlds compact_living_room --algorithms "
-                          "tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no --camera small "
-                          "--out out > log.txt 2>&1";
+  const std::string cmd = "cd " + d.string() + " && timeout 500 bash " + UAV_DQN_SOURCE_DIR +
+                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --worlds compact_living_room "
+                          "--algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
+                          "--camera small --out out > log.txt 2>&1";
   auto log = [&] {
     std::ifstream f(d / "log.txt");
     return std::string((std::istreambuf_iterator<char>(f)), {});
   };
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
-  const fs::path seed0 = d / "out/runs/compact_living_room/tuned/seed0";
-  EXPECT_TRUE(fs::exists(seed0 / "done"));
-  EXPECT_TRUE(fs::exists(seed0 / "train_0.log"));
-  EXPECT_TRUE(std::regex_search(log(), std::regex("== train tuned on compact_living_room, seed 0, 300 iterations")))
-      << log();
-  for (const fs::path& f : {seed0 / "flights/flights.csv", seed0 / "flights/steps.csv",
-                            d / "out/reference/compact_living_room/reactive/flights.csv",
-                            d / "out/metrics/compact_living_room/tuned/seed0_metrics.csv"})
-    EXPECT_TRUE(fs::exists(f)) << f;
+  const fs::path runs = d / "out/runs/compact_living_room/tuned";
+  for (const char* seed : {"seed0", "seed1"}) {
+    EXPECT_TRUE(fs::exists(runs / seed / "done")) << seed;
+    EXPECT_TRUE(fs::exists(runs / seed / "train_0.log")) << seed;
+    for (const fs::path& f : {runs / seed / "flights/flights.csv", runs / seed / "flights/steps.csv",
+                              d / "out/metrics/compact_living_room/tuned" / (std::string(seed) + "_metrics.csv")})
+      EXPECT_TRUE(fs::exists(f)) << f;
+  }
+  // Both at once: each learner wrote its algorithm.yaml (at its start) before the other run was done.
+  EXPECT_LT(fs::last_write_time(runs / "seed0/algorithm.yaml"), fs::last_write_time(runs / "seed1/done"));
+  EXPECT_LT(fs::last_write_time(runs / "seed1/algorithm.yaml"), fs::last_write_time(runs / "seed0/done"));
+  for (const char* seed : {"0", "1"})
+    EXPECT_TRUE(std::regex_search(
+        log(), std::regex(std::string("== train tuned on compact_living_room, seed ") + seed + ", 300 iterations")))
+        << log();
+  EXPECT_TRUE(fs::exists(d / "out/reference/compact_living_room/reactive/flights.csv"));
   std::ifstream report(d / "out/report.md");
   const std::string text((std::istreambuf_iterator<char>(report)), {});
-  EXPECT_NE(text.find("| tuned | 1 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| tuned | 2 |"), std::string::npos) << text;
   std::ifstream timings(d / "out/timings.csv");
   std::string header, first;
   std::getline(timings, header), std::getline(timings, first);
   EXPECT_EQ(header, "phase,world,policy,seed,milliseconds,machine");
-  EXPECT_TRUE(std::regex_search(first, std::regex("^train,compact_living_room,tuned,0,[0-9]+,.+ cores / "))) << first;
+  EXPECT_TRUE(std::regex_search(first, std::regex("^train,compact_living_room,tuned,[01],[0-9]+,.+ cores / "))) << first;
 
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
   EXPECT_EQ(log().find("== train"), std::string::npos) << log();
