@@ -195,33 +195,31 @@ train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; n
 # First every training that is not done, up to --jobs at once (each on a master of its own: the
 # port base moves on per job), then the validation flights one at a time, so that nothing else runs
 # beside a flight whose processing time per metre is measured.
-for world in $WORLDS; do
-  for algo in $ALGORITHMS; do
-    for seed in $SEEDS; do
-      run="$OUT/runs/$world/$algo/seed$seed"
-      if imported "$run"; then
-        echo "== $algo on $world, seed $seed: kept from $FROM"
-      elif [ ! -f "$run/done" ]; then
-        if [ "$JOBS" = 1 ]; then
-          train_seed "$world" "$algo" "$seed" || exit 1
-        else
-          while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
-          train_seed "$world" "$algo" "$seed" &
-          PORT=$(( PORT + 10 ))
-        fi
-      fi
-    done
-  done
+TRAININGS=()  # "world algo seed" of every training this call asks for
+for world in $WORLDS; do for algo in $ALGORITHMS; do for seed in $SEEDS; do
+  TRAININGS+=("$world $algo $seed")
+done; done; done
+for t in "${TRAININGS[@]}"; do
+  read -r world algo seed <<< "$t"
+  run="$OUT/runs/$world/$algo/seed$seed"
+  if imported "$run"; then
+    echo "== $algo on $world, seed $seed: kept from $FROM"
+  elif [ ! -f "$run/done" ]; then
+    if [ "$JOBS" = 1 ]; then
+      train_seed "$world" "$algo" "$seed" || exit 1
+    else
+      while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+      train_seed "$world" "$algo" "$seed" &
+      PORT=$(( PORT + 10 ))
+    fi
+  fi
 done
 wait
-for world in $WORLDS; do
-  for algo in $ALGORITHMS; do
-    for seed in $SEEDS; do
-      run="$OUT/runs/$world/$algo/seed$seed"
-      imported "$run" || [ -f "$run/done" ] || {
-        echo "reproduce.sh: $algo on $world, seed $seed, is not trained (its message is above); no flights" >&2; exit 1; }
-    done
-  done
+for t in "${TRAININGS[@]}"; do
+  read -r world algo seed <<< "$t"
+  run="$OUT/runs/$world/$algo/seed$seed"
+  imported "$run" || [ -f "$run/done" ] || {
+    echo "reproduce.sh: $algo on $world, seed $seed, is not trained (its message is above); no flights" >&2; exit 1; }
 done
 
 for world in $WORLDS; do

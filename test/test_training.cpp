@@ -1,6 +1,6 @@
 // Whole training runs, each in its own roslaunch on a free port: a short run with two agents ends
 // by itself with a final checkpoint and a closed bag that holds every recorded topic; a resumed run
-// continues its counters; reproduce.sh trains, flies and reports a seed on a fresh folder.
+// continues its counters; reproduce.sh trains two seeds at once, flies and reports them on a fresh folder.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -120,9 +120,9 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   fs::remove_all(run);
 }
 
-// reproduce.sh end to end on a fresh folder, as a user starts it: one seed of a preset trained
-// (a few hundred iterations), flown beside the reference policies, reported; called again, it keeps
-// every finished piece (nothing trained or flown twice).
+// reproduce.sh end to end on a fresh folder, as a user starts it: two seeds of a preset trained at
+// once (--jobs 2, a few hundred iterations each), flown beside the reference policies, reported;
+// called again, it keeps every finished piece (nothing trained or flown twice).
 TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);
