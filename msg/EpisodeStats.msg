@@ -10,7 +10,8 @@ std_msgs/Header header          # stamp: sim time of the episode's last observat
 string agent                    # the agent's namespace
 uint32 episode                  # episode counter
 uint32 steps                    # actions taken in the episode
-uint64 iteration                # this agent's total actions since the run started, at the episode's end
+uint64 iteration                # the run's iteration at the episode's end: the learner's count of every agent's steps
+                                # (continued by a resume) as of its latest weights, plus this agent's actions since
 float64 cumulative_reward       # sum of the rewards of the episode (R_i of Eq. 14)
 float64 safe_flight_distance_m  # path length flown before the episode ended, metres (D_i of Eq. 15)
 uint8 end_reason                # one of END_*

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -46,6 +47,7 @@ struct BagSummary {
   std::map<std::string, size_t> counts;
   uint64_t first_env_steps = 0, last_updates = 0, last_env_steps = 0;
   uint32_t max_policy_version = 0;
+  uint64_t min_episode_iteration = UINT64_MAX;
   std::set<std::string> agents_with_episodes;
 };
 
@@ -60,7 +62,10 @@ BagSummary readBag(const std::string& path) {
       s.last_updates = t->updates, s.last_env_steps = t->env_steps;
     }
     if (auto e = m.instantiate<uav_dqn::Experience>()) s.max_policy_version = std::max(s.max_policy_version, e->policy_version);
-    if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) s.agents_with_episodes.insert(e->agent);
+    if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) {
+      s.agents_with_episodes.insert(e->agent);
+      s.min_episode_iteration = std::min(s.min_episode_iteration, e->iteration);
+    }
   }
   return s;
 }
@@ -115,6 +120,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   ASSERT_TRUE(fs::exists(run / "train_1.bag"));
   const BagSummary b = readBag((run / "train_1.bag").string());
   EXPECT_GE(b.first_env_steps, a.last_env_steps) << "the resumed run did not continue the counters";
+  ASSERT_NE(b.min_episode_iteration, UINT64_MAX) << "no episode ended in the resumed run";
+  EXPECT_GE(b.min_episode_iteration, a.last_env_steps) << "the resumed run's episodes did not continue the run's count";
   EXPECT_GT(b.last_updates, a.last_updates);
   EXPECT_EQ(b.last_env_steps, 800u);
   fs::remove_all(run);

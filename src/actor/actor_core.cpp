@@ -29,10 +29,13 @@ void ActorCore::loadCheckpoint(const std::string& path) {
   have_weights_ = true;
 }
 
+uint64_t ActorCore::runIterations() const {
+  return have_weights_ ? weights_env_steps_ + (iteration_ - iteration_at_weights_) : iteration_;
+}
+
 double ActorCore::greedyProbability() const {
   if (config_.greedy) return 1.0;
-  const uint64_t t = have_weights_ ? weights_env_steps_ + (iteration_ - iteration_at_weights_) : iteration_;
-  return learner::greedyProbability(algorithm_.exploration, static_cast<int64_t>(t));
+  return learner::greedyProbability(algorithm_.exploration, static_cast<int64_t>(runIterations()));
 }
 
 Decision ActorCore::step(const Observation& o) {

@@ -84,6 +84,9 @@ class ActorCore {
   double greedyProbability() const;
 
   uint64_t iterations() const { return iteration_; }  // actions taken
+  // The run's iteration as the learner counts it (every agent's steps, continued by a resume): the
+  // latest weights' count plus this actor's actions since; without weights, this actor's actions.
+  uint64_t runIterations() const;
   uint32_t episodes() const { return episodes_; }     // episodes ended
   bool hasWeights() const { return have_weights_; }
   uint64_t weightsEnvSteps() const { return weights_env_steps_; }

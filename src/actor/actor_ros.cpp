@@ -236,6 +236,9 @@ void ActorRos::onTimer() {
     learner_gone_ = false;
     ROS_INFO("actor %s: the learner is back", agent_.c_str());
   }
+  if (sync_with_learner_ && !have_weights_)
+    ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
+                           weights_sub_.getTopic().c_str());
   if (pending_image_ && !throttled()) process();
   // Lock-step has no clock of its own: without an observation for 1 s (and not waiting for the
   // learner), something was missed; start a new episode.
@@ -249,6 +252,9 @@ void ActorRos::onTimer() {
 }
 
 bool ActorRos::throttled() const {
+  // Training starts on the learner's first (latched) weights: they carry the run's count, which a
+  // resumed run continues, and with it the exploration schedule.
+  if (sync_with_learner_ && !have_weights_) return true;
   if (!sync_with_learner_ || !have_stats_ || learner_gone_) return false;
   if (max_iterations_ > 0 && static_cast<int64_t>(last_stats_.env_steps) >= max_iterations_) return true;  // done
   const auto& u = algorithm_.update;
@@ -272,6 +278,7 @@ void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {
   }
   policy_version_ = msg->version;
   have_weights_ = true;
+  if (pending_image_ && !throttled()) process();
 }
 
 void ActorRos::onTrainStats(const TrainStats::ConstPtr& msg) {
@@ -335,7 +342,7 @@ void ActorRos::process() {
     s.agent = agent_;
     s.episode = r->episode;
     s.steps = d.steps;
-    s.iteration = core_->iterations();
+    s.iteration = core_->runIterations();
     s.cumulative_reward = d.cumulative_reward;
     s.safe_flight_distance_m = d.distance_m;
     s.end_reason = d.end == actor::EndReason::kCrash       ? EpisodeStats::END_CRASH
