@@ -1,5 +1,5 @@
 name: tuned
-seed: 0
+seed: 2
 torch_threads: 2
 network:
   input_size: 103
