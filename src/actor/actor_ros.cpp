@@ -236,13 +236,14 @@ void ActorRos::onTimer() {
     learner_gone_ = false;
     ROS_INFO("actor %s: the learner is back", agent_.c_str());
   }
-  if (sync_with_learner_ && !have_weights_)
+  const double idle_s = (ros::WallTime::now() - last_progress_).toSec();
+  if (sync_with_learner_ && !have_weights_ && pending_image_ && idle_s > 5.0)
     ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
                            weights_sub_.getTopic().c_str());
   if (pending_image_ && !throttled()) process();
   // Lock-step has no clock of its own: without an observation for 1 s (and not waiting for the
   // learner), something was missed; start a new episode.
-  if (!pending_image_ && (ros::WallTime::now() - last_progress_).toSec() > 1.0) {
+  if (!pending_image_ && idle_s > 1.0) {
     const std::string why = last_refusal_.empty() ? "is the sim running and its camera published?"
                                                   : "the sim's last answer: " + last_refusal_;
     ROS_WARN_WALL_THROTTLE(5.0, "actor %s: no observation for 1 s (%s); resetting", agent_.c_str(), why.c_str());
