@@ -51,20 +51,16 @@ class RvizView(unittest.TestCase):
         reset = rospy.ServiceProxy("/uav0/reset", ResetEpisode)
         reset.wait_for_service(timeout=60)
         with VirtualDisplay(1280, 800) as display, tempfile.TemporaryFile("w+") as out:
-            rviz = subprocess.Popen(["rviz", "-d", config], env=display.env(), stdout=out, stderr=subprocess.STDOUT)
+            rviz = self._start_rviz(config, display, out)
             try:
                 # An episode, so that the images and the odometry go out while rviz listens.
-                deadline = time.time() + 60
-                while time.time() < deadline and rviz.poll() is None:
-                    topics = dict(rospy.get_published_topics())
-                    if "/uav0/camera/rgb/image_raw" in topics and self._rviz_subscribed():
-                        break
-                    time.sleep(0.5)
                 for _ in range(3):
                     self.assertTrue(reset(start_index=-1).success)
                     time.sleep(1.0)
                 time.sleep(8.0)
-                self.assertIsNone(rviz.poll(), "rviz exited")
+                if rviz.poll() is not None:
+                    out.seek(0)
+                    self.fail(f"rviz exited with {rviz.returncode}; its output:\n{out.read()[-4000:]}")
                 topics = dict(rospy.get_published_topics())
                 for d in enabled:
                     cls = d["Class"]
@@ -95,6 +91,30 @@ class RvizView(unittest.TestCase):
             errors = [line for line in out.read().splitlines()
                       if ("ERROR" in line or "Error" in line) and line.strip() != known]
             self.assertEqual(errors, [], "rviz printed errors")
+
+    def _start_rviz(self, config, display, out):
+        """rviz, running, once it has subscribed to the camera (or after 60 s). A start that a signal
+        ends before rviz subscribes is tried once more, with its output printed: software OpenGL
+        under Xvfb aborted rviz (SIGABRT) while it set up its window in one CI run, before it had
+        read the config's displays. Any other end of rviz fails the test."""
+        for attempt in (1, 2):
+            out.seek(0)
+            out.truncate()
+            rviz = subprocess.Popen(["rviz", "-d", config], env=display.env(), stdout=out, stderr=subprocess.STDOUT)
+            deadline = time.time() + 60
+            while time.time() < deadline and rviz.poll() is None:
+                topics = dict(rospy.get_published_topics())
+                if "/uav0/camera/rgb/image_raw" in topics and self._rviz_subscribed():
+                    return rviz
+                time.sleep(0.5)
+            if rviz.poll() is None:
+                return rviz
+            out.seek(0)
+            text = out.read()[-4000:]
+            if attempt == 2 or rviz.returncode >= 0:
+                self.fail(f"rviz exited with {rviz.returncode} before it subscribed; its output:\n{text}")
+            print(f"rviz ended by signal {-rviz.returncode} while starting; starting it once more. "
+                  f"Its output:\n{text}", file=sys.stderr)
 
     @staticmethod
     def _rviz_subscribed():
