@@ -79,7 +79,6 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   core_ = std::make_unique<actor::ActorCore>(algorithm_, core);
   if (!checkpoint.empty()) {
     core_->loadCheckpoint(checkpoint);
-    have_weights_ = true;
     ROS_INFO("actor %s: acting with the weights of %s", agent_.c_str(), checkpoint.c_str());
   }
 
@@ -226,7 +225,7 @@ void ActorRos::onStepInfo(const StepInfo::ConstPtr& info) {
 
 void ActorRos::onTimer() {
   if (done_) return;
-  const bool learner_seen = have_weights_ || have_stats_;
+  const bool learner_seen = core_->hasWeights() || have_stats_;
   const bool learner_there = weights_sub_.getNumPublishers() > 0 || train_stats_sub_.getNumPublishers() > 0;
   if (learner_seen && !learner_there && !learner_gone_) {
     learner_gone_ = true;
@@ -237,7 +236,7 @@ void ActorRos::onTimer() {
     ROS_INFO("actor %s: the learner is back", agent_.c_str());
   }
   const double idle_s = (ros::WallTime::now() - last_progress_).toSec();
-  if (sync_with_learner_ && !have_weights_ && pending_image_ && idle_s > 5.0)
+  if (sync_with_learner_ && !core_->hasWeights() && pending_image_ && idle_s > 5.0)
     ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
                            weights_sub_.getTopic().c_str());
   if (pending_image_ && !throttled()) process();
@@ -255,7 +254,7 @@ void ActorRos::onTimer() {
 bool ActorRos::throttled() const {
   // Training starts on the learner's first (latched) weights: they carry the run's count, which a
   // resumed run continues, and with it the exploration schedule.
-  if (sync_with_learner_ && !have_weights_) return true;
+  if (sync_with_learner_ && !core_->hasWeights()) return true;
   if (!sync_with_learner_ || !have_stats_ || learner_gone_) return false;
   if (max_iterations_ > 0 && static_cast<int64_t>(last_stats_.env_steps) >= max_iterations_) return true;  // done
   const auto& u = algorithm_.update;
@@ -278,7 +277,6 @@ void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {
     return;
   }
   policy_version_ = msg->version;
-  have_weights_ = true;
   if (pending_image_ && !throttled()) process();
 }
 

@@ -81,7 +81,7 @@ class ActorRos {
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
 
   uint32_t policy_version_ = 0;   // 0: this actor's own initial weights
-  bool have_weights_ = false, have_stats_ = false, learner_gone_ = false;
+  bool have_stats_ = false, learner_gone_ = false;
   TrainStats last_stats_;
   uint64_t iteration_at_stats_ = 0;
 
