@@ -9,7 +9,7 @@
 #                             [--algorithms "traditional improved tuned"] [--ablations] [--flights N]
 #                             [--distance-cap M] [--unseen-world random:SEED|none] [--unseen-looks yes|no]
 #                             [--camera pedra|small] [--appearance randomized|fixed] [--agents N] [--out DIR]
-#                             [--results DIR] [--from DIR] [--jobs N]
+#                             [--results DIR] [--from DIR] [--jobs N] [--torch-threads N]
 # Defaults: the paper's camera (320x180 rendered, 103x103 for the network) and a randomised look per
 # training episode.
 # Finished pieces (a run marked done, a directory with flights.csv) are kept; a training run that
@@ -22,7 +22,9 @@
 # are kept as they are (flights and metrics; they are not trained again) and the report aggregates
 # them with the seeds this call trains, under the same settings.
 # --jobs N runs up to N trainings at once (each takes about 3 cores: 2 learner threads, the sim, the
-# actor); the validation flights always run one at a time, after every training.
+# actor); the validation flights always run one at a time, after every training. --torch-threads N
+# gives each learner N LibTorch threads (2, as train.launch): on a 2-core machine a learner's second
+# thread buys nothing beside its sim, so there --jobs 2 --torch-threads 1 trains two seeds at once.
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
@@ -42,6 +44,7 @@ OUT=""
 FROM=""
 ABLATIONS=0
 JOBS=1
+TORCH_THREADS=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --iterations) ITERATIONS="$2"; shift 2 ;;
@@ -53,6 +56,7 @@ while [ $# -gt 0 ]; do
     --distance-cap) DISTANCE_CAP="$2"; shift 2 ;;
     --agents) AGENTS="$2"; shift 2 ;;
     --jobs) JOBS="$2"; shift 2 ;;
+    --torch-threads) TORCH_THREADS="$2"; shift 2 ;;
     --unseen-world) UNSEEN="$2"; shift 2 ;;
     --unseen-looks) UNSEEN_LOOKS="$2"; shift 2 ;;
     --camera) CAMERA="$2"; shift 2 ;;
@@ -60,11 +64,11 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
     --from) FROM="$2"; shift 2 ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-for n in "$ITERATIONS" "$FLIGHTS" "$AGENTS" "$JOBS"; do
+for n in "$ITERATIONS" "$FLIGHTS" "$AGENTS" "$JOBS" "$TORCH_THREADS"; do
   [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: '$n' is not a positive integer" >&2; exit 2; }
 done
 [[ "$DISTANCE_CAP" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "reproduce.sh: --distance-cap '$DISTANCE_CAP' is not a number" >&2; exit 2; }
@@ -185,6 +189,7 @@ train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; n
   timed train "$world" "$algo" "$seed" launch "$log" \
     train.launch world:="$world" algorithm:="$(algorithm_file "$algo")" seed:="$seed" agents:="$AGENTS" \
     max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" camera:="$CAMERA" appearance:="$APPEARANCE" \
+    torch_threads:="$TORCH_THREADS" \
     || { echo "reproduce.sh: the training of $algo on $world, seed $seed, failed; see $log" >&2; return 1; }
   training_done "$log" || {
     echo "reproduce.sh: the training of $algo on $world, seed $seed, stopped before $ITERATIONS iterations" \

@@ -128,14 +128,14 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 }
 
 // reproduce.sh end to end on a fresh folder, as a user starts it: two seeds of a preset trained at
-// once (--jobs 2, a few hundred iterations each), flown beside the reference policies, reported;
-// called again, it keeps every finished piece (nothing trained or flown twice).
+// once (--jobs 2, one learner thread each, a few hundred iterations), flown beside the reference
+// policies, reported; called again, it keeps every finished piece (nothing trained or flown twice).
 TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   const std::string cmd = "cd " + d.string() + " && timeout 500 bash " + UAV_DQN_SOURCE_DIR +
-                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --worlds compact_living_room "
+                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 --worlds compact_living_room "
                           "--algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
                           "--camera small --out out > log.txt 2>&1";
   auto log = [&] {
@@ -146,7 +146,9 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path runs = d / "out/runs/compact_living_room/tuned";
   for (const char* seed : {"seed0", "seed1"}) {
     EXPECT_TRUE(fs::exists(runs / seed / "done")) << seed;
-    EXPECT_TRUE(fs::exists(runs / seed / "train_0.log")) << seed;
+    std::ifstream train_log(runs / seed / "train_0.log");
+    const std::string train_text((std::istreambuf_iterator<char>(train_log)), {});
+    EXPECT_NE(train_text.find("/learner/torch_threads: 1"), std::string::npos) << seed << ": " << train_text;
     for (const fs::path& f : {runs / seed / "flights/flights.csv", runs / seed / "flights/steps.csv",
                               d / "out/metrics/compact_living_room/tuned" / (std::string(seed) + "_metrics.csv")})
       EXPECT_TRUE(fs::exists(f)) << f;
