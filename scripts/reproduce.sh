@@ -208,7 +208,7 @@ for t in "${TRAININGS[@]}"; do
   read -r world algo seed <<< "$t"
   run="$OUT/runs/$world/$algo/seed$seed"
   if imported "$run"; then
-    echo "== $algo on $world, seed $seed: kept from $FROM"
+    echo "== $algo on $world, seed $seed: kept as imported${FROM:+ from $FROM} (not trained again)"
   elif [ ! -f "$run/done" ]; then
     if [ "$JOBS" = 1 ]; then
       train_seed "$world" "$algo" "$seed" || exit 1
