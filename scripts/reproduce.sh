@@ -21,10 +21,11 @@
 # --from DIR starts a new --out from such a folder (a committed results/, on a new machine): its seeds
 # are kept as they are (flights and metrics; they are not trained again) and the report aggregates
 # them with the seeds this call trains, under the same settings.
-# --jobs N runs up to N trainings at once (each takes about 3 cores: 2 learner threads, the sim, the
-# actor); the validation flights always run one at a time, after every training. --torch-threads N
-# gives each learner N LibTorch threads (2, as train.launch): on a 2-core machine a learner's second
-# thread buys nothing beside its sim, so there --jobs 2 --torch-threads 1 trains two seeds at once.
+# --jobs N runs up to N trainings at once (each takes its learner's threads and about 0.4 of a core
+# for the sim, the actor and the recorder); the validation flights always run one at a time, after
+# every training. --torch-threads N gives each learner N LibTorch threads (2, as train.launch): on a
+# 2-core machine a learner's second thread buys nothing beside its sim, and --jobs 2 --torch-threads 1
+# does about 1.3x the work of one training (README, "Reproduction").
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
@@ -64,7 +65,7 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
     --from) FROM="$2"; shift 2 ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
