@@ -205,6 +205,7 @@ TRAININGS=()  # "world algo seed" of every training this call asks for
 for world in $WORLDS; do for algo in $ALGORITHMS; do for seed in $SEEDS; do
   TRAININGS+=("$world $algo $seed")
 done; done; done
+STOPPED=0  # --jobs N > 1: once a training failed or was stopped, no new one starts (as with --jobs 1)
 for t in "${TRAININGS[@]}"; do
   read -r world algo seed <<< "$t"
   run="$OUT/runs/$world/$algo/seed$seed"
@@ -214,7 +215,8 @@ for t in "${TRAININGS[@]}"; do
     if [ "$JOBS" = 1 ]; then
       train_seed "$world" "$algo" "$seed" || exit 1
     else
-      while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+      while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || STOPPED=1; done
+      [ "$STOPPED" = 0 ] || break
       train_seed "$world" "$algo" "$seed" &
       PORT=$(( PORT + 10 ))
     fi
