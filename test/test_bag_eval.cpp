@@ -481,7 +481,7 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
             0)
       << text(log);
   EXPECT_EQ(text(log).find("cp:"), std::string::npos) << text(log);
-  EXPECT_NE(text(log).find("== tuned on long_corridor, seed 1: kept from"), std::string::npos) << text(log);
+  EXPECT_NE(text(log).find("== tuned on long_corridor, seed 1: kept as imported from "), std::string::npos) << text(log);
   // Called through catkin_ws/src/uav_dqn, the script finds the repository's workspace (no setup run).
   EXPECT_EQ(text(log).find("[setup]"), std::string::npos) << text(log);
   const std::string report = text(d / "out/report.md");
