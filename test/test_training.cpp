@@ -27,6 +27,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+std::string fileText(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), {});
+}
+
 // Runs train.launch to its end on its own master; returns roslaunch's exit status (and its output).
 int train(const std::string& args, int timeout_s, std::string* output = nullptr) {
   const int port = uav_dqn::freePort();
@@ -36,10 +41,7 @@ int train(const std::string& args, int timeout_s, std::string* output = nullptr)
                           " uav_dqn train.launch algorithm:=" + UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml " + args +
                           " > " + log + " 2>&1";
   const int status = WEXITSTATUS(std::system(cmd.c_str()));
-  if (output) {
-    std::ifstream f(log);
-    *output = std::string((std::istreambuf_iterator<char>(f)), {});
-  }
+  if (output) *output = fileText(log);
   return status;
 }
 
@@ -135,19 +137,15 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   fs::remove_all(d);
   fs::create_directories(d);
   const std::string cmd = "cd " + d.string() + " && timeout 500 bash " + UAV_DQN_SOURCE_DIR +
-                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 --worlds compact_living_room "
-                          "--algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
+                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 "
+                          "--worlds compact_living_room --algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
                           "--camera small --out out > log.txt 2>&1";
-  auto log = [&] {
-    std::ifstream f(d / "log.txt");
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
+  auto log = [&] { return fileText(d / "log.txt"); };
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
   const fs::path runs = d / "out/runs/compact_living_room/tuned";
   for (const char* seed : {"seed0", "seed1"}) {
     EXPECT_TRUE(fs::exists(runs / seed / "done")) << seed;
-    std::ifstream train_log(runs / seed / "train_0.log");
-    const std::string train_text((std::istreambuf_iterator<char>(train_log)), {});
+    const std::string train_text = fileText(runs / seed / "train_0.log");
     EXPECT_NE(train_text.find("/learner/torch_threads: 1"), std::string::npos) << seed << ": " << train_text;
     for (const fs::path& f : {runs / seed / "flights/flights.csv", runs / seed / "flights/steps.csv",
                               d / "out/metrics/compact_living_room/tuned" / (std::string(seed) + "_metrics.csv")})
@@ -161,8 +159,7 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
         log(), std::regex(std::string("== train tuned on compact_living_room, seed ") + seed + ", 300 iterations")))
         << log();
   EXPECT_TRUE(fs::exists(d / "out/reference/compact_living_room/reactive/flights.csv"));
-  std::ifstream report(d / "out/report.md");
-  const std::string text((std::istreambuf_iterator<char>(report)), {});
+  const std::string text = fileText(d / "out/report.md");
   EXPECT_NE(text.find("| tuned | 2 |"), std::string::npos) << text;
   std::ifstream timings(d / "out/timings.csv");
   std::string header, first;
