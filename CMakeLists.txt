@@ -140,7 +140,19 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_collision uav_dqn_sim)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)
-  uav_dqn_core_test(test_learner uav_dqn_learner)
+  # test_learner's learning cases take minutes of one core each: two runs of the one binary, the
+  # memory task and the rest (about equal), that scripts/run_tests.sh runs side by side.
+  catkin_add_executable_with_gtest(test_learner test/test_learner.cpp EXCLUDE_FROM_ALL)
+  target_link_libraries(test_learner uav_dqn_learner gtest_main)
+  add_dependencies(tests test_learner)
+  foreach(part memory rest)
+    set(filter "*MemoryTask*")
+    if(part STREQUAL "rest")
+      set(filter "-${filter}")
+    endif()
+    catkin_run_tests_target("gtest" test_learner_${part} gtest-test_learner_${part}.xml DEPENDENCIES test_learner
+      COMMAND "$<TARGET_FILE:test_learner> '--gtest_filter=${filter}' --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/gtest-test_learner_${part}.xml")
+  endforeach()
   uav_dqn_core_test(test_actor uav_dqn_actor)
   # The training-data path: the actor's core and the nodes' message conversions, without a master.
   uav_dqn_core_test(test_data_path uav_dqn_actor_ros)

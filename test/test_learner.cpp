@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSize = 64;  // the smallest convenient input of the C3F2 backbone (it needs 55)
+constexpr int kSize = 55;  // the smallest input of the C3F2 backbone (its VALID 5x5 conv needs 55)
 
 LearnerConfig small(bool improved) {
   LearnerConfig c;

@@ -146,7 +146,8 @@ Experience ActorRos::experienceOf(const actor::Decision& d, const StepReward& r,
   exp.recurrent_h = d.h;
   exp.recurrent_c = d.c;
   exp.greedy_probability = static_cast<float>(d.greedy_probability);
-  exp.action = d.kind == actor::Decision::Kind::kAct ? static_cast<uint16_t>(d.action) : Experience::NO_ACTION;
+  const int action = d.kind == actor::Decision::Kind::kAct ? d.action : static_cast<int>(Experience::NO_ACTION);
+  exp.action = static_cast<uint16_t>(action);
   return exp;
 }
 
