@@ -141,10 +141,13 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)
   # test_learner's learning cases take minutes of one core each: two runs of the one binary, the
-  # memory task and the rest (about equal), that scripts/run_tests.sh runs side by side.
+  # memory task and the rest (about equal). `make test_learner_parts` runs both side by side with
+  # -j2 (scripts/run_tests.sh does): one make goal, as CMake's top-level Makefile builds the goals
+  # of a command line one after the other.
   catkin_add_executable_with_gtest(test_learner test/test_learner.cpp EXCLUDE_FROM_ALL)
   target_link_libraries(test_learner uav_dqn_learner gtest_main)
   add_dependencies(tests test_learner)
+  add_custom_target(test_learner_parts)
   foreach(part memory rest)
     set(filter "*MemoryTask*")
     if(part STREQUAL "rest")
@@ -152,6 +155,7 @@ if(CATKIN_ENABLE_TESTING)
     endif()
     catkin_run_tests_target("gtest" test_learner_${part} gtest-test_learner_${part}.xml DEPENDENCIES test_learner
       COMMAND "$<TARGET_FILE:test_learner> '--gtest_filter=${filter}' --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/gtest-test_learner_${part}.xml")
+    add_dependencies(test_learner_parts run_tests_${PROJECT_NAME}_gtest_test_learner_${part})
   endforeach()
   uav_dqn_core_test(test_actor uav_dqn_actor)
   # The training-data path: the actor's core and the nodes' message conversions, without a master.

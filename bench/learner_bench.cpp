@@ -13,6 +13,7 @@
 
 #include "args.h"
 #include "learner/dqn.h"
+#include "learner/network.h"
 
 using namespace uav_dqn::learner;
 

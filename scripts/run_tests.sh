@@ -15,16 +15,14 @@ if ! $CATKIN tests >tests_build.log 2>&1; then
   exit 1
 fi
 # Every test's run target (catkin's run_tests runs them all, one after the other). The learner's
-# parts are computation with no clock in it: side by side, a core each. The rest one at a time:
-# the rostests time their pipelines and must not starve each other.
+# two parts are computation with no clock in it: side by side, a core each (test_learner_parts).
+# The rest one at a time: the rostests time their pipelines and must not starve each other.
 targets="$(make -C build help | sed -nE 's/^\.\.\. (run_tests_uav_dqn_[a-z]+_.+)$/\1/p')"
-side_by_side="$(echo "$targets" | grep "_gtest_test_learner_")"
 one_at_a_time="$(echo "$targets" | grep -v "_gtest_test_learner_")"
-if [ -z "$side_by_side" ] || [ -z "$one_at_a_time" ]; then echo "no test targets in build/ (make help)"; echo "0 passed, 1 failed"; exit 1; fi
+if [ -z "$one_at_a_time" ]; then echo "no test targets in build/ (make help)"; echo "0 passed, 1 failed"; exit 1; fi
 show() { grep -E "^\[ *(RUN|OK|FAILED|PASSED) |Failure|RESULT|rays,|\[Testcase" || true; }
-# shellcheck disable=SC2086  # the target lists split into words
-$CATKIN $side_by_side -j"$(nproc)" 2>&1 | show
-# shellcheck disable=SC2086
+$CATKIN test_learner_parts -j"$(nproc)" 2>&1 | show
+# shellcheck disable=SC2086  # the target list splits into words
 $CATKIN $one_at_a_time -j1 2>&1 | show
 summary="$(catkin_test_results build/test_results 2>&1)"
 echo "$summary" | grep -vE "^Summary" | grep -E "FAIL|ERROR|failure|error" || true

@@ -82,7 +82,7 @@ TEST(DataPath, ActorCoreToReplayKeepsRewardsFlagsAndStates) {
         o.position = Eigen::Vector3d(0.4 * t, 0, 1);
         Truth& now = truth[{agent, episode, t}];
         if (core.state().defined()) {
-          const torch::Tensor h = core.state().h.flatten().contiguous();
+          const at::Tensor h = core.state().h.flatten().contiguous();
           now.h.assign(h.data_ptr<float>(), h.data_ptr<float>() + h.numel());
         } else {
           now.h.assign(cfg.network.lstm_units, 0.0f);  // zero at an episode's start

@@ -12,6 +12,7 @@
 
 #include "common/process.h"
 #include "learner/dqn.h"
+#include "learner/network.h"
 
 using namespace uav_dqn::learner;
 namespace fs = std::filesystem;

@@ -60,7 +60,7 @@ Decision ActorCore::step(const Observation& o) {
     if (policy_ && algorithm_.network.recurrent) {
       const size_t units = static_cast<size_t>(algorithm_.network.lstm_units);
       if (state_.defined()) {
-        const torch::Tensor h = state_.h.flatten().contiguous(), c = state_.c.flatten().contiguous();
+        const at::Tensor h = state_.h.flatten().contiguous(), c = state_.c.flatten().contiguous();
         d.h.assign(h.data_ptr<float>(), h.data_ptr<float>() + h.numel());
         d.c.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
       } else {

@@ -10,7 +10,15 @@
 #include <filesystem>
 #include <sstream>
 
+#include "learner/network.h"
+
 namespace uav_dqn::learner {
+
+struct DqnLearner::Nets {
+  QNetwork online{nullptr}, target{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer;
+};
+
 namespace {
 
 constexpr const char* kCheckpointFormat = "uav_dqn-checkpoint-1";
@@ -100,20 +108,27 @@ void tuneProcess(int threads) {
   at::set_num_threads(threads);
 }
 
-DqnLearner::DqnLearner(const LearnerConfig& config) : config_(config), rng_(config.seed) {
+DqnLearner::DqnLearner(const LearnerConfig& config)
+    : config_(config), nets_(std::make_unique<Nets>()), rng_(config.seed) {
   config_.validate();
   tuneProcess(config_.torch_threads);
   torch::manual_seed(config_.seed);
-  online_ = QNetwork(config_.network);
-  target_ = QNetwork(config_.network);
-  copyWeights(online_, target_);
-  target_->eval();
-  optimizer_ = std::make_unique<torch::optim::Adam>(online_->parameters(),
+  nets_->online = QNetwork(config_.network);
+  nets_->target = QNetwork(config_.network);
+  copyWeights(nets_->online, nets_->target);
+  nets_->target->eval();
+  nets_->optimizer = std::make_unique<torch::optim::Adam>(nets_->online->parameters(),
                                                     torch::optim::AdamOptions(config_.update.learning_rate));
   const int frame_bytes = config_.network.input_size * config_.network.input_size * 3;
   const int state_size = config_.network.recurrent && config_.replay.stored_state ? config_.network.lstm_units : 0;
   replay_ = std::make_unique<ReplayBuffer>(replayLayout(config_), frame_bytes, state_size);
 }
+
+DqnLearner::~DqnLearner() = default;
+
+Precision DqnLearner::precision() const { return nets_->online->precision(); }
+QNetwork& DqnLearner::online() { return nets_->online; }
+QNetwork& DqnLearner::target() { return nets_->target; }
 
 void DqnLearner::observe(const ObservationRecord& obs) {
   replay_->add(obs);
@@ -151,19 +166,19 @@ UpdateStats DqnLearner::update() {
     // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
     // the chain's last frame, which the replay pads into frame L.
     const torch::Tensor x =
-        preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})), online_->inputType());  // [2, N, ...]
-    const torch::Tensor q = online_->forward(x, s_online, noise, {}, {}, 0, 1);                  // grad: frame 0
+        preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})), nets_->online->inputType());  // [2, N, ...]
+    const torch::Tensor q = nets_->online->forward(x, s_online, noise, {}, {}, 0, 1);                  // grad: frame 0
     q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);                     // [1, N]
     torch::NoGradGuard no_grad;
     const torch::Tensor powers = torch::pow(gamma, torch::arange(L, torch::kFloat32)).unsqueeze(1);  // [L, 1]
     const torch::Tensor returns = (rewards * mask * powers).sum(0);
     const torch::Tensor discount = torch::pow(gamma, mask.sum(0));   // gamma^(transitions in the chain)
     const torch::Tensor terminal = (terminals * mask).amax(0);       // a crash can only end the chain
-    const torch::Tensor qt = target_->forward(x.slice(0, 1), s_target, false)[0];
+    const torch::Tensor qt = nets_->target->forward(x.slice(0, 1), s_target, false)[0];
     targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
     valid = torch::ones({1, N});
   } else {
-    const torch::Tensor x = preprocess(frames, online_->inputType());
+    const torch::Tensor x = preprocess(frames, nets_->online->inputType());
     const torch::Tensor reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
     RecurrentState initial;
     if (b.state_size > 0) {
@@ -172,10 +187,10 @@ UpdateStats DqnLearner::update() {
     }
     // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only
     // feeds the argmax. The target network unrolls the same frames from the same state.
-    const torch::Tensor q = online_->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
+    const torch::Tensor q = nets_->online->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
     q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                // [L, N]
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt = target_->forward(x, s_target, false, reset, initial).slice(0, B + 1);
+    const torch::Tensor qt = nets_->target->forward(x, s_target, false, reset, initial).slice(0, B + 1);
     targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, gamma);
     valid = mask;
   }
@@ -183,11 +198,11 @@ UpdateStats DqnLearner::update() {
   const torch::Tensor steps = valid.sum(0).clamp_min(1.0);
   const torch::Tensor loss = weightedLoss(q_sa, targets, valid, weights, config_.update.huber);
 
-  optimizer_->zero_grad();
+  nets_->optimizer->zero_grad();
   loss.backward();
   if (config_.update.grad_clip_norm > 0)
-    torch::nn::utils::clip_grad_norm_(online_->parameters(), config_.update.grad_clip_norm);
-  optimizer_->step();
+    torch::nn::utils::clip_grad_norm_(nets_->online->parameters(), config_.update.grad_clip_norm);
+  nets_->optimizer->step();
 
   // Priorities: eta * max + (1 - eta) * mean of |TD| over each sequence's steps.
   const torch::Tensor abs_td = td.detach().abs() * valid;
@@ -197,7 +212,7 @@ UpdateStats DqnLearner::update() {
   replay_->updatePriorities(b.starts, std::vector<double>(prio_d.data_ptr<double>(), prio_d.data_ptr<double>() + N));
 
   ++updates_;
-  if (updates_ % config_.update.target_update_interval == 0) copyWeights(online_, target_);
+  if (updates_ % config_.update.target_update_interval == 0) copyWeights(nets_->online, nets_->target);
 
   UpdateStats s;
   const torch::Tensor q_valid = q_sa.detach().masked_select(valid > 0);
@@ -206,7 +221,7 @@ UpdateStats DqnLearner::update() {
   s.max_q = q_valid.max().item<double>();
   s.mean_abs_td = (abs_td.sum() / valid.sum()).item<double>();
   s.beta = beta_now;
-  s.feature_std = online_->lastFeatureStd();
+  s.feature_std = nets_->online->lastFeatureStd();
   s.sampled_slots = b.starts;
   s.noise = noise;
   return s;
@@ -223,11 +238,11 @@ std::string DqnLearner::exportPolicy(bool bfloat16_weights) const {
     // Half the bytes: every parameter rounded to bfloat16 (after loading, the network computes from
     // float32 weights again, in its configured precision).
     QNetwork compact(config_.network);
-    copyWeights(const_cast<QNetwork&>(online_), compact);
+    copyWeights(nets_->online, compact);
     compact->to(torch::kBFloat16);
     compact->save(net);
   } else {
-    online_->save(net);
+    nets_->online->save(net);
   }
   archive.write("online", net);
   std::ostringstream out;
@@ -247,9 +262,9 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
   archive.write("rng", c10::IValue(rng.str()));
   archive.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   torch::serialize::OutputArchive online, target, optimizer;
-  online_->save(online);
-  target_->save(target);
-  optimizer_->save(optimizer);
+  nets_->online->save(online);
+  nets_->target->save(target);
+  nets_->optimizer->save(optimizer);
   archive.write("online", online);
   archive.write("target", target);
   archive.write("optimizer", optimizer);
@@ -315,9 +330,9 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     if (archive.try_read("replay", replay_bytes)) replay->deserialize(tensorBytes(replay_bytes));
     if (counters.numel() != 2) throw CheckpointError(path + ": corrupt counters");
 
-    online_ = online;
-    target_ = target;
-    optimizer_ = std::move(optimizer);
+    nets_->online = online;
+    nets_->target = target;
+    nets_->optimizer = std::move(optimizer);
     replay_ = std::move(replay);
     rng_ = rng;
     updates_ = counters[0].item<int64_t>();
@@ -334,9 +349,11 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
 }
 
 Policy::Policy(const NetworkConfig& config, uint64_t seed) : config_(config), rng_(seed) {
-  net_ = QNetwork(config_);
-  net_->eval();
+  net_ = std::make_unique<QNetwork>(config_);
+  (*net_)->eval();
 }
+
+Policy::~Policy() = default;
 
 void Policy::loadWeights(const std::string& bytes) {
   try {
@@ -347,7 +364,7 @@ void Policy::loadWeights(const std::string& bytes) {
       throw CheckpointError("not a uav_dqn policy (format '" + format + "')");
     QNetwork net = readNetwork(archive, "online", config_, "policy");
     net->eval();
-    net_ = net;
+    *net_ = net;
   } catch (const CheckpointError&) {
     throw;
   } catch (const std::exception& e) {
@@ -384,8 +401,8 @@ ActResult Policy::act(const uint8_t* pixels, RecurrentState& state, double greed
   torch::NoGradGuard no_grad;
   const int64_t S = config_.input_size;
   const torch::Tensor x =
-      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8), net_->inputType());
-  const torch::Tensor q = net_->forward(x, state, noise).reshape({-1}).contiguous();
+      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8), (*net_)->inputType());
+  const torch::Tensor q = (*net_)->forward(x, state, noise).reshape({-1}).contiguous();
   r.q.assign(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
   r.action = r.greedy ? static_cast<int>(std::max_element(r.q.begin(), r.q.end()) - r.q.begin())
                       : std::uniform_int_distribution<int>(0, config_.num_actions - 1)(rng_);

@@ -1,4 +1,6 @@
-// Double DQN learner (traditional and improved) and the acting policy, free of ROS.
+// Double DQN learner (traditional and improved) and the acting policy, free of ROS. The networks
+// and the optimizer stay in dqn.cpp (learner/network.h): a file that acts or trains through this
+// header compiles without <torch/torch.h>.
 #pragma once
 
 #include <cstdint>
@@ -7,11 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "learner/backend.h"
 #include "learner/config.h"
-#include "learner/network.h"
 #include "learner/replay.h"
 
 namespace uav_dqn::learner {
+
+class QNetwork;  // learner/network.h
 
 // Every failure to read a checkpoint or a policy (missing, corrupt, another architecture) is a
 // CheckpointError that says which; the learner or policy is unchanged when it is thrown.
@@ -36,8 +40,8 @@ struct UpdateStats {
 // The loss of an update: per transition MSE (Eq. 4) or Huber, averaged over each sample's valid
 // transitions, weighted by the samples' importance-sampling weights (Eq. 8), averaged over the
 // batch. q_sa, targets, valid: [K, N]; weights: [N].
-torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
-                           const torch::Tensor& weights, bool huber);
+at::Tensor weightedLoss(const at::Tensor& q_sa, const at::Tensor& targets, const at::Tensor& valid,
+                        const at::Tensor& weights, bool huber);
 
 // The replay's layout for a configuration: the configured sequences for a recurrent network, and
 // chains of update.n_step transitions (the n-step return) for a non-recurrent one.
@@ -46,6 +50,7 @@ ReplayConfig replayLayout(const LearnerConfig& config);
 class DqnLearner {
  public:
   explicit DqnLearner(const LearnerConfig& config);  // throws ConfigError
+  ~DqnLearner();
 
   // One observation from an actor (see ReplayBuffer::add).
   void observe(const ObservationRecord& obs);
@@ -58,8 +63,9 @@ class DqnLearner {
   double beta() const;
   const LearnerConfig& config() const { return config_; }
   const ReplayBuffer& replay() const { return *replay_; }
-  QNetwork& online() { return online_; }
-  QNetwork& target() { return target_; }
+  Precision precision() const;  // what the networks compute in
+  QNetwork& online();           // include learner/network.h to use them
+  QNetwork& target();
 
   // The online network for acting alone: a LibTorch archive of its weights and its signature;
   // bfloat16_weights stores them rounded to bfloat16 (half the size, e.g. for git).
@@ -70,9 +76,9 @@ class DqnLearner {
   void loadCheckpoint(const std::string& path);  // throws CheckpointError; all or nothing
 
  private:
+  struct Nets;  // the online and target networks and the optimizer
   LearnerConfig config_;
-  QNetwork online_{nullptr}, target_{nullptr};
-  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<Nets> nets_;
   std::unique_ptr<ReplayBuffer> replay_;
   std::mt19937_64 rng_;
   int64_t updates_ = 0, env_steps_ = 0;
@@ -88,6 +94,7 @@ struct ActResult {
 class Policy {
  public:
   Policy(const NetworkConfig& config, uint64_t seed);
+  ~Policy();
 
   // Weights exported by DqnLearner::exportPolicy (or a checkpoint's); throws CheckpointError.
   void loadWeights(const std::string& bytes);
@@ -102,7 +109,7 @@ class Policy {
 
  private:
   NetworkConfig config_;
-  QNetwork net_{nullptr};
+  std::unique_ptr<QNetwork> net_;
   std::mt19937_64 rng_;
 };
 

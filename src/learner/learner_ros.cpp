@@ -137,7 +137,7 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   publishWeights();
   const std::string blas = learner::blasCore();
   ROS_INFO("learner: %s (%s, %s arithmetic%s, BLAS %s), %zu agent(s), run directory %s, %s", cfg.name.c_str(),
-           cfg.network.signature().c_str(), learner::precisionName(learner_->online()->precision()),
+           cfg.network.signature().c_str(), learner::precisionName(learner_->precision()),
            learner::cpuHasBf16MatrixUnits() ? "; the CPU has bfloat16 matrix units" : "; the CPU has no bfloat16 matrix units",
            blas.empty() ? "not OpenBLAS" : ("OpenBLAS " + blas).c_str(), agents_.size(), run_dir_.c_str(),
            max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");

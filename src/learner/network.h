@@ -10,26 +10,10 @@
 
 #include <torch/torch.h>
 
+#include "learner/backend.h"
 #include "learner/config.h"
 
 namespace uav_dqn::learner {
-
-// The LSTM state, [1, batch, lstm_units] each; undefined tensors mean zeros.
-struct RecurrentState {
-  torch::Tensor h, c;
-  bool defined() const { return h.defined() && c.defined(); }
-};
-
-enum class Precision { kFloat32, kBFloat16 };
-
-// Whether this CPU has bfloat16 matrix units (AMX-BF16 or AVX512-BF16), read from cpuid at run time.
-bool cpuHasBf16MatrixUnits();
-// The OpenBLAS core ("Haswell", "SkylakeX", ...) LibTorch's float32 matrix products run on (chosen
-// by OpenBLAS, or by OPENBLAS_CORETYPE), "" where the BLAS is not OpenBLAS.
-std::string blasCore();
-// "auto" (bfloat16 only where cpuHasBf16MatrixUnits()), "float32" or "bfloat16"; throws ConfigError.
-Precision resolvePrecision(const std::string& setting);
-const char* precisionName(Precision p);
 
 // uint8 HWC rgb frames [..., S, S, 3] -> [..., 3, S, S] (a channels-last view) in `dtype` (float32
 // or bfloat16), each image standardised (x - mean) / max(std, 1/sqrt(numel)).
