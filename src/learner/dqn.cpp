@@ -117,8 +117,8 @@ DqnLearner::DqnLearner(const LearnerConfig& config)
   nets_->target = QNetwork(config_.network);
   copyWeights(nets_->online, nets_->target);
   nets_->target->eval();
-  nets_->optimizer = std::make_unique<torch::optim::Adam>(nets_->online->parameters(),
-                                                    torch::optim::AdamOptions(config_.update.learning_rate));
+  nets_->optimizer = std::make_unique<torch::optim::Adam>(
+      nets_->online->parameters(), torch::optim::AdamOptions(config_.update.learning_rate));
   const int frame_bytes = config_.network.input_size * config_.network.input_size * 3;
   const int state_size = config_.network.recurrent && config_.replay.stored_state ? config_.network.lstm_units : 0;
   replay_ = std::make_unique<ReplayBuffer>(replayLayout(config_), frame_bytes, state_size);
@@ -165,10 +165,10 @@ UpdateStats DqnLearner::update() {
   if (!net.recurrent) {
     // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
     // the chain's last frame, which the replay pads into frame L.
-    const torch::Tensor x =
-        preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})), nets_->online->inputType());  // [2, N, ...]
-    const torch::Tensor q = nets_->online->forward(x, s_online, noise, {}, {}, 0, 1);                  // grad: frame 0
-    q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);                     // [1, N]
+    const torch::Tensor x = preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})),
+                                       nets_->online->inputType());                    // [2, N, ...]
+    const torch::Tensor q = nets_->online->forward(x, s_online, noise, {}, {}, 0, 1);  // grad: frame 0
+    q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);           // [1, N]
     torch::NoGradGuard no_grad;
     const torch::Tensor powers = torch::pow(gamma, torch::arange(L, torch::kFloat32)).unsqueeze(1);  // [L, 1]
     const torch::Tensor returns = (rewards * mask * powers).sum(0);
@@ -188,7 +188,7 @@ UpdateStats DqnLearner::update() {
     // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only
     // feeds the argmax. The target network unrolls the same frames from the same state.
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
-    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                // [L, N]
+    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                       // [L, N]
     torch::NoGradGuard no_grad;
     const torch::Tensor qt = nets_->target->forward(x, s_target, false, reset, initial).slice(0, B + 1);
     targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, gamma);
