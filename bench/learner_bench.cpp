@@ -11,9 +11,10 @@
 #include <random>
 #include <string>
 
+#include <torch/torch.h>
+
 #include "args.h"
 #include "learner/dqn.h"
-#include "learner/network.h"
 
 using namespace uav_dqn::learner;
 

@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "file_text.h"
 #include "actor/actor_ros.h"
 #include "learner/dqn.h"
 #include "reward/reward_ros.h"
@@ -228,10 +229,7 @@ std::vector<Case> cases() {
                  r.thresh_m = nan;
                  reward::DepthReward{r};
                }, "thresh_m"});
-  const std::string tiny = [] {
-    std::ifstream in(kTiny);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-  }();
+  const std::string tiny = fileText(kTiny);
   auto algo = [tiny](const std::string& from, const std::string& to) {
     std::string t = tiny;
     t.replace(t.find(from), from.size(), to);

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "file_text.h"
 #include "evaluation/metrics.h"
 #include "evaluation/plot.h"
 #include "uav_dqn/Action.h"
@@ -282,11 +283,6 @@ void writeFlights(const std::string& path, bool complete = true) {
   obs(2, 1, 5.4, 0.4, 0.5f, false, ok), end(2, 1, 0.4, uav_dqn::EpisodeStats::END_DISTANCE);
 }
 
-std::string text(const fs::path& p) {
-  std::ifstream f(p);
-  return std::string((std::istreambuf_iterator<char>(f)), {});
-}
-
 }  // namespace
 
 // flight_steps: one row per observation of every flight, joined from step_info, reward and action
@@ -298,7 +294,7 @@ TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
   const auto [status, out] = run(d.string() + " --label tuned", kFlightSteps);
   ASSERT_EQ(status, 0) << out;
   EXPECT_NE(out.find("2 flights of tuned"), std::string::npos) << out;
-  EXPECT_EQ(text(d / "steps.csv"),
+  EXPECT_EQ(fileText(d / "steps.csv"),
             "flight,agent,episode,step,x_m,y_m,z_m,yaw_deg,distance_m,reward,depth_score,crash,collision,action,source,"
             "q_value,end_reason\n"
             "0,uav0,1,0,0,0,2,45,0,0.5,0.5,0,0,12,1,2,\n"
@@ -362,7 +358,7 @@ TEST(Report, BehaviourFromTheFlightsSteps) {
     ASSERT_EQ(run((d / "flights_0.bag").string() + " --out " + p.string(), kFlightSteps).first, 0);
   }
   ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py " + d.string()).c_str()), 0);
-  const std::string report = text(d / "report.md");
+  const std::string report = fileText(d / "report.md");
   // Actions 12 (climb 0, yaw 0), 3 (climb -12, yaw +10.7), 24 (climb +12, yaw +21.3); the tie goes to the lowest.
   EXPECT_NE(report.find("| tuned | 3 | 0 % | 33 % | 67 % | 33 % | 33 % | 33 % | yaw +10.7°, climb -12° (33 %) |"),
             std::string::npos) << report;
@@ -479,12 +475,12 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   ASSERT_EQ(std::system(("cd " + d.string() + " && " + script + settings_args +
                          " --from results --seeds '0 1' --out out --results res > " + log + " 2>&1").c_str()),
             0)
-      << text(log);
-  EXPECT_EQ(text(log).find("cp:"), std::string::npos) << text(log);
-  EXPECT_NE(text(log).find("== tuned on long_corridor, seed 1: kept as imported from "), std::string::npos) << text(log);
+      << fileText(log);
+  EXPECT_EQ(fileText(log).find("cp:"), std::string::npos) << fileText(log);
+  EXPECT_NE(fileText(log).find("== tuned on long_corridor, seed 1: kept as imported from "), std::string::npos) << fileText(log);
   // Called through catkin_ws/src/uav_dqn, the script finds the repository's workspace (no setup run).
-  EXPECT_EQ(text(log).find("[setup]"), std::string::npos) << text(log);
-  const std::string report = text(d / "out/report.md");
+  EXPECT_EQ(fileText(log).find("[setup]"), std::string::npos) << fileText(log);
+  const std::string report = fileText(d / "out/report.md");
   // Two seeds (means 31 and 41 m): an interval across seeds, 2 of 4 flights successes.
   EXPECT_NE(report.find("| tuned | 2 | 36.00 ± 63.53 (n=2) | 2/4 (50 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("abc1234 bash scripts/reproduce.sh (the first session)"), std::string::npos) << report;
@@ -492,12 +488,12 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   EXPECT_FALSE(fs::exists(d / "out/policy"));
   // Other settings, an OUT that holds a reproduction, a folder that is not a results folder: refused.
   EXPECT_NE(std::system((script + common + " --seeds 0 --flights 3 --out " + (d / "o2").string() + " > " + log + " 2>&1").c_str()), 0);
-  EXPECT_NE(text(log).find("was made with other settings"), std::string::npos) << text(log);
+  EXPECT_NE(fileText(log).find("was made with other settings"), std::string::npos) << fileText(log);
   EXPECT_NE(std::system((script + common + " --seeds 0 --out " + out + " > " + log + " 2>&1").c_str()), 0);
-  EXPECT_NE(text(log).find("but " + out + " holds one"), std::string::npos) << text(log);
+  EXPECT_NE(fileText(log).find("but " + out + " holds one"), std::string::npos) << fileText(log);
   EXPECT_NE(std::system((script + " --from " + (d / "none").string() + " --out " + (d / "o3").string() + " > " + log +
                          " 2>&1").c_str()),
             0);
-  EXPECT_NE(text(log).find("holds no settings.txt"), std::string::npos) << text(log);
+  EXPECT_NE(fileText(log).find("holds no settings.txt"), std::string::npos) << fileText(log);
   fs::remove_all(d);
 }

@@ -17,6 +17,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "file_text.h"
 #include "common/free_port.h"
 
 #include "uav_dqn/EpisodeStats.h"
@@ -26,11 +27,6 @@
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string fileText(const fs::path& p) {
-  std::ifstream f(p);
-  return std::string((std::istreambuf_iterator<char>(f)), {});
-}
 
 // Runs train.launch to its end on its own master; returns roslaunch's exit status (and its output).
 int train(const std::string& args, int timeout_s, std::string* output = nullptr) {
