@@ -1,7 +1,8 @@
 // The fault benchmark's short version: the learner and the recorder each killed with SIGKILL at a
 // random moment of a short training run; the run must be continued to its end the README's way
 // (resume from the last checkpoint; the recorder respawns), with nothing before the checkpoint
-// lost, every bag readable and no process left (scripts/fault_bench.sh; 20 trials: README).
+// lost, every bag readable and no process left (scripts/fault_bench.sh; 20 trials: README). The two
+// trials run side by side, on masters of their own.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -9,7 +10,7 @@
 
 TEST(FaultBench, LearnerAndRecorderKillsAreSurvived) {
   const std::string cmd = "bash " + std::string(UAV_DQN_SOURCE_DIR) +
-                          "/scripts/fault_bench.sh --trials 2 --iterations 1500 --nodes 'learner run_recorder' 2>&1";
+                          "/scripts/fault_bench.sh --trials 2 --jobs 2 --iterations 1500 --nodes 'learner run_recorder' 2>&1";
   std::string out;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[1024];

@@ -1,17 +1,25 @@
-// Bad launch arguments and rosparams of the nodes, each started on a master of its own: a clear
-// error naming the parameter (the node ends), or, for an optional output that cannot be written, an
-// error and a node that runs on.
+// Bad launch arguments and rosparams of the nodes, each started on a master of its own (as many at a
+// time as there are cores): a clear error naming the parameter (the node ends), or, for an optional
+// output that cannot be written, an error and a node that runs on.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <future>
+#include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/free_port.h"
+#include "file_text.h"
 
 namespace fs = std::filesystem;
 
@@ -22,21 +30,45 @@ struct Result {
   std::string log;
 };
 
-// roslaunch of a launch file made of `body` on a free port, for at most timeout_s seconds.
-Result launch(const std::string& body, int timeout_s) {
-  const int port = uav_dqn::freePort();
+// A launch file made of `body` in a folder of its own, and the shell command that runs it on a free
+// port for at most timeout_s seconds, its output in dir/log.
+struct Case {
+  fs::path dir;
+  std::string cmd;
+};
+
+Case prepare(const std::string& body, int port, int timeout_s) {
   const fs::path dir = fs::temp_directory_path() / ("uav_dqn_params_" + std::to_string(getpid()) + "_" + std::to_string(port));
   fs::create_directories(dir);
   std::ofstream(dir / "case.launch") << "<launch>\n" << body << "\n</launch>\n";
-  const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
-                          std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) + " " +
-                          (dir / "case.launch").string() + " > " + (dir / "log").string() + " 2>&1";
-  const int status = WEXITSTATUS(std::system(cmd.c_str()));
-  std::ifstream f(dir / "log");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  fs::remove_all(dir);
-  return {status != 124, ss.str()};
+  return {dir, "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " exec timeout " + std::to_string(timeout_s) +
+                   " roslaunch -p " + std::to_string(port) + " " + (dir / "case.launch").string() + " > " +
+                   (dir / "log").string() + " 2>&1"};
+}
+
+Result finish(const Case& c, int status) {
+  Result r{!(WIFEXITED(status) && WEXITSTATUS(status) == 124), fileText(c.dir / "log")};
+  fs::remove_all(c.dir);
+  return r;
+}
+
+// roslaunch of each body on a port of its own, for at most timeout_s seconds each, as many at a
+// time as there are cores (the nodes end at once on a bad parameter: the time is roslaunch's).
+std::vector<Result> launchAll(const std::vector<std::string>& bodies, int timeout_s) {
+  std::set<int> ports;  // distinct, though each was free when drawn
+  while (ports.size() < bodies.size()) ports.insert(uav_dqn::freePort());
+  std::vector<Case> cases;
+  for (int port : ports) cases.push_back(prepare(bodies[cases.size()], port, timeout_s));
+  const std::size_t parallel = std::max(2u, std::thread::hardware_concurrency());
+  std::vector<Result> results(bodies.size());
+  for (std::size_t first = 0; first < cases.size(); first += parallel) {
+    std::vector<std::future<int>> running;
+    const std::size_t last = std::min(cases.size(), first + parallel);
+    for (std::size_t i = first; i < last; ++i)
+      running.push_back(std::async(std::launch::async, [&c = cases[i]] { return std::system(c.cmd.c_str()); }));
+    for (std::size_t i = first; i < last; ++i) results[i] = finish(cases[i], running[i - first].get());
+  }
+  return results;
 }
 
 std::string sim(const std::string& params) {
@@ -48,10 +80,10 @@ std::string sim(const std::string& params) {
 }  // namespace
 
 TEST(NodeParams, BadParametersAreClearErrors) {
-  struct Case {
+  struct BadParameter {
     std::string name, body, expect;
   };
-  const Case cases[] = {
+  const std::vector<BadParameter> cases = {
       {"empty world_frame", sim("<param name=\"world_frame\" value=\"\"/>"), "world_frame must be a frame name"},
       {"unknown markers kind", sim("<param name=\"markers\" value=\"spheres\"/>"), "markers must be faces or voxels"},
       {"wall clock on sim time", sim("<param name=\"clock\" value=\"wall\"/>"), "set it false"},
@@ -82,19 +114,46 @@ TEST(NodeParams, BadParametersAreClearErrors) {
        "<param name=\"thresh_m\" value=\"far\"/></node>",
        "thresh_m"},
   };
-  for (const Case& c : cases) {
-    const Result r = launch(c.body, 40);
-    EXPECT_TRUE(r.ended) << c.name << ": the node did not end";
-    EXPECT_NE(r.log.find(c.expect), std::string::npos) << c.name << ": the error does not say '" << c.expect
-                                                         << "':\n" << r.log;
+  std::vector<std::string> bodies;
+  for (const BadParameter& c : cases) bodies.push_back(c.body);
+  const std::vector<Result> results = launchAll(bodies, 40);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    EXPECT_TRUE(results[i].ended) << cases[i].name << ": the node did not end";
+    EXPECT_NE(results[i].log.find(cases[i].expect), std::string::npos)
+        << cases[i].name << ": the error does not say '" << cases[i].expect << "':\n" << results[i].log;
   }
-  std::printf("node_params: cases=%zu\n", sizeof(cases) / sizeof(cases[0]));
+  std::printf("node_params: cases=%zu\n", cases.size());
 }
 
-// An optional output that cannot be written is an error, and the sim runs on.
+// An optional output that cannot be written is an error, and the sim runs on: once the error is
+// in the log, the sim must still be running a few seconds later (then it is stopped with SIGINT).
 TEST(NodeParams, UnwritableSaveOctomapKeepsTheSimRunning) {
-  const Result r = launch(sim("<param name=\"save_octomap\" value=\"/nonexistent/dir/world.ot\"/>"), 25);
-  EXPECT_FALSE(r.ended) << "the sim ended:\n" << r.log;
-  EXPECT_NE(r.log.find("save_octomap: /nonexistent/dir/world.ot: cannot write"), std::string::npos) << r.log;
-  EXPECT_NE(r.log.find("the simulation runs on"), std::string::npos) << r.log;
+  const Case c = prepare(sim("<param name=\"save_octomap\" value=\"/nonexistent/dir/world.ot\"/>"), uav_dqn::freePort(), 120);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", c.cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  int status = 0;
+  bool ended = false, reported = false;
+  while (!ended && !reported && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+    reported = fileText(c.dir / "log").find("the simulation runs on") != std::string::npos;
+  }
+  if (reported && !ended) {
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+  }
+  if (!ended) {
+    kill(pid, SIGINT);  // timeout passes it on to roslaunch, which stops its nodes
+    waitpid(pid, &status, 0);
+  }
+  const std::string log = fileText(c.dir / "log");
+  fs::remove_all(c.dir);
+  EXPECT_TRUE(reported) << "no 'the simulation runs on' within 90 s:\n" << log;
+  EXPECT_FALSE(ended) << "the sim ended:\n" << log;
+  EXPECT_NE(log.find("save_octomap: /nonexistent/dir/world.ot: cannot write"), std::string::npos) << log;
 }
