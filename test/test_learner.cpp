@@ -236,17 +236,20 @@ double trainMemory(bool improved, int updates, const std::string& precision = "f
 
 class Learning : public ::testing::TestWithParam<std::string> {};  // the precision
 
+// The budgets: both bandit variants were at 1.000 after 50 updates in both precisions, the
+// recurrent one solved the memory task after 150 updates in float32 and 250 in bfloat16, and the
+// chain's Q-values were within 0.01 of their targets after 100-150 (probed every 50 updates).
 TEST_P(Learning, BothVariantsLearnAContextualBandit) {
-  const double traditional = trainBandit(false, 400, GetParam()), improved = trainBandit(true, 400, GetParam());
-  std::printf("%s bandit accuracy after 400 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
+  const double traditional = trainBandit(false, 200, GetParam()), improved = trainBandit(true, 200, GetParam());
+  std::printf("%s bandit accuracy after 200 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
               traditional, improved);
   EXPECT_GE(traditional, 0.9);
   EXPECT_GE(improved, 0.9);
 }
 
 TEST_P(Learning, OnlyTheRecurrentVariantSolvesTheMemoryTask) {
-  const double traditional = trainMemory(false, 500, GetParam()), improved = trainMemory(true, 500, GetParam());
-  std::printf("%s memory-task accuracy after 500 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
+  const double traditional = trainMemory(false, 400, GetParam()), improved = trainMemory(true, 400, GetParam());
+  std::printf("%s memory-task accuracy after 400 updates: traditional %.3f, improved %.3f\n", GetParam().c_str(),
               traditional, improved);
   EXPECT_GE(improved, 0.9);
   EXPECT_LE(traditional, 0.7);
@@ -277,7 +280,7 @@ std::pair<double, double> trainChain(LearnerConfig c) {
     o.step = 2, o.pixels = end.data(), o.action = -1, o.reward = 1.0f, o.terminal = true;
     learner.observe(o);
   }
-  for (int u = 0; u < 600; ++u) learner.update();
+  for (int u = 0; u < 300; ++u) learner.update();
   Policy p(c.network, 0);
   p.loadWeights(learner.exportPolicy());
   RecurrentState s;
