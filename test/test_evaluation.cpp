@@ -1,24 +1,25 @@
-// Validation flights and offline replay, each launch run to its end on a master of its own: with a
-// tiny checkpoint written here, evaluate.launch flies and reports distances and time per metre
-// (network, reactive and random policies); replay.launch replays the flights' bag and gives, for
-// every recorded step, the Q-values this test computes itself; missing checkpoints, bags without
-// observations and truncated bags are clear errors.
+// Validation flights and offline replay, each launch run to its end on a master of its own (the
+// independent ones side by side): with a tiny checkpoint written here, evaluate.launch flies and
+// reports distances and time per metre (network, reactive and random policies); replay.launch
+// replays the flights' bag and gives, for every recorded step, the Q-values this test computes
+// itself; missing checkpoints, bags without observations and truncated bags are clear errors.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
-#include "common/free_port.h"
 #include "learner/dqn.h"
+#include "roslaunch.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/StepInfo.h"
@@ -29,24 +30,8 @@ namespace {
 
 const fs::path kTiny = fs::path(UAV_DQN_SOURCE_DIR) / "test/config/tiny.yaml";
 
-struct Launch {
-  int status;
-  std::string log;
-};
-
-// roslaunch uav_dqn FILE ARGS on a free port; its exit status and its output.
-Launch launch(const std::string& file, const std::string& args, int timeout_s) {
-  const int port = uav_dqn::freePort();
-  const std::string log = (fs::temp_directory_path() / ("uav_dqn_eval_" + std::to_string(port) + ".log")).string();
-  const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
-                          std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) + " uav_dqn " + file +
-                          " " + args + " > " + log + " 2>&1";
-  const int status = WEXITSTATUS(std::system(cmd.c_str()));
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {status, ss.str()};
-}
+// roslaunch uav_dqn FILE ARGS (the arguments for roslaunch / roslaunchAll).
+std::string launchArgs(const std::string& file, const std::string& args) { return "uav_dqn " + file + " " + args; }
 
 std::vector<std::vector<std::string>> readCsv(const fs::path& path) {
   std::vector<std::vector<std::string>> rows;
@@ -82,8 +67,9 @@ fs::path Evaluation::dir_;
 
 TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
   const fs::path flights = dir_ / "flights";
-  const Launch ev = launch("evaluate.launch", "checkpoint:=" + (dir_ / "run/checkpoint.pt").string() +
-                                                  " flights:=3 distance_cap_m:=6 run_dir:=" + flights.string(), 120);
+  const LaunchResult ev = roslaunch(launchArgs("evaluate.launch", "checkpoint:=" + (dir_ / "run/checkpoint.pt").string() +
+                                                                       " flights:=3 distance_cap_m:=6 run_dir:=" + flights.string()),
+                                    120);
   ASSERT_EQ(ev.status, 0) << ev.log;
   EXPECT_NE(ev.log.find("flight 3/3: "), std::string::npos) << ev.log;
   EXPECT_NE(ev.log.find("flight distance: "), std::string::npos) << ev.log;
@@ -114,8 +100,9 @@ TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
   EXPECT_EQ(observations.size(), steps + 3);
 
   // Replay: one row per recorded observation, with the Q-values of the same policy computed here.
-  const Launch rp = launch("replay.launch", "bag:=" + bag_path.string() + " checkpoint:=" +
-                                                (dir_ / "run/checkpoint.pt").string() + " rate:=4", 120);
+  const LaunchResult rp = roslaunch(launchArgs("replay.launch", "bag:=" + bag_path.string() + " checkpoint:=" +
+                                                                     (dir_ / "run/checkpoint.pt").string() + " rate:=4"),
+                                    120);
   ASSERT_EQ(rp.status, 0) << rp.log;
   EXPECT_NE(rp.log.find(std::to_string(observations.size()) + " of " + std::to_string(observations.size()) +
                         " recorded observations replayed"), std::string::npos) << rp.log;
@@ -147,12 +134,17 @@ TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
 // Both reference policies fly, and flight i of each starts at the same pose (the sim's draw i,
 // whatever resets the actors made before): the policies are compared on the same starts.
 TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
+  const std::vector<std::string> policies = {"reactive", "random"};
+  std::vector<std::string> launches;
+  for (const std::string& policy : policies)
+    launches.push_back(launchArgs("evaluate.launch", "policy:=" + policy + " flights:=3 distance_cap_m:=10 "
+                                  "record_observations:=false run_dir:=" + (dir_ / ("flights_" + policy)).string()));
+  const std::vector<LaunchResult> ev = roslaunchAll(launches, 120);  // side by side
   std::map<std::string, std::vector<geometry_msgs::Pose>> starts;
-  for (const std::string policy : {"reactive", "random"}) {
+  for (size_t p = 0; p < policies.size(); ++p) {
+    const std::string& policy = policies[p];
     const fs::path flights = dir_ / ("flights_" + policy);
-    const Launch ev = launch("evaluate.launch", "policy:=" + policy + " flights:=3 distance_cap_m:=10 "
-                                                    "record_observations:=false run_dir:=" + flights.string(), 120);
-    ASSERT_EQ(ev.status, 0) << ev.log;
+    ASSERT_EQ(ev[p].status, 0) << ev[p].log;
     EXPECT_EQ(readCsv(flights / "flights.csv").size(), 3u) << policy;
     rosbag::Bag bag((flights / "flights_0.bag").string(), rosbag::bagmode::Read);
     for (const rosbag::MessageInstance& m : rosbag::View(bag))
@@ -171,32 +163,40 @@ TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
 }
 
 TEST_F(Evaluation, BadInputsAreClearErrors) {
-  // A missing checkpoint: the actor says which, and the launch ends without a report.
-  const Launch ev = launch("evaluate.launch", "checkpoint:=" + (dir_ / "run/missing.pt").string() +
-                                                  " algorithm:=" + kTiny.string() + " record:=false run_dir:=" +
-                                                  (dir_ / "no_flights").string(), 120);
+  // Side by side: a missing checkpoint (the actor says which, and the launch ends without a
+  // report), no policy at all, and the reactive flight whose bag (no observations) the replays
+  // below read.
+  const fs::path no_obs = dir_ / "no_obs";
+  const std::vector<LaunchResult> first = roslaunchAll(
+      {launchArgs("evaluate.launch", "checkpoint:=" + (dir_ / "run/missing.pt").string() + " algorithm:=" + kTiny.string() +
+                                         " record:=false run_dir:=" + (dir_ / "no_flights").string()),
+       launchArgs("evaluate.launch", "record:=false run_dir:=" + (dir_ / "no_policy").string()),
+       launchArgs("evaluate.launch", "policy:=reactive flights:=1 distance_cap_m:=4 record_observations:=false run_dir:=" +
+                                         no_obs.string())},
+      120);
+  const LaunchResult &ev = first[0], &none = first[1];
   EXPECT_NE(ev.log.find("missing.pt"), std::string::npos) << ev.log;
   EXPECT_NE(ev.log.find("REQUIRED process [uav0/actor"), std::string::npos) << ev.log;
   EXPECT_FALSE(fs::exists(dir_ / "no_flights/flights.csv"));
-  const Launch none = launch("evaluate.launch", "record:=false run_dir:=" + (dir_ / "no_flights").string(), 120);
   EXPECT_NE(none.log.find("give a trained policy (checkpoint:=RUN/checkpoint.pt)"), std::string::npos) << none.log;
+  EXPECT_FALSE(fs::exists(dir_ / "no_policy/flights.csv"));
+  ASSERT_EQ(first[2].status, 0) << first[2].log;
 
-  // Replay errors: a missing checkpoint, a bag without observations, a truncated bag.
-  const fs::path no_obs = dir_ / "no_obs";
-  ASSERT_EQ(launch("evaluate.launch", "policy:=reactive flights:=1 distance_cap_m:=4 record_observations:=false "
-                                      "run_dir:=" + no_obs.string(), 120).status, 0);
-  const std::string ckpt = " checkpoint:=" + (dir_ / "run/checkpoint.pt").string();
-  Launch rp = launch("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + ckpt, 60);
-  EXPECT_NE(rp.log.find("the bag has no uav_dqn/Experience topic"), std::string::npos) << rp.log;
-  rp = launch("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + " checkpoint:=" +
-                                   (dir_ / "run/missing.pt").string() + " algorithm:=" + kTiny.string(), 60);
-  EXPECT_NE(rp.log.find("missing.pt: no such checkpoint"), std::string::npos) << rp.log;
+  // Replay errors, side by side: a bag without observations, a missing checkpoint, a truncated bag.
   {
     std::ifstream in(no_obs / "flights_0.bag", std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), {});
     std::ofstream(dir_ / "cut.bag", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  rp = launch("replay.launch", "bag:=" + (dir_ / "cut.bag").string() + ckpt, 60);
-  EXPECT_NE(rp.log.find("cut.bag: cannot read the bag"), std::string::npos) << rp.log;
+  const std::string ckpt = " checkpoint:=" + (dir_ / "run/checkpoint.pt").string();
+  const std::vector<LaunchResult> rp = roslaunchAll(
+      {launchArgs("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + ckpt),
+       launchArgs("replay.launch", "bag:=" + (no_obs / "flights_0.bag").string() + " checkpoint:=" +
+                                       (dir_ / "run/missing.pt").string() + " algorithm:=" + kTiny.string()),
+       launchArgs("replay.launch", "bag:=" + (dir_ / "cut.bag").string() + ckpt)},
+      60);
+  EXPECT_NE(rp[0].log.find("the bag has no uav_dqn/Experience topic"), std::string::npos) << rp[0].log;
+  EXPECT_NE(rp[1].log.find("missing.pt: no such checkpoint"), std::string::npos) << rp[1].log;
+  EXPECT_NE(rp[2].log.find("cut.bag: cannot read the bag"), std::string::npos) << rp[2].log;
   EXPECT_FALSE(fs::exists(dir_ / "cut_replay.csv"));
 }

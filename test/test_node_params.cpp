@@ -6,69 +6,28 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <csignal>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <future>
-#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "common/free_port.h"
 #include "file_text.h"
+#include "roslaunch.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  bool ended;  // before the timeout
-  std::string log;
-};
-
-// A launch file made of `body` in a folder of its own, and the shell command that runs it on a free
-// port for at most timeout_s seconds, its output in dir/log.
-struct Case {
-  fs::path dir;
-  std::string cmd;
-};
-
-Case prepare(const std::string& body, int port, int timeout_s) {
-  const fs::path dir = fs::temp_directory_path() / ("uav_dqn_params_" + std::to_string(getpid()) + "_" + std::to_string(port));
+// A launch file made of `body`, in a folder of its own.
+fs::path launchFile(const std::string& body) {
+  static int n = 0;
+  const fs::path dir = fs::temp_directory_path() / ("uav_dqn_params_" + std::to_string(getpid()) + "_" + std::to_string(n++));
   fs::create_directories(dir);
   std::ofstream(dir / "case.launch") << "<launch>\n" << body << "\n</launch>\n";
-  return {dir, "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " exec timeout " + std::to_string(timeout_s) +
-                   " roslaunch -p " + std::to_string(port) + " " + (dir / "case.launch").string() + " > " +
-                   (dir / "log").string() + " 2>&1"};
-}
-
-Result finish(const Case& c, int status) {
-  Result r{!(WIFEXITED(status) && WEXITSTATUS(status) == 124), fileText(c.dir / "log")};
-  fs::remove_all(c.dir);
-  return r;
-}
-
-// roslaunch of each body on a port of its own, for at most timeout_s seconds each, as many at a
-// time as there are cores (the nodes end at once on a bad parameter: the time is roslaunch's).
-std::vector<Result> launchAll(const std::vector<std::string>& bodies, int timeout_s) {
-  std::set<int> ports;  // distinct, though each was free when drawn
-  while (ports.size() < bodies.size()) ports.insert(uav_dqn::freePort());
-  std::vector<Case> cases;
-  for (int port : ports) cases.push_back(prepare(bodies[cases.size()], port, timeout_s));
-  const std::size_t parallel = std::max(2u, std::thread::hardware_concurrency());
-  std::vector<Result> results(bodies.size());
-  for (std::size_t first = 0; first < cases.size(); first += parallel) {
-    std::vector<std::future<int>> running;
-    const std::size_t last = std::min(cases.size(), first + parallel);
-    for (std::size_t i = first; i < last; ++i)
-      running.push_back(std::async(std::launch::async, [&c = cases[i]] { return std::system(c.cmd.c_str()); }));
-    for (std::size_t i = first; i < last; ++i) results[i] = finish(cases[i], running[i - first].get());
-  }
-  return results;
+  return dir / "case.launch";
 }
 
 std::string sim(const std::string& params) {
@@ -114,11 +73,12 @@ TEST(NodeParams, BadParametersAreClearErrors) {
        "<param name=\"thresh_m\" value=\"far\"/></node>",
        "thresh_m"},
   };
-  std::vector<std::string> bodies;
-  for (const BadParameter& c : cases) bodies.push_back(c.body);
-  const std::vector<Result> results = launchAll(bodies, 40);
+  std::vector<std::string> files;
+  for (const BadParameter& c : cases) files.push_back(launchFile(c.body).string());
+  const std::vector<LaunchResult> results = roslaunchAll(files, 40);
+  for (const std::string& f : files) fs::remove_all(fs::path(f).parent_path());
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    EXPECT_TRUE(results[i].ended) << cases[i].name << ": the node did not end";
+    EXPECT_NE(results[i].status, 124) << cases[i].name << ": the node did not end";
     EXPECT_NE(results[i].log.find(cases[i].expect), std::string::npos)
         << cases[i].name << ": the error does not say '" << cases[i].expect << "':\n" << results[i].log;
   }
@@ -128,11 +88,13 @@ TEST(NodeParams, BadParametersAreClearErrors) {
 // An optional output that cannot be written is an error, and the sim runs on: once the error is
 // in the log, the sim must still be running a few seconds later (then it is stopped with SIGINT).
 TEST(NodeParams, UnwritableSaveOctomapKeepsTheSimRunning) {
-  const Case c = prepare(sim("<param name=\"save_octomap\" value=\"/nonexistent/dir/world.ot\"/>"), uav_dqn::freePort(), 120);
+  const fs::path file = launchFile(sim("<param name=\"save_octomap\" value=\"/nonexistent/dir/world.ot\"/>"));
+  const fs::path log = file.parent_path() / "log";
+  const std::string cmd = roslaunchCommand(file.string(), uav_dqn::freePort(), 120, log);
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", c.cmd.c_str(), static_cast<char*>(nullptr));
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
@@ -141,7 +103,7 @@ TEST(NodeParams, UnwritableSaveOctomapKeepsTheSimRunning) {
   while (!ended && !reported && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     ended = waitpid(pid, &status, WNOHANG) == pid;
-    reported = fileText(c.dir / "log").find("the simulation runs on") != std::string::npos;
+    reported = fileText(log).find("the simulation runs on") != std::string::npos;
   }
   if (reported && !ended) {
     std::this_thread::sleep_for(std::chrono::seconds(3));
@@ -151,9 +113,9 @@ TEST(NodeParams, UnwritableSaveOctomapKeepsTheSimRunning) {
     kill(pid, SIGINT);  // timeout passes it on to roslaunch, which stops its nodes
     waitpid(pid, &status, 0);
   }
-  const std::string log = fileText(c.dir / "log");
-  fs::remove_all(c.dir);
-  EXPECT_TRUE(reported) << "no 'the simulation runs on' within 90 s:\n" << log;
-  EXPECT_FALSE(ended) << "the sim ended:\n" << log;
-  EXPECT_NE(log.find("save_octomap: /nonexistent/dir/world.ot: cannot write"), std::string::npos) << log;
+  const std::string out = fileText(log);
+  fs::remove_all(file.parent_path());
+  EXPECT_TRUE(reported) << "no 'the simulation runs on' within 90 s:\n" << out;
+  EXPECT_FALSE(ended) << "the sim ended:\n" << out;
+  EXPECT_NE(out.find("save_octomap: /nonexistent/dir/world.ot: cannot write"), std::string::npos) << out;
 }

@@ -18,7 +18,7 @@
 #include <rosbag/view.h>
 
 #include "file_text.h"
-#include "common/free_port.h"
+#include "roslaunch.h"
 
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
@@ -30,15 +30,10 @@ namespace {
 
 // Runs train.launch to its end on its own master; returns roslaunch's exit status (and its output).
 int train(const std::string& args, int timeout_s, std::string* output = nullptr) {
-  const int port = uav_dqn::freePort();
-  const std::string log = fs::temp_directory_path().string() + "/uav_dqn_train_" + std::to_string(port) + ".log";
-  const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " timeout " +
-                          std::to_string(timeout_s) + " roslaunch -p " + std::to_string(port) +
-                          " uav_dqn train.launch algorithm:=" + UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml " + args +
-                          " > " + log + " 2>&1";
-  const int status = WEXITSTATUS(std::system(cmd.c_str()));
-  if (output) *output = fileText(log);
-  return status;
+  const LaunchResult r =
+      roslaunch("uav_dqn train.launch algorithm:=" + std::string(UAV_DQN_SOURCE_DIR) + "/test/config/tiny.yaml " + args, timeout_s);
+  if (output) *output = r.log;
+  return r.status;
 }
 
 struct BagSummary {
