@@ -149,7 +149,7 @@ if [ -f "$OUT/settings.txt" ] && [ "$(cat "$OUT/settings.txt")" != "$BUDGET" ]; 
   echo "(use those, or another --out)" >&2; exit 2
 fi
 echo "$BUDGET" > "$OUT/settings.txt"
-echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --unseen-looks $UNSEEN_LOOKS --camera $CAMERA --appearance $APPEARANCE --agents $AGENTS --out $OUT" >> "$OUT/commands.txt"
+echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) bash scripts/reproduce.sh --iterations $ITERATIONS --seeds \"$SEEDS\" --worlds \"$WORLDS\" --algorithms \"$ALGORITHMS\" --flights $FLIGHTS --distance-cap $DISTANCE_CAP --unseen-world $UNSEEN --unseen-looks $UNSEEN_LOOKS --camera $CAMERA --appearance $APPEARANCE --agents $AGENTS$([ "$ABLATIONS" = 0 ] || echo " --ablations") --jobs $JOBS --torch-threads $TORCH_THREADS${FROM:+ --from $FROM} --out $OUT${RESULTS:+ --results $RESULTS}" >> "$OUT/commands.txt"
 
 # A bag its recorder left .active (the run was stopped) is reindexed: afterwards it reads.
 reindex_bags() { bash "$ROOT/scripts/reindex_bags.sh" "$1" || true; }

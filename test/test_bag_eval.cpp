@@ -484,6 +484,11 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   // Two seeds (means 31 and 41 m): an interval across seeds, 2 of 4 flights successes.
   EXPECT_NE(report.find("| tuned | 2 | 36.00 ± 63.53 (n=2) | 2/4 (50 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("abc1234 bash scripts/reproduce.sh (the first session)"), std::string::npos) << report;
+  // This call's line names every option that shaped it, the folders absolute.
+  EXPECT_NE(report.find(" --agents 1 --jobs 1 --torch-threads 2 --from " + from.string() + " --out " + out +
+                        " --results " + (d / "res").string() + "\n"),
+            std::string::npos)
+      << report;
   EXPECT_TRUE(fs::exists(d / "res/runs/long_corridor/tuned/seed1/flights/flights.csv"));
   EXPECT_FALSE(fs::exists(d / "out/policy"));
   // Other settings, an OUT that holds a reproduction, a folder that is not a results folder: refused.
