@@ -20,7 +20,7 @@ fi
 targets="$(make -C build help | sed -nE 's/^\.\.\. (run_tests_uav_dqn_[a-z]+_.+)$/\1/p')"
 one_at_a_time="$(echo "$targets" | grep -v "_gtest_test_learner_")"
 if [ -z "$one_at_a_time" ]; then echo "no test targets in build/ (make help)"; echo "0 passed, 1 failed"; exit 1; fi
-show() { grep -E "^\[ *(RUN|OK|FAILED|PASSED) |Failure|RESULT|rays,|\[Testcase" || true; }
+show() { grep -E "^\[ *(RUN|OK|FAILED|PASSED|SKIPPED) |Failure|RESULT|rays,|\[Testcase" || true; }
 $CATKIN test_learner_parts -j"$(nproc)" 2>&1 | show
 # shellcheck disable=SC2086  # the target list splits into words
 $CATKIN $one_at_a_time -j1 2>&1 | show

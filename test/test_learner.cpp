@@ -234,7 +234,18 @@ double trainMemory(bool improved, int updates, const std::string& precision = "f
 
 }  // namespace
 
-class Learning : public ::testing::TestWithParam<std::string> {};  // the precision
+// The precision. Without AVX-512, oneDNN has no bfloat16 kernels and LibTorch falls back to
+// generic code: on an AMD EPYC (Zen 3, AVX2) the bfloat16 memory task took 945 s against 47 s in
+// float32 and the bandit 229 s against 9.7 s, which alone would put CI past its time. There the
+// bfloat16 learning cases are skipped, saying why (`auto` never picks bfloat16 on such a CPU; the
+// bfloat16 Q-values against float32 and the checkpoints across precisions are tested everywhere).
+class Learning : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == "bfloat16" && !__builtin_cpu_supports("avx512bw"))
+      GTEST_SKIP() << "bfloat16 learning: this CPU has no AVX-512, where bfloat16 runs about 20x slower than float32";
+  }
+};
 
 // The budgets: both bandit variants were at 1.000 after 50 updates in both precisions, the
 // recurrent one solved the memory task after 150 updates in float32 and 250 in bfloat16, and the
