@@ -57,7 +57,7 @@ target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_learner)
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 # One wrapper library per part, so that only the actor and the learner load LibTorch.
-add_library(uav_dqn_params src/common/params.cpp)
+add_library(uav_dqn_params src/common/params.cpp src/common/connections.cpp)  # the ROS helpers
 target_link_libraries(uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_sim_ros src/sim/sim_ros.cpp)
 target_link_libraries(uav_dqn_sim_ros uav_dqn_sim uav_dqn_params ${catkin_LIBRARIES})
@@ -225,6 +225,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_reward_node ${catkin_LIBRARIES})
   add_dependencies(test_reward_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_rostest(test/rviz_view.test DEPENDENCIES sim_node reward_node)  # rviz on a virtual display (Xvfb)
+  add_rostest_gtest(test_connections test/connections.test test/test_connections.cpp)
+  target_link_libraries(test_connections uav_dqn_params ${catkin_LIBRARIES})
+  add_dependencies(test_connections run_recorder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  target_compile_definitions(test_connections PRIVATE UAV_DQN_RUN_RECORDER="$<TARGET_FILE:run_recorder>")
   add_rostest_gtest(test_two_agents test/two_agents.test test/test_two_agents.cpp)
   target_link_libraries(test_two_agents ${catkin_LIBRARIES})
   add_dependencies(test_two_agents sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

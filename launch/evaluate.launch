@@ -55,7 +55,7 @@
       <param name="exit_when_done" value="false"/>
       <param name="distance_cap_m" value="$(arg distance_cap_m)"/>
       <param name="max_episode_steps" value="$(arg max_episode_steps)"/>
-      <param name="wait_for_recorder" value="$(arg record)"/>
+      <param name="recorder" value="$(eval '/run_recorder' if str(arg('record')).lower() in ('true', '1') else '')"/>
       <param name="episode_stats_listeners" value="$(eval 1 + arg('listeners'))"/>
     </node>
     <node pkg="uav_dqn" type="flight_report" name="flight_report" output="screen" required="true">

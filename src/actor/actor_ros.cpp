@@ -4,6 +4,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "actor/reference_policy.h"
+#include "common/connections.h"
 #include "common/params.h"
 #include "common/wall_throttle.h"
 #include "common/process.h"
@@ -37,7 +38,9 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
   exit_when_done_ = p.flag("exit_when_done", true);
-  wait_for_recorder_ = p.flag("wait_for_recorder", false);
+  // The node recording an evaluation (evaluate.launch: /run_recorder); empty: none to wait for.
+  recorder_ = p.text("recorder", "");
+  if (!recorder_.empty()) recorder_ = nh_.resolveName(recorder_);
   episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
@@ -167,26 +170,45 @@ bool ActorRos::start() {
     ROS_FATAL("actor %s: no reset service at %s after 60 s", agent_.c_str(), service.c_str());
     return false;
   }
-  // The sim must hear the first action (an action sent before its subscription is up is lost, and
-  // the episode would start over), and an evaluation waits for its report and recorder, so that
-  // they see the first flight whole.
+  // Before the first reset: the sim must hear the first action (an action sent before its
+  // subscription is up is lost, and the episode would start over), this actor must hear the first
+  // observation (else its watchdog resets after a second), and an evaluation's report and recorder
+  // must see the first flight whole. "Connected" as the publishers see it (common/connections.h).
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(30.0);
-  auto waitForSubscribers = [&](const ros::Publisher& pub, uint32_t n) {
-    while (pub.getNumSubscribers() < n && ros::ok()) {
+  auto waitUntil = [&](const std::function<std::string()>& missing) {
+    std::string what;
+    while (!(what = missing()).empty() && ros::ok()) {
       if (ros::WallTime::now() > deadline) {
-        ROS_FATAL("actor %s: %u of the %u expected subscribers of %s after 30 s", agent_.c_str(),
-                  pub.getNumSubscribers(), n, pub.getTopic().c_str());
+        ROS_FATAL("actor %s: not ready to fly after 30 s: %s", agent_.c_str(), what.c_str());
         return false;
       }
       ros::WallDuration(0.02).sleep();
     }
     return true;
   };
-  const uint32_t recorder = wait_for_recorder_ ? 1 : 0;
-  if (!waitForSubscribers(action_pub_, 1 + recorder) ||
-      (publish_experience_ && !waitForSubscribers(experience_pub_, recorder)) ||
-      !waitForSubscribers(stats_pub_, static_cast<uint32_t>(episode_stats_listeners_) + recorder))
+  auto subscribers = [&](const ros::Publisher& pub, uint32_t n) {
+    return [&pub, n] {
+      return pub.getNumSubscribers() >= n ? std::string()
+                                          : std::to_string(pub.getNumSubscribers()) + " of the " + std::to_string(n) +
+                                                " expected subscribers of " + pub.getTopic();
+    };
+  };
+  std::vector<std::string> inputs = {image_sub_.getSubscriber().getTopic(), reward_sub_.getSubscriber().getTopic(),
+                                     odom_sub_.getSubscriber().getTopic(), step_info_sub_.getTopic()};
+  if (kind_ == PolicyKind::kReference) inputs.push_back(depth_sub_.getSubscriber().getTopic());
+  const std::string me = ros::this_node::getName();
+  if (!waitUntil(subscribers(action_pub_, 1)) ||
+      !waitUntil(subscribers(stats_pub_, static_cast<uint32_t>(episode_stats_listeners_))) ||
+      !waitUntil([&] { return missingConnection(me, inputs); }))
     return false;
+  if (!recorder_.empty()) {
+    try {
+      if (!waitUntil([&] { return missingConnection(recorder_, recordedTopics(recorder_)); })) return false;
+    } catch (const std::exception& e) {
+      ROS_FATAL("actor %s: parameter %s: %s", agent_.c_str(), ros::names::resolve("~recorder").c_str(), e.what());
+      return false;
+    }
+  }
   reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) { onTimer(); });
   return reset();

@@ -8,6 +8,7 @@
 // actor/reference_policy.h; it also joins camera/depth/image_raw and reads the sim's action grid).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -74,9 +75,9 @@ class ActorRos {
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
   bool drawn_starts_ = true;    // episode i starts at the sim's draw i (see the constructor)
   bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
-  // Before the first episode, wait for a recorder of action, experience and episode_stats, and for
-  // this many more subscribers of episode_stats (an evaluation's report), so that they see it whole.
-  bool wait_for_recorder_ = false;
+  // Before the first episode, wait until this recorder node receives every topic it records, and
+  // for this many subscribers of episode_stats (an evaluation's report), so that they see it whole.
+  std::string recorder_;
   int episode_stats_listeners_ = 0;
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
 
