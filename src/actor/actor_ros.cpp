@@ -186,11 +186,11 @@ bool ActorRos::start() {
     }
     return true;
   };
-  auto subscribers = [&](const ros::Publisher& pub, uint32_t n) {
-    return [&pub, n] {
-      return pub.getNumSubscribers() >= n ? std::string()
-                                          : std::to_string(pub.getNumSubscribers()) + " of the " + std::to_string(n) +
-                                                " expected subscribers of " + pub.getTopic();
+  auto subscribers = [](const ros::Publisher& pub, uint32_t n) {
+    return [p = &pub, n] {
+      return p->getNumSubscribers() >= n ? std::string()
+                                         : std::to_string(p->getNumSubscribers()) + " of the " + std::to_string(n) +
+                                               " expected subscribers of " + p->getTopic();
     };
   };
   std::vector<std::string> inputs = {image_sub_.getSubscriber().getTopic(), reward_sub_.getSubscriber().getTopic(),

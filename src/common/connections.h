@@ -12,7 +12,7 @@ namespace uav_dqn {
 
 // The topics advertised now that the rosbag recorder `recorder` (a node's resolved name) records:
 // those of its ~topics (names resolved in its namespace, or regular expressions where its ~regex is
-// true, rosbag's default). Throws std::runtime_error when `recorder` has no ~topics list.
+// true, run_recorder's default). Throws std::runtime_error when `recorder` has no ~topics list.
 std::vector<std::string> recordedTopics(const std::string& recorder);
 
 // What is still missing for `subscriber` (a node's resolved name) to receive every message published
