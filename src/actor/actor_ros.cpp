@@ -1,5 +1,7 @@
 #include "actor/actor_ros.h"
 
+#include <functional>
+
 #include <ros/package.h>
 #include <sensor_msgs/image_encodings.h>
 

@@ -8,7 +8,6 @@
 // actor/reference_policy.h; it also joins camera/depth/image_raw and reads the sim's action grid).
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <random>
 #include <string>

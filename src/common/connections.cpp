@@ -1,6 +1,7 @@
 #include "common/connections.h"
 
 #include <algorithm>
+#include <map>
 #include <regex>
 #include <stdexcept>
 
@@ -34,8 +35,9 @@ std::vector<std::pair<std::string, std::vector<std::string>>> publications() {
   return out;
 }
 
-// The subscribers `node` sends `topic` to, by the node's own account; false if it does not answer.
-bool subscribersOf(const std::string& node, const std::string& topic, std::vector<std::string>& out) {
+// Each outbound connection of `node` as (topic, subscriber node), by the node's own account;
+// false if it does not answer.
+bool outboundOf(const std::string& node, std::vector<std::pair<std::string, std::string>>& out) {
   XmlRpc::XmlRpcValue args = callerOnly(), result, payload;
   args[1] = node;
   std::string host;
@@ -53,40 +55,43 @@ bool subscribersOf(const std::string& node, const std::string& topic, std::vecto
   // Each connection: [id, the other node, direction ("o": outbound), transport, topic, ...].
   XmlRpc::XmlRpcValue& links = info[2];
   for (int i = 0; i < links.size(); ++i)
-    if (links[i].size() >= 5 && static_cast<std::string>(links[i][2]) == "o" &&
-        static_cast<std::string>(links[i][4]) == topic)
-      out.push_back(links[i][1]);
+    if (links[i].size() >= 5 && static_cast<std::string>(links[i][2]) == "o")
+      out.emplace_back(static_cast<std::string>(links[i][4]), static_cast<std::string>(links[i][1]));
   return true;
 }
 
 }  // namespace
 
 std::vector<std::string> recordedTopics(const std::string& recorder) {
-  std::vector<std::string> patterns;
-  if (!ros::param::get(recorder + "/topics", patterns) || patterns.empty())
+  std::vector<std::string> names;
+  if (!ros::param::get(recorder + "/topics", names) || names.empty())
     throw std::runtime_error("no list of topics at " + recorder + "/topics: is " + recorder + " a run_recorder?");
   bool regex = true;  // run_recorder's default
   ros::param::get(recorder + "/regex", regex);
   const std::string ns = ros::names::parentNamespace(recorder);
+  std::vector<std::regex> patterns;
+  for (std::string& name : names)
+    if (regex) patterns.emplace_back(name);
+    else name = ros::names::resolve(ns, name);
   std::vector<std::string> out;
   for (const auto& [topic, nodes] : publications())
-    for (const std::string& pattern : patterns)
-      if (regex ? std::regex_match(topic, std::regex(pattern)) : ros::names::resolve(ns, pattern) == topic) {
-        out.push_back(topic);
-        break;
-      }
+    if (regex ? std::any_of(patterns.begin(), patterns.end(), [&](const std::regex& r) { return std::regex_match(topic, r); })
+              : std::find(names.begin(), names.end(), topic) != names.end())
+      out.push_back(topic);
   return out;
 }
 
 std::string missingConnection(const std::string& subscriber, const std::vector<std::string>& topics) {
   const auto pubs = publications();
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> outbound;  // asked once per node
   for (const std::string& topic : topics) {
     const auto it = std::find_if(pubs.begin(), pubs.end(), [&](const auto& p) { return p.first == topic; });
     if (it == pubs.end() || it->second.empty()) return "nobody publishes " + topic + " yet";
     for (const std::string& node : it->second) {
-      std::vector<std::string> to;
-      if (!subscribersOf(node, topic, to)) return node + " (publishing " + topic + ") does not answer getBusInfo";
-      if (std::find(to.begin(), to.end(), subscriber) == to.end())
+      if (!outbound.count(node) && !outboundOf(node, outbound[node]))
+        return node + " (publishing " + topic + ") does not answer getBusInfo";
+      const auto& links = outbound[node];
+      if (std::find(links.begin(), links.end(), std::make_pair(topic, subscriber)) == links.end())
         return node + " publishes " + topic + ", not yet to " + subscriber;
     }
   }

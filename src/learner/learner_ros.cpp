@@ -143,8 +143,8 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
            max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");
   if (learner_->precision() == learner::Precision::kBFloat16 && !learner::cpuHasBf16MatrixUnits())
     ROS_WARN("learner: network.precision is bfloat16 on a CPU without bfloat16 matrix units (AMX-BF16 or "
-             "AVX512-BF16): LibTorch runs it in generic code, many times slower than float32 (without AVX-512, "
-             "about 20x); precision auto uses float32 here");
+             "AVX512-BF16): LibTorch runs it in slower generic code (on an AMD EPYC without AVX-512 about 20x "
+             "slower than float32); precision auto uses float32 here");
   updates_at_report_ = updates_at_progress_ = learner_->updates();
   env_at_report_ = env_at_progress_ = learner_->envSteps();
   thread_ = std::thread(&LearnerRos::trainLoop, this);
