@@ -381,10 +381,12 @@ def main(out):
             lines.append("")
         plots = sorted(glob.glob(os.path.join(out, "plots", world, "*.png")))
         if plots:
-            seed_file = os.path.join(out, "plots", world, "seed.txt")  # reproduce.sh: the seed it plotted
-            seed = open(seed_file).read().strip() if os.path.exists(seed_file) else None
-            lines += [f"### Plots (seed {seed})" if seed else "### Plots (first seed)", ""]
-            lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, out)})" for p in plots]
+            lines += ["### Plots (per algorithm, one seed each)", ""]
+            for p in plots:
+                algo, _, kind = os.path.basename(p)[:-len(".png")].rpartition("_")  # bag_eval: ALGO_reward.png
+                seed_file = os.path.join(out, "plots", world, f"{algo}_seed.txt")  # reproduce.sh: the seed it plotted
+                seed = open(seed_file).read().strip() if os.path.exists(seed_file) else "not recorded"
+                lines.append(f"![{algo}, seed {seed}: {kind}]({os.path.relpath(p, out)})")
             lines.append("")
     if s.get("unseen_looks", "no") == "yes":
         for world in worlds:

@@ -107,11 +107,22 @@ launch() {  # LOG ARGS...
   PORT=$(( PORT + 1 ))
   ROS_MASTER_URI="http://localhost:$PORT" roslaunch -p "$PORT" uav_dqn "$@" > "$log" 2>&1
 }
-timed() {  # PHASE WORLD POLICY SEED COMMAND...
-  local phase="$1" world="$2" policy="$3" seed="$4"; shift 4
+timed() {  # PHASE WORLD POLICY SEED COMMAND... : its status is the command's
+  local phase="$1" world="$2" policy="$3" seed="$4" rc=0; shift 4
   local t0; t0=$(date +%s%N)
-  "$@"
-  echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"
+  "$@" || rc=$?
+  # Trainings side by side append to timings.csv, and one that starts over rewrites it: one at a time.
+  { flock 9; echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"; } \
+    9> "$OUT/.timings.lock"
+  return $rc
+}
+# A training that starts over from zero replaces the one of that seed: the pieces timed for the old
+# one (here, or in a folder copied by --from) are no part of the results and leave timings.csv.
+forget_training_time() {  # WORLD ALGO SEED
+  { flock 9
+    awk -F, -v w="$1" -v a="$2" -v s="$3" '!($1 == "train" && $2 == w && $3 == a && $4 == s)' "$OUT/timings.csv" \
+      > "$OUT/timings.csv.tmp" && mv "$OUT/timings.csv.tmp" "$OUT/timings.csv"
+  } 9> "$OUT/.timings.lock"
 }
 # The machine each phase ran on (seeds of one report may come from several): CPU, cores, precision.
 MACHINE="$(lscpu | sed -n 's/^Model name: *//p' | head -1 | tr -d ',') / $(nproc) cores / $(
@@ -183,7 +194,7 @@ train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; n
     reindex_bags "$run"
   else
     echo "== train $algo on $world, seed $seed, $ITERATIONS iterations"
-    rm -rf "$run" && mkdir -p "$run" || return 1
+    rm -rf "$run" && mkdir -p "$run" && forget_training_time "$world" "$algo" "$seed" || return 1
   fi
   # train_N.log for the Nth piece of a training (grep -c exits 1 when it counts none: || true)
   log="$run/train_$(ls "$run" | grep -cE '^train_[0-9]+(_0)?\.bag$' || true).log"
@@ -252,23 +263,21 @@ for world in $WORLDS; do
     [ "$UNSEEN" = none ] || fly "$OUT/reference/unseen/$policy" "$OUT/reference/unseen/$policy.log" "$UNSEEN" \
       "$policy" policy:="$policy"
   done
-  # The paper's figures: the first two algorithms' first seeds overlaid, from seeds trained here
-  # (an imported seed has no bags: its plots, copied by --from, stay).
-  set -- $ALGORITHMS
-  set -- "${@:1:2}"
-  first_seed=""
-  [ $# -ge 1 ] && for seed in $SEEDS; do
-    imported "$OUT/runs/$world/$1/seed$seed" || { first_seed=$seed; break; }
+  # The paper's figures (reward, distance and memory per episode) of every algorithm trained here,
+  # each from its lowest seed with bags (a seed imported by --from has none: the plots copied with it
+  # stay); ALGO_seed.txt beside them names the seed, for the report.
+  mkdir -p "$OUT/plots/$world"
+  rm -f "$OUT/plots/$world/seed.txt" "$OUT/plots/$world/table.txt"  # one seed for all, before 2026-12-17
+  for algo_dir in "$OUT/runs/$world"/*/; do
+    algo="$(basename "$algo_dir")"
+    for run in $(ls -d "$algo_dir"seed* | sort -V); do
+      [ -f "$run/done" ] || continue
+      rosrun uav_dqn bag_eval "$run" --labels "$algo" --out "$OUT/plots/$world" > "$run/plots.log"
+      rm -f "$OUT/plots/$world/${algo}_"*.csv  # the metrics are under metrics/
+      basename "$run" | sed 's/^seed//' > "$OUT/plots/$world/${algo}_seed.txt"
+      break
+    done
   done
-  if [ -n "$first_seed" ]; then
-    plotted=()
-    for a in "$@"; do plotted+=("$OUT/runs/$world/$a/seed$first_seed"); done
-    mkdir -p "$OUT/plots/$world"
-    rosrun uav_dqn bag_eval "${plotted[@]}" --labels "$(IFS=,; echo "$*")" --out "$OUT/plots/$world" \
-      > "$OUT/plots/$world/table.txt"
-    rm -f "$OUT/plots/$world/"*.csv
-    echo "$first_seed" > "$OUT/plots/$world/seed.txt"  # the report names it
-  fi
 done
 
 /usr/bin/python3 "$ROOT/scripts/report.py" "$OUT"

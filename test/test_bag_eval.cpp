@@ -396,7 +396,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   std::ofstream(d / "reference/w/reactive/flights.csv") << header << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
   fs::create_directories(d / "plots/w");
   std::ofstream(d / "plots/w/tuned_distance.png") << "png";
-  std::ofstream(d / "plots/w/seed.txt") << "1\n";  // reproduce.sh plotted seed 1 (seed 0 imported, no bags)
+  std::ofstream(d / "plots/w/traditional_distance.png") << "png";
+  std::ofstream(d / "plots/w/tuned_seed.txt") << "1\n";  // reproduce.sh plotted tuned's seed 1 (seed 0 imported, no bags)
   // A training stopped and resumed (two rows of seed 0), two flight sets, on two machines.
   std::ofstream(d / "timings.csv") << "phase,world,policy,seed,milliseconds,machine\ntrain,w,tuned,0,1000,CPU A\n"
                                       "train,w,tuned,0,2000,CPU A\ntrain,w,tuned,1,5000,CPU B\nfly,w,tuned,-,500,CPU A\n"
@@ -427,7 +428,9 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(report.find("| train | w | tuned | CPU A | 1 | 3 | 3.0 |\n| train | w | tuned | CPU B | 1 | 5 | 5.0 |"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| fly | w | tuned | CPU A | 2 | 1 | 0.6 |"), std::string::npos) << report;
-  EXPECT_NE(report.find("### Plots (seed 1)\n\n![tuned_distance.png](plots/w/tuned_distance.png)"), std::string::npos)
+  EXPECT_NE(report.find("### Plots (per algorithm, one seed each)\n\n"
+                        "![traditional, seed not recorded: distance](plots/w/traditional_distance.png)\n"
+                        "![tuned, seed 1: distance](plots/w/tuned_distance.png)\n"), std::string::npos)
       << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);

@@ -126,7 +126,11 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  fs::create_directories(d);
+  fs::create_directories(d / "out");
+  // Seed 0 timed before on another machine, in a run that is gone (as a folder copied by --from
+  // may hold): a training of seed 0 from zero replaces it, so its time is no part of this report.
+  std::ofstream(d / "out/timings.csv") << "phase,world,policy,seed,milliseconds,machine\n"
+                                          "train,compact_living_room,tuned,0,123456789,Old CPU / 2 cores / gone\n";
   const std::string cmd = "cd " + d.string() + " && timeout 500 bash " + UAV_DQN_SOURCE_DIR +
                           "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 "
                           "--worlds compact_living_room --algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
@@ -157,6 +161,12 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   std::getline(timings, header), std::getline(timings, first);
   EXPECT_EQ(header, "phase,world,policy,seed,milliseconds,machine");
   EXPECT_TRUE(std::regex_search(first, std::regex("^train,compact_living_room,tuned,[01],[0-9]+,.+ cores / "))) << first;
+  EXPECT_EQ(fileText(d / "out/timings.csv").find("Old CPU"), std::string::npos) << fileText(d / "out/timings.csv");
+  // The figures: tuned's, from its lowest seed, named beside them and in the report.
+  EXPECT_TRUE(fs::exists(d / "out/plots/compact_living_room/tuned_distance.png"));
+  EXPECT_EQ(fileText(d / "out/plots/compact_living_room/tuned_seed.txt"), "0\n");
+  EXPECT_NE(text.find("![tuned, seed 0: distance](plots/compact_living_room/tuned_distance.png)"), std::string::npos)
+      << text;
 
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
   EXPECT_EQ(log().find("== train"), std::string::npos) << log();
