@@ -3,7 +3,7 @@
 std_msgs/Header header        # stamp: ROS time of the report
 uint64 updates                # gradient updates done so far
 uint64 env_steps              # transitions received from all agents so far
-uint64 episodes               # episodes finished over all agents so far
+uint64 episodes               # episodes finished over all agents so far (a resumed run counts on)
 float32 loss                  # mean loss over the updates since the last report
 float32 mean_q                # mean Q(s, a) of the sampled batches since the last report
 float32 max_q                 # max Q(s, a) of the sampled batches since the last report

@@ -450,6 +450,7 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   std::mt19937_64 rng(1);
   fillOneStepEpisodes(a, 100, 3, 1.0f, rng);
   for (int u = 0; u < 20; ++u) a.update();
+  for (int e = 0; e < 7; ++e) a.countEpisode();
   const std::string path = tmpFile("a.ckpt");
   a.saveCheckpoint(path, true);
   EXPECT_FALSE(fs::exists(path + ".tmp"));
@@ -461,6 +462,7 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   b.loadCheckpoint(path);
   EXPECT_EQ(b.updates(), 20);
   EXPECT_EQ(b.envSteps(), a.envSteps());
+  EXPECT_EQ(b.episodes(), 7);
   EXPECT_EQ(b.replay().transitions(), a.replay().transitions());
   EXPECT_DOUBLE_EQ(b.update().loss, next_loss);
 

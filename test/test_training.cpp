@@ -39,6 +39,7 @@ int train(const std::string& args, int timeout_s, std::string* output = nullptr)
 struct BagSummary {
   std::map<std::string, size_t> counts;
   uint64_t first_env_steps = 0, last_updates = 0, last_env_steps = 0;
+  uint64_t first_episodes = 0, last_episodes = 0;  // TrainStats: episodes so far
   uint32_t max_policy_version = 0;
   uint64_t min_episode_iteration = UINT64_MAX;
   std::set<std::string> agents_with_episodes;
@@ -51,8 +52,8 @@ BagSummary readBag(const std::string& path) {
   for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
     ++s.counts[m.getTopic()];
     if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
-      if (first) s.first_env_steps = t->env_steps, first = false;
-      s.last_updates = t->updates, s.last_env_steps = t->env_steps;
+      if (first) s.first_env_steps = t->env_steps, s.first_episodes = t->episodes, first = false;
+      s.last_updates = t->updates, s.last_env_steps = t->env_steps, s.last_episodes = t->episodes;
     }
     if (auto e = m.instantiate<uav_dqn::Experience>()) s.max_policy_version = std::max(s.max_policy_version, e->policy_version);
     if (auto e = m.instantiate<uav_dqn::EpisodeStats>()) {
@@ -87,7 +88,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
     const BagSummary c = readBag((run / ("train_0_" + std::to_string(chunk) + ".bag")).string());
     for (const auto& [topic, n] : c.counts) a.counts[topic] += n;
     if (chunk == 0) a.first_env_steps = c.first_env_steps;
-    if (c.last_env_steps > 0) a.last_updates = c.last_updates, a.last_env_steps = c.last_env_steps;
+    if (c.last_env_steps > 0)
+      a.last_updates = c.last_updates, a.last_env_steps = c.last_env_steps, a.last_episodes = c.last_episodes;
     a.max_policy_version = std::max(a.max_policy_version, c.max_policy_version);
     a.agents_with_episodes.insert(c.agents_with_episodes.begin(), c.agents_with_episodes.end());
   }
@@ -113,6 +115,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   ASSERT_TRUE(fs::exists(run / "train_1.bag"));
   const BagSummary b = readBag((run / "train_1.bag").string());
   EXPECT_GE(b.first_env_steps, a.last_env_steps) << "the resumed run did not continue the counters";
+  EXPECT_GT(a.last_episodes, 0u);
+  EXPECT_GE(b.first_episodes, a.last_episodes) << "the resumed run's TrainStats counted its episodes from 0 again";
   ASSERT_NE(b.min_episode_iteration, UINT64_MAX) << "no episode ended in the resumed run";
   EXPECT_GE(b.min_episode_iteration, a.last_env_steps) << "the resumed run's episodes did not continue the run's count";
   EXPECT_GT(b.last_updates, a.last_updates);

@@ -257,6 +257,7 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
   archive.write("meta/algorithm", c10::IValue(config_.name));
   archive.write("meta/config", c10::IValue(toYaml(config_)));
   archive.write("counters", torch::tensor({updates_, env_steps_}, torch::kInt64));
+  archive.write("episodes", torch::tensor({episodes_.load()}, torch::kInt64));
   std::ostringstream rng;
   rng << rng_;
   archive.write("rng", c10::IValue(rng.str()));
@@ -329,6 +330,9 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     torch::Tensor replay_bytes;
     if (archive.try_read("replay", replay_bytes)) replay->deserialize(tensorBytes(replay_bytes));
     if (counters.numel() != 2) throw CheckpointError(path + ": corrupt counters");
+    torch::Tensor episodes = torch::zeros({1}, torch::kInt64);  // a checkpoint from before 2026-12-17 has none
+    if (archive.try_read("episodes", episodes) && episodes.numel() != 1)
+      throw CheckpointError(path + ": corrupt episode count");
 
     nets_->online = online;
     nets_->target = target;
@@ -337,6 +341,7 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     rng_ = rng;
     updates_ = counters[0].item<int64_t>();
     env_steps_ = counters[1].item<int64_t>();
+    episodes_ = episodes[0].item<int64_t>();
     at::Generator generator = at::detail::getDefaultCPUGenerator();
     generator.set_state(torch_rng);
   } catch (const CheckpointError&) {

@@ -3,6 +3,7 @@
 // header compiles without <torch/torch.h>.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -59,6 +60,10 @@ class DqnLearner {
 
   int64_t updates() const { return updates_; }
   int64_t envSteps() const { return env_steps_; }  // transitions received
+  // Episodes finished, as the caller counts them (the ROS learner: EpisodeStats of every agent);
+  // from any thread. In the checkpoint, so that a resumed run's count goes on.
+  void countEpisode() { ++episodes_; }
+  int64_t episodes() const { return episodes_; }
   double greedyProbability() const { return learner::greedyProbability(config_.exploration, env_steps_); }
   double beta() const;
   const LearnerConfig& config() const { return config_; }
@@ -82,6 +87,7 @@ class DqnLearner {
   std::unique_ptr<ReplayBuffer> replay_;
   std::mt19937_64 rng_;
   int64_t updates_ = 0, env_steps_ = 0;
+  std::atomic<int64_t> episodes_{0};
 };
 
 struct ActResult {

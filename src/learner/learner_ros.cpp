@@ -104,8 +104,9 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (resume) {
     if (!fs::exists(checkpoint_path_)) throw ParamError("resume: " + checkpoint_path_ + " does not exist");
     learner_->loadCheckpoint(checkpoint_path_);
-    ROS_INFO("learner: resumed %s at %ld updates, %ld env steps", checkpoint_path_.c_str(),
-             static_cast<long>(learner_->updates()), static_cast<long>(learner_->envSteps()));
+    ROS_INFO("learner: resumed %s at %ld updates, %ld env steps, %ld episodes", checkpoint_path_.c_str(),
+             static_cast<long>(learner_->updates()), static_cast<long>(learner_->envSteps()),
+             static_cast<long>(learner_->episodes()));
   }
   writeFileAtomically(run_dir_ + "/algorithm.yaml", learner::toYaml(cfg));
 
@@ -166,7 +167,7 @@ void LearnerRos::onEpisodeStats(const EpisodeStats::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   episodes_.push_back(*msg);
   if (episodes_.size() > 20) episodes_.pop_front();
-  ++episodes_total_;
+  learner_->countEpisode();
 }
 
 bool LearnerRos::onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -203,10 +204,7 @@ void LearnerRos::publishStats(double dt) {
   s.header.stamp = ros::Time::now();
   s.updates = static_cast<uint64_t>(learner_->updates());
   s.env_steps = static_cast<uint64_t>(learner_->envSteps());
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    s.episodes = episodes_total_;
-  }
+  s.episodes = static_cast<uint64_t>(learner_->episodes());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   s.loss = static_cast<float>(n_stats_ ? loss_sum_ / n_stats_ : nan);
   s.mean_q = static_cast<float>(n_stats_ ? q_sum_ / n_stats_ : nan);
@@ -236,7 +234,7 @@ void LearnerRos::progress(double dt) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     n = episodes_.size();
-    total = episodes_total_;
+    total = static_cast<uint64_t>(learner_->episodes());
     if (n) last = episodes_.back().cumulative_reward;
     for (const auto& e : episodes_) mean += e.cumulative_reward, dist += e.safe_flight_distance_m;
   }

@@ -74,7 +74,6 @@ class LearnerRos {
   std::condition_variable wake_;
   std::deque<std::pair<int, Experience::ConstPtr>> queue_;
   std::deque<EpisodeStats> episodes_;  // recent, for the progress line
-  uint64_t episodes_total_ = 0;
   bool save_requested_ = false, save_done_ = false;
   std::string save_message_;
   std::condition_variable saved_;
