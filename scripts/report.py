@@ -167,6 +167,23 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
     return found
 
 
+def ceiling_lines(lines, found, starts_path, cap):
+    """What the flights' starts allow (reproduce.sh: world_tool starts): a flight that never crashes
+    flies min(cap, reach) from its start, or the cap where the world has no end (reach 0)."""
+    if not os.path.exists(starts_path):
+        return
+    reach = [num(r["reach_m"]) for r in read_rows(starts_path)]
+    goals = [min(cap, r) if r and r > 0 else cap for r in reach if r is not None]
+    if not goals:
+        return
+    best = sum(goals) / len(goals)
+    flown = ", ".join(f"{name} {100.0 * f.distance()[0] / best:.0f} %" for name, f in found.items()
+                      if f.distance()[0] is not None)
+    lines += [f"What the starts allow: a policy that never crashes flies {best:.2f} m on average from these "
+              f"{len(goals)} starts (min({cap:g} m, the world's reach from each), every flight a success); "
+              f"of that, the mean flight distance is: {flown}.", ""]
+
+
 def verdict_lines(lines, found, goal):
     if "reactive" not in found:
         return
@@ -320,6 +337,7 @@ def behaviour_lines(lines, out, steps, heading=None):
 
 def main(out):
     s = settings(out)
+    cap = float(s["distance_cap_m"])
     runs = os.path.join(out, "runs")
     worlds = subdirs(runs)
     lines = ["# Reproduction report", "",
@@ -344,6 +362,7 @@ def main(out):
         flights = {a: [os.path.join(runs, world, a, sd, "flights", "flights.csv") for sd in seeds[a]
                        if os.path.exists(os.path.join(runs, world, a, sd, "flights", "flights.csv"))] for a in algos}
         found = flight_table(lines, flights, os.path.join(out, "reference", world), algos)
+        ceiling_lines(lines, found, os.path.join(out, "reference", world, "starts.csv"), cap)
         verdict_lines(lines, found, goal=True)
         if "traditional" in found and "improved" in found:
             per_seed = lambda f: [mean_ci(d)[0] for d, _, _ in f.per_seed]
@@ -398,6 +417,7 @@ def main(out):
                 if paths:
                     flights[algo] = paths
             found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), [])
+            ceiling_lines(lines, found, os.path.join(out, "reference", world, "starts.csv"), cap)  # the same starts
             verdict_lines(lines, found, goal=False)
             behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen_looks", world)))
     unseen = s.get("unseen_world", "none")
@@ -410,6 +430,7 @@ def main(out):
                 if paths:
                     flights[f"{algo} (trained on {world})"] = paths
         found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), [])
+        ceiling_lines(lines, found, os.path.join(out, "reference", "unseen", "starts.csv"), cap)
         verdict_lines(lines, found, goal=False)
         behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen")))
     timing = os.path.join(out, "timings.csv")

@@ -146,7 +146,8 @@ copy_results() {  # SRC DST (absolute paths); a copy that fails ends the script
   mkdir -p "$2"
   (cd "$1" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name report.md -o -name settings.txt \
       -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv \
-      -o -name flights.md -o -name steps.csv -o -name trajectories.png \) -type f -exec cp --parents -t "$2" {} +)
+      -o -name flights.md -o -name steps.csv -o -name trajectories.png -o -name starts.csv \) -type f \
+      -exec cp --parents -t "$2" {} +)
 }
 if [ -n "$FROM" ]; then
   if [ "$(cat "$FROM/settings.txt")" != "$BUDGET" ]; then
@@ -179,6 +180,15 @@ fly() {  # DIR LOG WORLD LABEL ARGS... : validation flights into DIR unless they
   if [ ! -f "$dir/steps.csv" ] && [ -f "$dir/flights_0.bag" ]; then
     rosrun uav_dqn flight_steps "$dir" --label "$label" --world "$world" >> "$log" 2>&1 || { echo "flight_steps failed; see $log" >&2; exit 1; }
   fi
+}
+
+# Where the validation flights of a world start and how far the world lets each get (the sim's
+# draws of evaluate.launch, from world_tool), for the report's "what the starts allow".
+starts_of() {  # CSV WORLD
+  [ ! -f "$1" ] || return 0
+  mkdir -p "$(dirname "$1")"
+  rosrun uav_dqn world_tool starts "$2" "$EVAL_SEED" "$FLIGHTS" $([ "$CAMERA" = small ] && echo --small) > "$1.tmp" \
+    && mv "$1.tmp" "$1"
 }
 
 # A seed copied by --from: its flights, but neither a training nor a checkpoint here.
@@ -256,6 +266,8 @@ for world in $WORLDS; do
         > "$OUT/metrics/$world/$algo/seed$seed.txt"
     done
   done
+  starts_of "$OUT/reference/$world/starts.csv" "$world"
+  [ "$UNSEEN" = none ] || starts_of "$OUT/reference/unseen/starts.csv" "$UNSEEN"
   for policy in random reactive; do
     fly "$OUT/reference/$world/$policy" "$OUT/reference/$world/$policy.log" "$world" "$policy" policy:="$policy"
     [ "$UNSEEN_LOOKS" = no ] || fly "$OUT/reference/unseen_looks/$world/$policy" \

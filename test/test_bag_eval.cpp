@@ -394,6 +394,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
     }
   fs::create_directories(d / "reference/w/reactive");
   std::ofstream(d / "reference/w/reactive/flights.csv") << header << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
+  // world_tool starts: the first start reaches 30 m, the second has no end (the 50 m cap): 40 m at most.
+  std::ofstream(d / "reference/w/starts.csv") << "flight,x_m,y_m,z_m,yaw_deg,reach_m\n0,1,2,1.5,0,30\n1,5,2,1.5,90,0\n";
   fs::create_directories(d / "plots/w");
   std::ofstream(d / "plots/w/tuned_distance.png") << "png";
   std::ofstream(d / "plots/w/traditional_distance.png") << "png";
@@ -425,6 +427,10 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "against the reactive policy: **undecided (one seed: no interval across seeds)**."),
             std::string::npos) << report;
   EXPECT_NE(report.find("- improved - traditional flight distance: +4.00 ± 0.00 m"), std::string::npos) << report;
+  EXPECT_NE(report.find("What the starts allow: a policy that never crashes flies 40.00 m on average from these 2 starts "
+                        "(min(50 m, the world's reach from each), every flight a success); of that, the mean flight "
+                        "distance is: traditional 10 %, improved 20 %, tuned 30 %, reactive 15 %."),
+            std::string::npos) << report;
   EXPECT_NE(report.find("| train | w | tuned | CPU A | 1 | 3 | 3.0 |\n| train | w | tuned | CPU B | 1 | 5 | 5.0 |"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| fly | w | tuned | CPU A | 2 | 1 | 0.6 |"), std::string::npos) << report;

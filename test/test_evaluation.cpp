@@ -160,6 +160,23 @@ TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
     EXPECT_DOUBLE_EQ(a.orientation.z, b.orientation.z) << "flight " << i;
   }
   EXPECT_NE(starts["reactive"][0].position.x, starts["reactive"][1].position.x) << "flights share a start";
+
+  // world_tool starts gives the same starts without flying (reproduce.sh: what the starts allow),
+  // with the world's reach from each: the reactive flights capped at 10 m that succeeded got there.
+  const fs::path csv = dir_ / "starts.csv";
+  ASSERT_EQ(std::system(("rosrun uav_dqn world_tool starts long_corridor 1000 3 > " + csv.string()).c_str()), 0);
+  const auto drawn = readCsv(csv);
+  const auto flown = readCsv(dir_ / "flights_reactive/flights.csv");
+  ASSERT_EQ(drawn.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(std::stod(drawn[i][1]), starts["reactive"][i].position.x, 1e-5) << "flight " << i;
+    EXPECT_NEAR(std::stod(drawn[i][2]), starts["reactive"][i].position.y, 1e-5) << "flight " << i;
+    const double yaw = 2 * std::atan2(starts["reactive"][i].orientation.z, starts["reactive"][i].orientation.w);
+    EXPECT_NEAR(std::remainder(std::stod(drawn[i][4]) * M_PI / 180 - yaw, 2 * M_PI), 0.0, 1e-5) << "flight " << i;
+    EXPECT_GT(std::stod(drawn[i][5]), 10.0) << "the long corridor's starts reach beyond 10 m";
+    if (flown[i][7] == "distance cap") EXPECT_GE(std::stod(flown[i][4]), 10.0 - 1e-6) << "flight " << i;
+  }
+  EXPECT_NE(std::system("rosrun uav_dqn world_tool starts long_corridor 1000 x > /dev/null 2>&1"), 0);
 }
 
 TEST_F(Evaluation, BadInputsAreClearErrors) {

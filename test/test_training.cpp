@@ -158,8 +158,10 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
         log(), std::regex(std::string("== train tuned on compact_living_room, seed ") + seed + ", 300 iterations")))
         << log();
   EXPECT_TRUE(fs::exists(d / "out/reference/compact_living_room/reactive/flights.csv"));
+  EXPECT_TRUE(fs::exists(d / "out/reference/compact_living_room/starts.csv"));  // world_tool starts, for the report
   const std::string text = fileText(d / "out/report.md");
   EXPECT_NE(text.find("| tuned | 2 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("What the starts allow: a policy that never crashes flies "), std::string::npos) << text;
   std::ifstream timings(d / "out/timings.csv");
   std::string header, first;
   std::getline(timings, header), std::getline(timings, first);

@@ -6,11 +6,18 @@
 //                                      what the camera sees from POSE: RGB beside depth (turbo
 //                                      colours up to 20 m, black: nothing within range); --looks N
 //                                      adds N rows of training looks (config/appearance/randomized.yaml)
+//   world_tool starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]
+//                                      the starts of N validation flights (flight i: the sim's draw i,
+//                                      seeded SEED; evaluate.launch's jitter 0.5 m and 20 deg by
+//                                      default) as CSV: pose and reach_m, how far the world lets a
+//                                      flight get from there (0: it has no end)
 // WORLD: an embedded name, random:<seed>, a .yaml, .bt or .ot file. POSE: start:I (the world's
 // start I) or x,y,z,yaw_deg (map frame, metres and degrees).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -85,23 +92,60 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
   return 0;
 }
 
+int starts(const std::string& world, const std::string& dir, uint64_t seed, int flights, bool small, double jitter_m,
+           double jitter_yaw_deg) {
+  SimConfig cfg;  // the sim node's defaults, as evaluate.launch starts it
+  if (!small) cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml: the view check uses it
+  cfg.seed = seed;
+  cfg.start_jitter_m = jitter_m;
+  cfg.start_jitter_yaw_deg = jitter_yaw_deg;
+  const Simulator sim(loadWorld(world, dir), cfg);
+  std::printf("flight,x_m,y_m,z_m,yaw_deg,reach_m\n");
+  for (int i = 0; i < flights; ++i) {
+    const StartPose p = sim.drawStart(static_cast<uint64_t>(i));
+    std::printf("%d,%.6f,%.6f,%.6f,%.6f,%.6f\n", i, p.position.x(), p.position.y(), p.position.z(),
+                p.yaw_rad * 180.0 / M_PI, p.reach_m);
+  }
+  return 0;
+}
+
+double nonNegative(const char* what, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v) || v < 0)
+    throw std::invalid_argument(std::string(what) + " '" + text + "' is not a non-negative number");
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string usage =
       "usage: world_tool info WORLD | save-ot WORLD OUT.ot | generate SEED OUT.yaml |\n"
-      "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N]   [--worlds DIR]\n";
+      "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N] |\n"
+      "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
   bool small = false;
   int looks = 0;
+  const char *jitter = "0.5", *yaw_jitter = "20";  // evaluate.launch's start_jitter_m, start_jitter_yaw_deg
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
     else if (std::string(argv[i]) == "--small") small = true;
     else if (std::string(argv[i]) == "--looks" && i + 1 < argc) looks = std::atoi(argv[++i]);
+    else if (std::string(argv[i]) == "--jitter" && i + 1 < argc) jitter = argv[++i];
+    else if (std::string(argv[i]) == "--yaw-jitter" && i + 1 < argc) yaw_jitter = argv[++i];
     else args.push_back(argv[i]);
   }
   try {
+    if (args.size() == 4 && args[0] == "starts") {
+      const double seed = nonNegative("SEED", args[2].c_str()), n = nonNegative("N", args[3].c_str());
+      if (seed != std::floor(seed) || seed > 2147483647)  // the sim node's seed is an int
+        throw std::invalid_argument("SEED '" + args[2] + "' is not an integer seed in [0, 2147483647]");
+      if (n != std::floor(n) || n < 1 || n > 1e6) throw std::invalid_argument("N '" + args[3] + "' is not a count of flights");
+      return starts(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(n), small,
+                    nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter));
+    }
     if (args.size() == 4 && args[0] == "snapshot") {
       if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
       return snapshot(args[1], dir, args[2], args[3], small, looks);
