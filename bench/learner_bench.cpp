@@ -1,10 +1,13 @@
 // Learner benchmark: updates per second of the presets (traditional, improved with L = 1 and as
-// shipped, tuned) in float32 and bfloat16 side by side, acting latency at batch 1, baseline rows of
+// shipped, tuned) in float32 and bfloat16 side by side, float32 without the target-feature cache
+// beside them, in a scaled-down steady state of a training, acting latency at batch 1, baseline rows of
 // the old padded float32 network (speedup_vs_baseline), the same float32 updates in Python
 // (python3-torch, the same LibTorch), and matmuls for the machine's reachable GFLOP/s in each
 // precision. All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -100,38 +103,58 @@ int main(int argc, char** argv) {
   struct Measured {
     double ups, act_ms, gflops;
   };
-  auto measure = [&](const Case& k, const std::string& precision) {
+  // A training's steady state, scaled down: new frames arrive at the preset's train_interval per
+  // update, and the replay and the target interval shrink together (to 100 updates), so that a
+  // frame is sampled as often per target copy and the replay renews as much of itself as in the
+  // preset (10,000 frames, 2000 updates): the target-feature cache reuses what it would in a
+  // training. With the cache the timing starts at a target copy, after one warm period, and covers
+  // whole periods.
+  auto measure = [&](const Case& k, const std::string& precision, bool cache) {
     LearnerConfig c = loadLearnerConfig(dir + "/config/algorithms/" + k.file + ".yaml");
     if (k.seq > 0) c.replay.sequence_length = k.seq;
     if (k.burn_in >= 0) c.replay.burn_in = k.burn_in;
     if (!k.backbone.empty()) c.network.backbone = k.backbone;
     if (k.batch > 0) c.update.batch_size = k.batch;
     c.network.precision = precision;
-    c.replay.capacity = 2000;
+    c.update.target_feature_cache = cache;
+    const int period = 100;
+    c.replay.capacity = std::max<int>(200, static_cast<int>(std::lround(c.replay.capacity * static_cast<double>(period) /
+                                                                        c.update.target_update_interval)));
+    c.update.target_update_interval = period;
     c.torch_threads = threads;
     DqnLearner learner(c);
     std::mt19937_64 rng(1);
-    std::vector<uint8_t> px(103 * 103 * 3);
-    std::vector<float> h(c.network.lstm_units, 0.1f);
-    for (int i = 0; i < 2000; ++i) {
+    std::vector<std::vector<uint8_t>> pool(64, std::vector<uint8_t>(103 * 103 * 3));
+    for (auto& px : pool)
       for (auto& v : px) v = static_cast<uint8_t>(rng());
+    std::vector<float> h(c.network.lstm_units, 0.1f);
+    int64_t i = 0;
+    auto observe = [&] {
       ObservationRecord o;
-      o.episode = i / 50, o.step = i % 50, o.pixels = px.data(), o.reward = 0.3f;
+      o.episode = static_cast<uint32_t>(i / 50), o.step = static_cast<uint32_t>(i % 50);
+      o.pixels = pool[static_cast<size_t>(rng() % pool.size())].data(), o.reward = 0.3f;
       o.action = o.step == 49 ? -1 : static_cast<int>(rng() % 25);
       o.terminal = o.step == 49;
       o.h = h.data(), o.c = h.data();
       learner.observe(o);
-    }
-    learner.update();
+      ++i;
+    };
+    while (i < c.replay.capacity) observe();
+    auto step = [&] {
+      for (int s = 0; s < c.update.train_interval; ++s) observe();
+      learner.update();
+    };
+    for (int u = 0; u < (cache ? period : 1); ++u) step();
     int n = 0;
     const double t0 = now();
-    while (now() - t0 < seconds) learner.update(), ++n;
+    while (now() - t0 < seconds || (cache && n % period != 0)) step(), ++n;
     Measured m;
     m.ups = n / (now() - t0);
     // Work per update, in forward passes of one frame: recurrent, the online forward over the
     // B + L + 1 frames, its backward (~2 forwards) over the L frames with gradient and the target
     // forward over all of them; feed-forward, the online forward over 2 frames (the start and the
-    // chain's end), its backward over 1 and the target over 1.
+    // chain's end), its backward over 1 and the target over 1 (with the target-feature cache fewer
+    // are done: its GFLOP/s are then those the same updates would need without it).
     const ReplayConfig layout = replayLayout(c);
     const double L = layout.sequence_length, B = c.network.recurrent ? layout.burn_in : 0;
     const double passes =
@@ -139,9 +162,9 @@ int main(int argc, char** argv) {
     m.gflops = m.ups * passes * forwardFlops(c.network) / 1e9;
     Policy policy(c.network, 0);
     RecurrentState s;
-    for (int i = 0; i < 5; ++i) policy.act(px.data(), s, 1.0, false);
+    for (int i = 0; i < 5; ++i) policy.act(pool[0].data(), s, 1.0, false);
     const double a0 = now();
-    for (int i = 0; i < 100; ++i) policy.act(px.data(), s, 1.0, false);
+    for (int i = 0; i < 100; ++i) policy.act(pool[0].data(), s, 1.0, false);
     m.act_ms = (now() - a0) * 10.0;
     return m;
   };
@@ -149,7 +172,7 @@ int main(int argc, char** argv) {
   std::map<std::string, double> baseline;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, "same5"},
                         Case{"improved_L1", "improved", 1, 0, "same5", 32}}) {
-    const Measured m = measure(k, "float32");
+    const Measured m = measure(k, "float32", false);
     baseline[k.name] = m.ups;
     std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms\n",
                 k.name.c_str(), m.ups, m.act_ms);
@@ -157,16 +180,19 @@ int main(int argc, char** argv) {
   double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
                         Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
-    const Measured f = measure(k, "float32");
-    const Measured b = bf16 ? measure(k, "bfloat16") : Measured{0, 0, 0};
+    const Measured f = measure(k, "float32", true);
+    const Measured b = bf16 ? measure(k, "bfloat16", true) : Measured{0, 0, 0};
+    const Measured uncached = measure(k, "float32", false);
     const Measured& best = bf16 && b.ups > f.ups ? b : f;
     const double py = python.count(k.name) ? python[k.name] : 0.0;
     const double ratio = py > 0 ? f.ups / py : 0.0;
     const double fraction = &best == &b ? b.gflops / peak_bf16 : f.gflops / peak;
-    std::printf("%-12s float32 %6.2f updates/s (act %.2f ms)  bfloat16 %6.2f (act %.2f ms, x%.2f)  "
-                "python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f  %5.1f GFLOP/s (%.0f %% of %s matmul)",
-                k.name.c_str(), f.ups, f.act_ms, b.ups, b.act_ms, bf16 ? b.ups / f.ups : 0.0, py, ratio,
-                python_tuned[k.name], best.gflops, 100 * fraction, &best == &b ? "bfloat16" : "float32");
+    std::printf("%-12s float32 %6.2f updates/s (act %.2f ms; without the target-feature cache %6.2f, x%.2f)  "
+                "bfloat16 %6.2f (act %.2f ms, x%.2f)  python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f  "
+                "%5.1f GFLOP/s (%.0f %% of %s matmul)",
+                k.name.c_str(), f.ups, f.act_ms, uncached.ups, f.ups / uncached.ups, b.ups, b.act_ms,
+                bf16 ? b.ups / f.ups : 0.0, py, ratio, python_tuned[k.name], best.gflops, 100 * fraction,
+                &best == &b ? "bfloat16" : "float32");
     if (baseline.count(k.name)) {
       const double speedup = best.ups / baseline[k.name];
       std::printf("  x%.2f the baseline", speedup);

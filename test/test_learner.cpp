@@ -583,3 +583,41 @@ TEST(Determinism, SameSeedSamePrecisionSameWeights) {
   EXPECT_EQ(run(), run()) << precision;
   }
 }
+
+// update.target_feature_cache: the target network's features of each replay frame, computed once
+// per target copy, give the updates the same losses as computing them every time (up to float
+// rounding), across target copies (every 5 updates) and frames overwritten in a small replay
+// (64 slots, 7 new frames per update): a stale feature would change the targets.
+TEST(TargetFeatureCache, SameLossesAsWithoutItAcrossTargetCopiesAndOverwrites) {
+  for (const bool improved : {false, true}) {
+    LearnerConfig c = small(improved);
+    c.network.feature_noise_std = 0;  // the two learners would draw different noise
+    c.replay.capacity = 64;
+    c.update.batch_size = 8;
+    c.update.target_update_interval = 5;
+    if (!improved) c.update.n_step = 3;
+    LearnerConfig off = c;
+    off.update.target_feature_cache = false;
+    DqnLearner with(c), without(off);
+    std::mt19937_64 rng(7);
+    double worst = 0;
+    for (uint32_t e = 0; e < 40; ++e) {
+      for (uint32_t t = 0; t < 7; ++t) {  // an episode of 6 steps ending in a crash
+        const auto px = image(static_cast<int>((e + t) % 4), kSize, rng);
+        ObservationRecord o;
+        o.episode = e, o.step = t, o.pixels = px.data();
+        o.action = t < 6 ? static_cast<int>((e * 7 + t) % 3) : -1;
+        o.reward = t > 0 ? 0.1f * static_cast<float>(t % 3) : 0.0f;
+        o.terminal = t == 6;
+        with.observe(o);
+        without.observe(o);
+      }
+      if (!with.ready()) continue;
+      const double a = with.update().loss, b = without.update().loss;
+      worst = std::max(worst, std::abs(a - b) / std::max(1e-3, std::abs(b)));
+    }
+    EXPECT_EQ(with.updates(), without.updates());
+    EXPECT_GT(with.updates(), 3 * c.update.target_update_interval);
+    EXPECT_LT(worst, 1e-3) << (improved ? "improved" : "traditional") << ": relative loss difference " << worst;
+  }
+}

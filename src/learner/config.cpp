@@ -171,6 +171,7 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   u.get("target_update_interval", c.update.target_update_interval);
   u.get("train_interval", c.update.train_interval);
   u.get("n_step", c.update.n_step);
+  u.get("target_feature_cache", c.update.target_feature_cache);
   u.finish();
 
   try {
@@ -223,7 +224,8 @@ std::string toYaml(const LearnerConfig& c) {
     << (c.update.huber ? "huber" : "mse") << YAML::Key << "grad_clip_norm" << YAML::Value
     << c.update.grad_clip_norm << YAML::Key << "target_update_interval" << YAML::Value
     << c.update.target_update_interval << YAML::Key << "train_interval" << YAML::Value << c.update.train_interval
-    << YAML::Key << "n_step" << YAML::Value << c.update.n_step << YAML::EndMap << YAML::EndMap;
+    << YAML::Key << "n_step" << YAML::Value << c.update.n_step << YAML::Key << "target_feature_cache" << YAML::Value
+    << c.update.target_feature_cache << YAML::EndMap << YAML::EndMap;
   return std::string(y.c_str()) + "\n";
 }
 

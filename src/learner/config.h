@@ -70,6 +70,9 @@ struct UpdateConfig {
   double grad_clip_norm = 10.0; // 0 disables
   int target_update_interval = 2000;  // updates between target copies (Dopamine's ~2000 updates)
   int train_interval = 2;             // iterations (env steps) per update, used by the learner node
+  // The target network's conv features of each replay frame computed once per target copy and
+  // reused while the frame is in the replay: the same targets (up to float rounding) for less work.
+  bool target_feature_cache = true;
 };
 
 struct LearnerConfig {

@@ -4,6 +4,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,7 +18,49 @@ namespace uav_dqn::learner {
 struct DqnLearner::Nets {
   QNetwork online{nullptr}, target{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
+
+  // The target network's backbone features per replay slot ([capacity, F] float32) and which of
+  // them are current: an entry holds until its slot is written again or the target network
+  // changes, so a frame goes through the target's convolutions once per target copy instead of
+  // once per sample (update.target_feature_cache).
+  torch::Tensor target_features;
+  std::vector<uint8_t> target_cached;
+  void forgetTargetFeatures() { std::fill(target_cached.begin(), target_cached.end(), 0); }
+  void forgetTargetFeatures(size_t slot) {
+    if (slot < target_cached.size()) target_cached[slot] = 0;
+  }
+  // The target network's Q [T, N, A] for preprocessed frames x [T, N, 3, S, S] copied from the
+  // replay slots `slots` ([T * N]), its features from the cache where current.
+  torch::Tensor targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, const torch::Tensor& reset = {},
+                        const RecurrentState& initial = {});
 };
+
+torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity,
+                                        const torch::Tensor& reset, const RecurrentState& initial) {
+  const int64_t T = x.size(0), N = x.size(1), M = T * N;
+  if (!target_features.defined()) {
+    target_features = torch::empty({static_cast<int64_t>(capacity), target->featureSize()});
+    target_cached.assign(capacity, 0);
+  }
+  std::vector<int64_t> rows, fresh;  // frames of slots not cached, one per slot
+  for (int64_t m = 0; m < M; ++m)
+    if (!target_cached.at(static_cast<size_t>(slots[m]))) {
+      target_cached[static_cast<size_t>(slots[m])] = 1;
+      rows.push_back(m), fresh.push_back(slots[m]);
+    }
+  try {
+    if (!rows.empty()) {
+      const torch::Tensor f = target->frameFeatures(x.flatten(0, 1).index_select(0, torch::tensor(rows)));
+      target_features.index_copy_(0, torch::tensor(fresh), f);
+    }
+  } catch (...) {
+    for (int64_t s : fresh) target_cached[static_cast<size_t>(s)] = 0;
+    throw;
+  }
+  const torch::Tensor index = torch::from_blob(const_cast<int64_t*>(slots), {M}, torch::kInt64);
+  RecurrentState state;
+  return target->forwardFeatures(target_features.index_select(0, index).view({T, N, -1}), state, reset, initial);
+}
 
 namespace {
 
@@ -128,10 +171,9 @@ DqnLearner::~DqnLearner() = default;
 
 Precision DqnLearner::precision() const { return nets_->online->precision(); }
 QNetwork& DqnLearner::online() { return nets_->online; }
-QNetwork& DqnLearner::target() { return nets_->target; }
 
 void DqnLearner::observe(const ObservationRecord& obs) {
-  replay_->add(obs);
+  nets_->forgetTargetFeatures(replay_->add(obs));
   if (obs.step > 0) ++env_steps_;
 }
 
@@ -174,7 +216,9 @@ UpdateStats DqnLearner::update() {
     const torch::Tensor returns = (rewards * mask * powers).sum(0);
     const torch::Tensor discount = torch::pow(gamma, mask.sum(0));   // gamma^(transitions in the chain)
     const torch::Tensor terminal = (terminals * mask).amax(0);       // a crash can only end the chain
-    const torch::Tensor qt = nets_->target->forward(x.slice(0, 1), s_target, false)[0];
+    const torch::Tensor qt = config_.update.target_feature_cache
+                                 ? nets_->targetQ(x.slice(0, 1), &b.slots[static_cast<size_t>(L * N)], replay_->capacity())[0]
+                                 : nets_->target->forward(x.slice(0, 1), s_target, false)[0];
     targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
     valid = torch::ones({1, N});
   } else {
@@ -190,7 +234,10 @@ UpdateStats DqnLearner::update() {
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
     q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                       // [L, N]
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt = nets_->target->forward(x, s_target, false, reset, initial).slice(0, B + 1);
+    const torch::Tensor qt = (config_.update.target_feature_cache
+                                  ? nets_->targetQ(x, b.slots.data(), replay_->capacity(), reset, initial)
+                                  : nets_->target->forward(x, s_target, false, reset, initial))
+                                 .slice(0, B + 1);
     targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, gamma);
     valid = mask;
   }
@@ -212,7 +259,10 @@ UpdateStats DqnLearner::update() {
   replay_->updatePriorities(b.starts, std::vector<double>(prio_d.data_ptr<double>(), prio_d.data_ptr<double>() + N));
 
   ++updates_;
-  if (updates_ % config_.update.target_update_interval == 0) copyWeights(nets_->online, nets_->target);
+  if (updates_ % config_.update.target_update_interval == 0) {
+    copyWeights(nets_->online, nets_->target);
+    nets_->forgetTargetFeatures();
+  }
 
   UpdateStats s;
   const torch::Tensor q_valid = q_sa.detach().masked_select(valid > 0);
@@ -337,6 +387,7 @@ void DqnLearner::loadCheckpoint(const std::string& path) {
     nets_->online = online;
     nets_->target = target;
     nets_->optimizer = std::move(optimizer);
+    nets_->forgetTargetFeatures();  // another target network and replay
     replay_ = std::move(replay);
     rng_ = rng;
     updates_ = counters[0].item<int64_t>();

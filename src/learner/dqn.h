@@ -69,8 +69,7 @@ class DqnLearner {
   const LearnerConfig& config() const { return config_; }
   const ReplayBuffer& replay() const { return *replay_; }
   Precision precision() const;  // what the networks compute in
-  QNetwork& online();           // include learner/network.h to use them
-  QNetwork& target();
+  QNetwork& online();           // include learner/network.h to use it
 
   // The online network for acting alone: a LibTorch archive of its weights and its signature;
   // bfloat16_weights stores them rounded to bfloat16 (half the size, e.g. for git).

@@ -190,6 +190,26 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
   if (grad_until > grad_from) parts.push_back(featuresOf(grad_from, grad_until, true));
   if (T > grad_until) parts.push_back(featuresOf(grad_until, T, false));
   const torch::Tensor f_any = parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
+  return afterBackbone(f_any, state, reset, initial, grad_from, grad_until, all_grad);
+}
+
+torch::Tensor QNetworkImpl::frameFeatures(const torch::Tensor& x) {
+  const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
+  torch::NoGradGuard no_grad;
+  return features(x).to(torch::kFloat32);
+}
+
+torch::Tensor QNetworkImpl::forwardFeatures(const torch::Tensor& f, RecurrentState& state, const torch::Tensor& reset,
+                                            const RecurrentState& initial) {
+  const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
+  torch::NoGradGuard no_grad;
+  return afterBackbone(f, state, reset, initial, 0, f.size(0), true);
+}
+
+torch::Tensor QNetworkImpl::afterBackbone(const torch::Tensor& f_any, RecurrentState& state, const torch::Tensor& reset,
+                                          const RecurrentState& initial, int64_t grad_from, int64_t grad_until,
+                                          bool all_grad) {
+  const int64_t T = f_any.size(0), N = f_any.size(1);
   if (!config_.recurrent) return head(f_any.flatten(0, 1)).view({T, N, -1});
   const torch::Tensor f = f_any.to(torch::kFloat32);
 

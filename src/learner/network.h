@@ -32,6 +32,13 @@ class QNetworkImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, RecurrentState& state, bool noise, const torch::Tensor& reset = {},
                         const RecurrentState& initial = {}, int64_t grad_from = 0, int64_t grad_until = -1);
 
+  // The same in two halves, for features computed once and reused (the target network's, per
+  // replay frame): the backbone's features of frames without gradient or noise, [M, 3, S, S] ->
+  // [M, F] float32, and everything after the backbone from such features [T, N, F].
+  torch::Tensor frameFeatures(const torch::Tensor& x);
+  torch::Tensor forwardFeatures(const torch::Tensor& f, RecurrentState& state, const torch::Tensor& reset = {},
+                                const RecurrentState& initial = {});
+
   torch::Tensor features(const torch::Tensor& x);  // [M, 3, S, S] -> [M, F]
   int64_t featureSize() const { return feature_size_; }
   const NetworkConfig& config() const { return config_; }
@@ -47,6 +54,9 @@ class QNetworkImpl : public torch::nn::Module {
 
  private:
   torch::Tensor head(const torch::Tensor& f);  // [M, F or units] -> [M, A]
+  // After the backbone: features [T, N, F] (with gradient in [grad_from, grad_until)) -> Q [T, N, A].
+  torch::Tensor afterBackbone(const torch::Tensor& f_any, RecurrentState& state, const torch::Tensor& reset,
+                              const RecurrentState& initial, int64_t grad_from, int64_t grad_until, bool all_grad);
 
   NetworkConfig config_;
   Precision precision_ = Precision::kFloat32;

@@ -44,7 +44,7 @@ void ReplayBuffer::evict(size_t s) {
   used_[s] = 0;
 }
 
-void ReplayBuffer::add(const ObservationRecord& o) {
+size_t ReplayBuffer::add(const ObservationRecord& o) {
   if (!o.pixels) throw std::invalid_argument("replay: observation without pixels");
   const size_t s = head_;
   if (used_[s]) evict(s);
@@ -79,6 +79,7 @@ void ReplayBuffer::add(const ObservationRecord& o) {
     }
   }
   last_[o.agent] = static_cast<int64_t>(s);
+  return s;
 }
 
 size_t ReplayBuffer::sequenceFrom(size_t start, std::vector<size_t>& chain) const {
@@ -99,6 +100,7 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
   SequenceBatch b;
   b.n = n, b.time = B + L + 1, b.burn_in = B, b.length = L, b.frame_bytes = frame_bytes_, b.state_size = state_size_;
   b.frames.assign(static_cast<size_t>(b.time) * n * frame_bytes_, 0);
+  b.slots.assign(static_cast<size_t>(b.time) * n, 0);
   b.reset.assign(static_cast<size_t>(b.time) * n, 0);
   b.h0.assign(static_cast<size_t>(n) * state_size_, 0.0f);
   b.c0.assign(static_cast<size_t>(n) * state_size_, 0.0f);
@@ -115,7 +117,10 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::vector<size_t> chain, burn;
   double max_weight = 0.0;
-  auto frameAt = [&](int t, int i) { return &b.frames[(static_cast<size_t>(t) * n + i) * frame_bytes_]; };
+  auto copyFrame = [&](int t, int i, size_t slot) {
+    std::memcpy(&b.frames[(static_cast<size_t>(t) * n + i) * frame_bytes_], &frames_[slot * frame_bytes_], frame_bytes_);
+    b.slots[static_cast<size_t>(t) * n + i] = static_cast<int64_t>(slot);
+  };
   for (int i = 0; i < n; ++i) {
     const size_t start = tree_.find((i + uni(rng)) * segment);  // stratified
     b.starts[i] = start;
@@ -128,17 +133,15 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
     std::reverse(burn.begin(), burn.end());
     const int first = B - static_cast<int>(burn.size());  // the frame where the state starts
     const size_t first_slot = burn.empty() ? start : burn.front();
-    for (int t = 0; t < first; ++t) std::memcpy(frameAt(t, i), &frames_[first_slot * frame_bytes_], frame_bytes_);
-    for (size_t k = 0; k < burn.size(); ++k)
-      std::memcpy(frameAt(first + static_cast<int>(k), i), &frames_[burn[k] * frame_bytes_], frame_bytes_);
+    for (int t = 0; t < first; ++t) copyFrame(t, i, first_slot);
+    for (size_t k = 0; k < burn.size(); ++k) copyFrame(first + static_cast<int>(k), i, burn[k]);
     b.reset[static_cast<size_t>(first) * n + i] = 1;
     if (config_.stored_state && has_state_[first_slot]) {
       std::memcpy(&b.h0[static_cast<size_t>(i) * state_size_], &h_[first_slot * state_size_], sizeof(float) * state_size_);
       std::memcpy(&b.c0[static_cast<size_t>(i) * state_size_], &c_[first_slot * state_size_], sizeof(float) * state_size_);
     }
     for (int k = 0; k <= L; ++k) {  // the sequence's frames; past its end, the last frame again
-      const size_t slot = chain[std::min<size_t>(k, len)];
-      std::memcpy(frameAt(B + k, i), &frames_[slot * frame_bytes_], frame_bytes_);
+      copyFrame(B + k, i, chain[std::min<size_t>(k, len)]);
     }
     for (size_t k = 0; k < len; ++k) {
       const size_t idx = k * n + i, to = chain[k + 1];

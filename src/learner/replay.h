@@ -36,6 +36,7 @@ struct ObservationRecord {
 struct SequenceBatch {
   int n = 0, time = 0, burn_in = 0, length = 0, frame_bytes = 0, state_size = 0;
   std::vector<uint8_t> frames;     // [time][n][frame_bytes]
+  std::vector<int64_t> slots;      // [time][n]: the replay slot each frame was copied from
   std::vector<uint8_t> reset;      // [time][n]: 1 where the recurrent state starts (from h0, c0)
   std::vector<float> h0, c0;       // [n][state_size]: the state at the reset frame (stored or zero)
   std::vector<int64_t> actions;    // [length][n]
@@ -51,7 +52,7 @@ class ReplayBuffer {
  public:
   ReplayBuffer(const ReplayConfig& config, int frame_bytes, int state_size);
 
-  void add(const ObservationRecord& obs);
+  size_t add(const ObservationRecord& obs);  // returns the slot it wrote (its previous frame is gone)
   // n sequences, stratified over the priorities; IS exponent beta. Throws std::logic_error when no
   // transition is complete yet.
   SequenceBatch sample(int n, double beta, std::mt19937_64& rng) const;
