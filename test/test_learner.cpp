@@ -601,6 +601,7 @@ TEST(TargetFeatureCache, SameLossesAsWithoutItAcrossTargetCopiesAndOverwrites) {
     DqnLearner with(c), without(off);
     std::mt19937_64 rng(7);
     double worst = 0;
+    int64_t reused = 0;
     for (uint32_t e = 0; e < 40; ++e) {
       for (uint32_t t = 0; t < 7; ++t) {  // an episode of 6 steps ending in a crash
         const auto px = image(static_cast<int>((e + t) % 4), kSize, rng);
@@ -613,9 +614,13 @@ TEST(TargetFeatureCache, SameLossesAsWithoutItAcrossTargetCopiesAndOverwrites) {
         without.observe(o);
       }
       if (!with.ready()) continue;
-      const double a = with.update().loss, b = without.update().loss;
-      worst = std::max(worst, std::abs(a - b) / std::max(1e-3, std::abs(b)));
+      const UpdateStats a = with.update(), b = without.update();
+      worst = std::max(worst, std::abs(a.loss - b.loss) / std::max(1e-3, std::abs(b.loss)));
+      reused += a.target_frames - a.target_frames_computed;
+      EXPECT_EQ(b.target_frames_computed, b.target_frames);
+      EXPECT_EQ(a.target_frames, b.target_frames);
     }
+    EXPECT_GT(reused, 0) << "the cache was never used";
     EXPECT_EQ(with.updates(), without.updates());
     EXPECT_GT(with.updates(), 3 * c.update.target_update_interval);
     EXPECT_LT(worst, 1e-3) << (improved ? "improved" : "traditional") << ": relative loss difference " << worst;

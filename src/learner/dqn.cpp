@@ -33,6 +33,7 @@ struct DqnLearner::Nets {
   // replay slots `slots` ([T * N]), its features from the cache where current.
   torch::Tensor targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, const torch::Tensor& reset = {},
                         const RecurrentState& initial = {});
+  int64_t last_computed = 0;  // frames whose features the last targetQ computed
 };
 
 torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity,
@@ -43,6 +44,7 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
     target_cached.assign(capacity, 0);
   }
   std::vector<int64_t> rows, fresh;  // frames of slots not cached, one per slot
+  last_computed = 0;
   for (int64_t m = 0; m < M; ++m)
     if (!target_cached.at(static_cast<size_t>(slots[m]))) {
       target_cached[static_cast<size_t>(slots[m])] = 1;
@@ -53,6 +55,7 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
       const torch::Tensor f = target->frameFeatures(x.flatten(0, 1).index_select(0, torch::tensor(rows)));
       target_features.index_copy_(0, torch::tensor(fresh), f);
     }
+    last_computed = static_cast<int64_t>(rows.size());
   } catch (...) {
     for (int64_t s : fresh) target_cached[static_cast<size_t>(s)] = 0;
     throw;
@@ -274,6 +277,8 @@ UpdateStats DqnLearner::update() {
   s.feature_std = nets_->online->lastFeatureStd();
   s.sampled_slots = b.starts;
   s.noise = noise;
+  s.target_frames = net.recurrent ? T * N : N;
+  s.target_frames_computed = config_.update.target_feature_cache ? nets_->last_computed : s.target_frames;
   return s;
 }
 

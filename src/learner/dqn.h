@@ -36,6 +36,9 @@ struct UpdateStats {
   double feature_std = 0;  // std of the backbone's features on the batch (the noise's unit)
   bool noise = false;      // the feature noise was on
   std::vector<size_t> sampled_slots;  // the replay slots the batch started from (their priorities were updated)
+  // Frames the target network saw, and those its backbone computed (the rest came from the
+  // target-feature cache).
+  int64_t target_frames = 0, target_frames_computed = 0;
 };
 
 // The loss of an update: per transition MSE (Eq. 4) or Huber, averaged over each sample's valid

@@ -247,12 +247,16 @@ void LearnerRos::progress(double dt) {
   char line[400];
   std::snprintf(line, sizeof(line),
                 "it %ld/%ld | episodes %lu | return last %.2f mean%zu %.2f | distance mean %.1f m | greedy p %.2f | "
-                "loss %.4f | %.1f steps/s | %.2f updates/s | ETA %s",
+                "loss %.4f | %.1f steps/s | %.2f updates/s | target features reused %.0f %% | ETA %s",
                 static_cast<long>(learner_->envSteps()), static_cast<long>(max_iterations_),
                 static_cast<unsigned long>(total), last, n, mean, dist, learner_->greedyProbability(),
                 progress_n_ ? progress_loss_sum_ / progress_n_ : std::numeric_limits<double>::quiet_NaN(), steps_s,
-                upd_s, hms(eta).c_str());
-  progress_loss_sum_ = 0, progress_n_ = 0;
+                upd_s,
+                progress_target_frames_ ? 100.0 * (progress_target_frames_ - progress_target_computed_) /
+                                              static_cast<double>(progress_target_frames_)
+                                        : std::numeric_limits<double>::quiet_NaN(),
+                hms(eta).c_str());
+  progress_loss_sum_ = 0, progress_n_ = 0, progress_target_frames_ = progress_target_computed_ = 0;
   ROS_INFO("learner: %s", line);
   if (steps_s == 0 && !stop_ && (max_iterations_ == 0 || learner_->envSteps() < max_iterations_))
     ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
@@ -321,6 +325,7 @@ void LearnerRos::trainLoop() {
       feature_std_sum_ += s.feature_std;
       ++n_stats_;
       progress_loss_sum_ += s.loss, ++progress_n_;
+      progress_target_frames_ += s.target_frames, progress_target_computed_ += s.target_frames_computed;
       if (learner_->updates() % weights_every_ == 0) publishWeights();
       if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic");
     }
