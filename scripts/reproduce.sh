@@ -282,7 +282,7 @@ for world in $WORLDS; do
   rm -f "$OUT/plots/$world/seed.txt" "$OUT/plots/$world/table.txt"  # one seed for all, before 2026-12-17
   for algo_dir in "$OUT/runs/$world"/*/; do
     algo="$(basename "$algo_dir")"
-    for run in $(ls -d "$algo_dir"seed* | sort -V); do
+    for run in $(ls -d "$algo_dir"seed* 2>/dev/null | sort -V); do
       [ -f "$run/done" ] || continue
       rosrun uav_dqn bag_eval "$run" --labels "$algo" --out "$OUT/plots/$world" > "$run/plots.log"
       rm -f "$OUT/plots/$world/${algo}_"*.csv  # the metrics are under metrics/
