@@ -169,12 +169,15 @@ TEST(Replay, SequencesNeverCrossAnEpisodesEnd) {
   std::mt19937_64 rng(5);
   // Two agents, interleaved; episodes of random length ending in a crash or a time limit.
   uint32_t ep[2] = {1, 1}, step[2] = {0, 0};
+  std::vector<std::vector<uint8_t>> in_slot(64);  // what add() says each slot holds now
   for (int k = 0; k < 300; ++k) {
     const int a = static_cast<int>(rng() % 2);
     const bool end = step[a] > 0 && rng() % 5 == 0;
     const bool crash = end && rng() % 2 == 0;
-    r.add(s.record(a, ep[a], step[a], end ? -1 : static_cast<int>(rng() % 3), step[a] == 0 ? 0.f : (crash ? -1.f : 0.5f),
-                   crash, end && !crash));
+    const size_t slot = r.add(s.record(a, ep[a], step[a], end ? -1 : static_cast<int>(rng() % 3),
+                                       step[a] == 0 ? 0.f : (crash ? -1.f : 0.5f), crash, end && !crash));
+    ASSERT_LT(slot, in_slot.size());
+    in_slot[slot] = s.pixels;
     if (end) ++ep[a], step[a] = 0;
     else ++step[a];
   }
@@ -190,6 +193,10 @@ TEST(Replay, SequencesNeverCrossAnEpisodesEnd) {
       int len = 0;
       for (int k = 0; k < b.length; ++k) len += b.mask[static_cast<size_t>(k) * b.n + i] > 0;
       ASSERT_GE(len, 1);
+      // Each frame names the slot it was copied from (the target-feature cache is keyed by it).
+      for (int t = 0; t < b.time; ++t)
+        EXPECT_EQ(std::vector<uint8_t>(frame(t), frame(t) + 12), in_slot.at(b.slots[static_cast<size_t>(t) * b.n + i]))
+            << "frame " << t << " of sample " << i;
       // Every frame from the reset to the sequence's end: one agent, one episode, consecutive steps.
       for (int t = first; t <= b.burn_in + len; ++t) {
         EXPECT_EQ(frame(t)[0], f0[0]);
