@@ -1,6 +1,7 @@
 // Learner benchmark: updates per second of the presets (traditional, improved with L = 1 and as
 // shipped, tuned) in float32 and bfloat16 side by side, float32 without the target-feature cache
-// beside them, in a scaled-down steady state of a training, acting latency at batch 1, baseline rows of
+// beside them, in a scaled-down steady state of a training (learner_rate.h), acting latency at
+// batch 1, baseline rows of
 // the old padded float32 network (speedup_vs_baseline), the same float32 updates in Python
 // (python3-torch, the same LibTorch), and matmuls for the machine's reachable GFLOP/s in each
 // precision. All on `threads` torch threads (default 1).
@@ -17,6 +18,7 @@
 #include <torch/torch.h>
 
 #include "args.h"
+#include "learner_rate.h"
 #include "learner/dqn.h"
 
 using namespace uav_dqn::learner;
@@ -103,12 +105,6 @@ int main(int argc, char** argv) {
   struct Measured {
     double ups, act_ms, gflops;
   };
-  // A training's steady state, scaled down: new frames arrive at the preset's train_interval per
-  // update, and the replay and the target interval shrink together (to 100 updates), so that a
-  // frame is sampled as often per target copy and the replay renews as much of itself as in the
-  // preset (10,000 frames, 2000 updates): the target-feature cache reuses what it would in a
-  // training. With the cache the timing starts at a target copy, after one warm period, and covers
-  // whole periods.
   auto measure = [&](const Case& k, const std::string& precision, bool cache) {
     LearnerConfig c = loadLearnerConfig(dir + "/config/algorithms/" + k.file + ".yaml");
     if (k.seq > 0) c.replay.sequence_length = k.seq;
@@ -117,39 +113,9 @@ int main(int argc, char** argv) {
     if (k.batch > 0) c.update.batch_size = k.batch;
     c.network.precision = precision;
     c.update.target_feature_cache = cache;
-    const int period = 100;
-    c.replay.capacity = std::max<int>(200, static_cast<int>(std::lround(c.replay.capacity * static_cast<double>(period) /
-                                                                        c.update.target_update_interval)));
-    c.update.target_update_interval = period;
     c.torch_threads = threads;
-    DqnLearner learner(c);
-    std::mt19937_64 rng(1);
-    std::vector<std::vector<uint8_t>> pool(64, std::vector<uint8_t>(103 * 103 * 3));
-    for (auto& px : pool)
-      for (auto& v : px) v = static_cast<uint8_t>(rng());
-    std::vector<float> h(c.network.lstm_units, 0.1f);
-    int64_t i = 0;
-    auto observe = [&] {
-      ObservationRecord o;
-      o.episode = static_cast<uint32_t>(i / 50), o.step = static_cast<uint32_t>(i % 50);
-      o.pixels = pool[static_cast<size_t>(rng() % pool.size())].data(), o.reward = 0.3f;
-      o.action = o.step == 49 ? -1 : static_cast<int>(rng() % 25);
-      o.terminal = o.step == 49;
-      o.h = h.data(), o.c = h.data();
-      learner.observe(o);
-      ++i;
-    };
-    while (i < c.replay.capacity) observe();
-    auto step = [&] {
-      for (int s = 0; s < c.update.train_interval; ++s) observe();
-      learner.update();
-    };
-    for (int u = 0; u < (cache ? period : 1); ++u) step();
-    int n = 0;
-    const double t0 = now();
-    while (now() - t0 < seconds || (cache && n % period != 0)) step(), ++n;
     Measured m;
-    m.ups = n / (now() - t0);
+    m.ups = uav_dqn::bench::steadyUpdatesPerSecond(c, seconds);
     // Work per update, in forward passes of one frame: recurrent, the online forward over the
     // B + L + 1 frames, its backward (~2 forwards) over the L frames with gradient and the target
     // forward over all of them; feed-forward, the online forward over 2 frames (the start and the
@@ -162,9 +128,10 @@ int main(int argc, char** argv) {
     m.gflops = m.ups * passes * forwardFlops(c.network) / 1e9;
     Policy policy(c.network, 0);
     RecurrentState s;
-    for (int i = 0; i < 5; ++i) policy.act(pool[0].data(), s, 1.0, false);
+    std::vector<uint8_t> px(c.network.input_size * c.network.input_size * 3, 100);
+    for (int i = 0; i < 5; ++i) policy.act(px.data(), s, 1.0, false);
     const double a0 = now();
-    for (int i = 0; i < 100; ++i) policy.act(pool[0].data(), s, 1.0, false);
+    for (int i = 0; i < 100; ++i) policy.act(px.data(), s, 1.0, false);
     m.act_ms = (now() - a0) * 10.0;
     return m;
   };

@@ -20,6 +20,7 @@
 #include "common/free_port.h"
 
 #include "args.h"
+#include "learner_rate.h"
 #include "actor/actor_core.h"
 #include "evaluation/metrics.h"
 #include "learner/dqn.h"
@@ -81,27 +82,11 @@ double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
   return steps / (now() - t0);
 }
 
-// The learner's own updates per second (no ROS, no actors) at `threads` torch threads.
+// The learner's own updates per second (no ROS, no actors) at `threads` torch threads, in the
+// steady state learner_bench measures.
 double learnerUpdatesPerSecond(learner::LearnerConfig cfg, int threads, double seconds) {
   cfg.torch_threads = threads;
-  cfg.replay.capacity = 2000;
-  learner::DqnLearner l(cfg);
-  std::mt19937_64 rng(1);
-  std::vector<uint8_t> px(cfg.network.input_size * cfg.network.input_size * 3);
-  std::vector<float> h(cfg.network.lstm_units, 0.1f);
-  for (int i = 0; i < 2000; ++i) {
-    for (auto& v : px) v = static_cast<uint8_t>(rng());
-    learner::ObservationRecord o;
-    o.episode = i / 50, o.step = i % 50, o.pixels = px.data(), o.reward = 0.3f;
-    o.action = o.step == 49 ? -1 : static_cast<int>(rng() % cfg.network.num_actions);
-    o.terminal = o.step == 49, o.h = h.data(), o.c = h.data();
-    l.observe(o);
-  }
-  l.update();
-  int n = 0;
-  const double t0 = now();
-  while (now() - t0 < seconds) l.update(), ++n;
-  return n / (now() - t0);
+  return uav_dqn::bench::steadyUpdatesPerSecond(cfg, seconds);
 }
 
 }  // namespace
