@@ -1,5 +1,6 @@
 #include "actor/actor_ros.h"
 
+#include <algorithm>
 #include <functional>
 
 #include <ros/package.h>
@@ -43,6 +44,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // The node recording an evaluation (evaluate.launch: /run_recorder); empty: none to wait for.
   recorder_ = p.text("recorder", "");
   if (!recorder_.empty()) recorder_ = nh_.resolveName(recorder_);
+  // Subscribers of episode_stats to wait for besides the recorder (evaluate.launch: flight_report).
   episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
@@ -199,18 +201,22 @@ bool ActorRos::start() {
                                      odom_sub_.getSubscriber().getTopic(), step_info_sub_.getTopic()};
   if (kind_ == PolicyKind::kReference) inputs.push_back(depth_sub_.getSubscriber().getTopic());
   const std::string me = ros::this_node::getName();
-  if (!waitUntil(subscribers(action_pub_, 1)) ||
-      !waitUntil(subscribers(stats_pub_, static_cast<uint32_t>(episode_stats_listeners_))) ||
-      !waitUntil([&] { return missingConnection(me, inputs); }))
+  if (!waitUntil(subscribers(action_pub_, 1)) || !waitUntil([&] { return missingConnection(me, inputs); }))
     return false;
+  // The recorder counts among episode_stats' subscribers when it records them: the listeners are
+  // waited for beside it (a flight that ends at once must reach flight_report, not only the bag).
+  uint32_t stats_subscribers = static_cast<uint32_t>(episode_stats_listeners_);
   if (!recorder_.empty()) {
     try {
       if (!waitUntil([&] { return missingConnection(recorder_, recordedTopics(recorder_)); })) return false;
+      const std::vector<std::string> recorded = recordedTopics(recorder_);
+      if (std::find(recorded.begin(), recorded.end(), stats_pub_.getTopic()) != recorded.end()) ++stats_subscribers;
     } catch (const std::exception& e) {
       ROS_FATAL("actor %s: parameter %s: %s", agent_.c_str(), ros::names::resolve("~recorder").c_str(), e.what());
       return false;
     }
   }
+  if (!waitUntil(subscribers(stats_pub_, stats_subscribers))) return false;
   reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) { onTimer(); });
   return reset();
