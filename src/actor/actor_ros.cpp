@@ -208,8 +208,12 @@ bool ActorRos::start() {
   uint32_t stats_subscribers = static_cast<uint32_t>(episode_stats_listeners_);
   if (!recorder_.empty()) {
     try {
-      if (!waitUntil([&] { return missingConnection(recorder_, recordedTopics(recorder_)); })) return false;
-      const std::vector<std::string> recorded = recordedTopics(recorder_);
+      std::vector<std::string> recorded;  // as of the last check, when nothing was missing
+      if (!waitUntil([&] {
+            recorded = recordedTopics(recorder_);
+            return missingConnection(recorder_, recorded);
+          }))
+        return false;
       if (std::find(recorded.begin(), recorded.end(), stats_pub_.getTopic()) != recorded.end()) ++stats_subscribers;
     } catch (const std::exception& e) {
       ROS_FATAL("actor %s: parameter %s: %s", agent_.c_str(), ros::names::resolve("~recorder").c_str(), e.what());

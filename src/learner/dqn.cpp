@@ -30,15 +30,20 @@ struct DqnLearner::Nets {
     if (slot < target_cached.size()) target_cached[slot] = 0;
   }
   // The target network's Q [T, N, A] for preprocessed frames x [T, N, 3, S, S] copied from the
-  // replay slots `slots` ([T * N]), its features from the cache where current.
-  torch::Tensor targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, const torch::Tensor& reset = {},
-                        const RecurrentState& initial = {});
+  // replay slots `slots` ([T * N]): with `cache`, its features from the cache where current.
+  torch::Tensor targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, bool cache,
+                        const torch::Tensor& reset = {}, const RecurrentState& initial = {});
   int64_t last_computed = 0;  // frames whose features the last targetQ computed
 };
 
-torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity,
+torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, bool cache,
                                         const torch::Tensor& reset, const RecurrentState& initial) {
   const int64_t T = x.size(0), N = x.size(1), M = T * N;
+  RecurrentState state;
+  if (!cache) {
+    last_computed = M;
+    return target->forward(x, state, false, reset, initial);
+  }
   if (!target_features.defined()) {
     target_features = torch::empty({static_cast<int64_t>(capacity), target->featureSize()});
     target_cached.assign(capacity, 0);
@@ -61,7 +66,6 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
     throw;
   }
   const torch::Tensor index = torch::from_blob(const_cast<int64_t*>(slots), {M}, torch::kInt64);
-  RecurrentState state;
   return target->forwardFeatures(target_features.index_select(0, index).view({T, N, -1}), state, reset, initial);
 }
 
@@ -206,7 +210,8 @@ UpdateStats DqnLearner::update() {
 
   // q_sa, targets, valid: [K, N], the K transitions of each sample that enter the loss.
   torch::Tensor q_sa, targets, valid;
-  RecurrentState s_online, s_target;
+  RecurrentState s_online;
+  const bool cache = config_.update.target_feature_cache;
   if (!net.recurrent) {
     // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
     // the chain's last frame, which the replay pads into frame L.
@@ -219,9 +224,8 @@ UpdateStats DqnLearner::update() {
     const torch::Tensor returns = (rewards * mask * powers).sum(0);
     const torch::Tensor discount = torch::pow(gamma, mask.sum(0));   // gamma^(transitions in the chain)
     const torch::Tensor terminal = (terminals * mask).amax(0);       // a crash can only end the chain
-    const torch::Tensor qt = config_.update.target_feature_cache
-                                 ? nets_->targetQ(x.slice(0, 1), &b.slots[static_cast<size_t>(L * N)], replay_->capacity())[0]
-                                 : nets_->target->forward(x.slice(0, 1), s_target, false)[0];
+    const torch::Tensor qt =
+        nets_->targetQ(x.slice(0, 1), &b.slots[static_cast<size_t>(L * N)], replay_->capacity(), cache)[0];
     targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
     valid = torch::ones({1, N});
   } else {
@@ -237,10 +241,8 @@ UpdateStats DqnLearner::update() {
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
     q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                       // [L, N]
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt = (config_.update.target_feature_cache
-                                  ? nets_->targetQ(x, b.slots.data(), replay_->capacity(), reset, initial)
-                                  : nets_->target->forward(x, s_target, false, reset, initial))
-                                 .slice(0, B + 1);
+    const torch::Tensor qt =
+        nets_->targetQ(x, b.slots.data(), replay_->capacity(), cache, reset, initial).slice(0, B + 1);
     targets = doubleDqnTargets(q.slice(0, B + 1, B + L + 1).detach(), qt, rewards, terminals, gamma);
     valid = mask;
   }
@@ -278,7 +280,7 @@ UpdateStats DqnLearner::update() {
   s.sampled_slots = b.starts;
   s.noise = noise;
   s.target_frames = net.recurrent ? T * N : N;
-  s.target_frames_computed = config_.update.target_feature_cache ? nets_->last_computed : s.target_frames;
+  s.target_frames_computed = nets_->last_computed;
   return s;
 }
 
