@@ -398,13 +398,20 @@ def main(out):
                     pct.append(f"{(v - b) / abs(b) * 100:+.1f} %" if b not in (None, 0) and v is not None else "n/a")
                 lines.append(f"| {name} | " + " | ".join(cells + pct) + " |")
             lines.append("")
-        plots = sorted(glob.glob(os.path.join(out, "plots", world, "*.png")))
+        # The paper's figures, per algorithm from its lowest seed that has them (bag_eval's seedN_KIND.png).
+        plots = []
+        for algo in algos:
+            for sd in seeds[algo]:
+                found_plots = [os.path.join(out, "metrics", world, algo, f"{sd}_{kind}.png")
+                               for kind in ("reward", "distance", "memory")]
+                found_plots = [p for p in found_plots if os.path.exists(p)]
+                if found_plots:
+                    plots += [(algo, sd[4:], p) for p in found_plots]
+                    break
         if plots:
             lines += ["### Plots (per algorithm, one seed each)", ""]
-            for p in plots:
-                algo, _, kind = os.path.basename(p)[:-len(".png")].rpartition("_")  # bag_eval: ALGO_reward.png
-                seed_file = os.path.join(out, "plots", world, f"{algo}_seed.txt")  # reproduce.sh: the seed it plotted
-                seed = open(seed_file).read().strip() if os.path.exists(seed_file) else "not recorded"
+            for algo, seed, p in plots:
+                kind = os.path.basename(p)[:-len(".png")].rpartition("_")[2]
                 lines.append(f"![{algo}, seed {seed}: {kind}]({os.path.relpath(p, out)})")
             lines.append("")
     if s.get("unseen_looks", "no") == "yes":

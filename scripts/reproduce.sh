@@ -16,7 +16,7 @@
 # was stopped continues from its last checkpoint (resume:=true; a bag left .active is reindexed).
 # So an interrupted reproduction continues where it stopped when run again with the same --out,
 # and a later call with other --seeds, --worlds or --algorithms adds them to the same report.
-# --results DIR copies what is worth committing (report, settings, commands, timings, metrics CSVs,
+# --results DIR copies what is worth committing (report, settings, commands, timings, metrics CSVs and
 # plots, flights.csv/md, each flight set's steps.csv and trajectories.png; no bags, no checkpoints) into DIR.
 # --from DIR starts a new --out from such a folder (a committed results/, on a new machine): its seeds
 # are kept as they are (flights and metrics; they are not trained again) and the report aggregates
@@ -140,12 +140,12 @@ unseen_world=$UNSEEN
 unseen_looks=$UNSEEN_LOOKS
 camera=$CAMERA
 appearance=$APPEARANCE"
-# What is worth committing (report, settings, commands, timings, metrics, plots, flights; no bags,
+# What is worth committing (report, settings, commands, timings, metrics and plots, flights; no bags,
 # no checkpoints, nothing under a results folder's policy/ or archive/), from SRC into DST.
 copy_results() {  # SRC DST (absolute paths); a copy that fails ends the script
   mkdir -p "$2"
   (cd "$1" && find . \( -path ./archive -o -path ./policy \) -prune -o \( -name report.md -o -name settings.txt \
-      -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -path './plots/*' -o -name flights.csv \
+      -o -name commands.txt -o -name timings.csv -o -path './metrics/*' -o -name flights.csv \
       -o -name flights.md -o -name steps.csv -o -name trajectories.png -o -name starts.csv \) -type f \
       -exec cp --parents -t "$2" {} +)
 }
@@ -261,9 +261,14 @@ for world in $WORLDS; do
         checkpoint:="$run/checkpoint.pt" appearance:=unseen
       [ "$UNSEEN" = none ] || fly "$run/unseen_flights" "$run/unseen_flights.log" "$UNSEEN" "$algo" \
         checkpoint:="$run/checkpoint.pt"
-      mkdir -p "$OUT/metrics/$world/$algo"
-      rosrun uav_dqn bag_eval "$run" --labels "seed$seed" --out "$OUT/metrics/$world/$algo" \
-        > "$OUT/metrics/$world/$algo/seed$seed.txt"
+      # The training metrics and the paper's figures (reward, distance, memory per episode) from the
+      # run's bags, once per training: seedN.txt, written last, says they are there.
+      metrics="$OUT/metrics/$world/$algo"
+      if [ ! "$metrics/seed$seed.txt" -nt "$run/done" ]; then
+        mkdir -p "$metrics"
+        rosrun uav_dqn bag_eval "$run" --labels "seed$seed" --out "$metrics" > "$metrics/seed$seed.txt.tmp"
+        mv "$metrics/seed$seed.txt.tmp" "$metrics/seed$seed.txt"
+      fi
     done
   done
   starts_of "$OUT/reference/$world/starts.csv" "$world"
@@ -274,21 +279,6 @@ for world in $WORLDS; do
       "$OUT/reference/unseen_looks/$world/$policy.log" "$world" "$policy" policy:="$policy" appearance:=unseen
     [ "$UNSEEN" = none ] || fly "$OUT/reference/unseen/$policy" "$OUT/reference/unseen/$policy.log" "$UNSEEN" \
       "$policy" policy:="$policy"
-  done
-  # The paper's figures (reward, distance and memory per episode) of every algorithm trained here,
-  # each from its lowest seed with bags (a seed imported by --from has none: the plots copied with it
-  # stay); ALGO_seed.txt beside them names the seed, for the report.
-  mkdir -p "$OUT/plots/$world"
-  rm -f "$OUT/plots/$world/seed.txt" "$OUT/plots/$world/table.txt"  # one seed for all, before 2026-12-17
-  for algo_dir in "$OUT/runs/$world"/*/; do
-    algo="$(basename "$algo_dir")"
-    for run in $(ls -d "$algo_dir"seed* 2>/dev/null | sort -V); do
-      [ -f "$run/done" ] || continue
-      rosrun uav_dqn bag_eval "$run" --labels "$algo" --out "$OUT/plots/$world" > "$run/plots.log"
-      rm -f "$OUT/plots/$world/${algo}_"*.csv  # the metrics are under metrics/
-      basename "$run" | sed 's/^seed//' > "$OUT/plots/$world/${algo}_seed.txt"
-      break
-    done
   done
 done
 

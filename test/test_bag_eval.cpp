@@ -396,10 +396,10 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   std::ofstream(d / "reference/w/reactive/flights.csv") << header << "0,uav0,1,10,6,0.01,1,crash\n1,uav0,2,10,6,0.01,1,crash\n";
   // world_tool starts: the first start reaches 30 m, the second has no end (the 50 m cap): 40 m at most.
   std::ofstream(d / "reference/w/starts.csv") << "flight,x_m,y_m,z_m,yaw_deg,reach_m\n0,1,2,1.5,0,30\n1,5,2,1.5,90,0\n";
-  fs::create_directories(d / "plots/w");
-  std::ofstream(d / "plots/w/tuned_distance.png") << "png";
-  std::ofstream(d / "plots/w/traditional_distance.png") << "png";
-  std::ofstream(d / "plots/w/tuned_seed.txt") << "1\n";  // reproduce.sh plotted tuned's seed 1 (seed 0 imported, no bags)
+  // bag_eval's figures: traditional's seed 0 has none (imported without bags), so its seed 1's are shown.
+  for (const char* png : {"traditional/seed1_distance.png", "traditional/seed2_reward.png", "tuned/seed0_distance.png",
+                          "tuned/seed0_memory.png"})
+    std::ofstream(d / "metrics/w" / png) << "png";
   // A training stopped and resumed (two rows of seed 0), two flight sets, on two machines.
   std::ofstream(d / "timings.csv") << "phase,world,policy,seed,milliseconds,machine\ntrain,w,tuned,0,1000,CPU A\n"
                                       "train,w,tuned,0,2000,CPU A\ntrain,w,tuned,1,5000,CPU B\nfly,w,tuned,-,500,CPU A\n"
@@ -435,8 +435,9 @@ TEST(Report, TablesIntervalsAndVerdicts) {
             std::string::npos) << report;
   EXPECT_NE(report.find("| fly | w | tuned | CPU A | 2 | 1 | 0.6 |"), std::string::npos) << report;
   EXPECT_NE(report.find("### Plots (per algorithm, one seed each)\n\n"
-                        "![traditional, seed not recorded: distance](plots/w/traditional_distance.png)\n"
-                        "![tuned, seed 1: distance](plots/w/tuned_distance.png)\n"), std::string::npos)
+                        "![traditional, seed 1: distance](metrics/w/traditional/seed1_distance.png)\n"
+                        "![tuned, seed 0: distance](metrics/w/tuned/seed0_distance.png)\n"
+                        "![tuned, seed 0: memory](metrics/w/tuned/seed0_memory.png)\n\n"), std::string::npos)
       << report;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);

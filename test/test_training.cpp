@@ -168,13 +168,17 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   EXPECT_EQ(header, "phase,world,policy,seed,milliseconds,machine");
   EXPECT_TRUE(std::regex_search(first, std::regex("^train,compact_living_room,tuned,[01],[0-9]+,.+ cores / "))) << first;
   EXPECT_EQ(fileText(d / "out/timings.csv").find("Old CPU"), std::string::npos) << fileText(d / "out/timings.csv");
-  // The figures: tuned's, from its lowest seed, named beside them and in the report.
-  EXPECT_TRUE(fs::exists(d / "out/plots/compact_living_room/tuned_distance.png"));
-  EXPECT_EQ(fileText(d / "out/plots/compact_living_room/tuned_seed.txt"), "0\n");
-  EXPECT_NE(text.find("![tuned, seed 0: distance](plots/compact_living_room/tuned_distance.png)"), std::string::npos)
-      << text;
+  // The figures: bag_eval's of tuned's lowest seed, in the report.
+  const fs::path metrics = d / "out/metrics/compact_living_room/tuned";
+  EXPECT_TRUE(fs::exists(metrics / "seed0_distance.png"));
+  EXPECT_NE(text.find("![tuned, seed 0: distance](metrics/compact_living_room/tuned/seed0_distance.png)"),
+            std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(d / "out/plots"));
+  const auto metrics_time = fs::last_write_time(metrics / "seed0.txt");
 
+  // Again: nothing is trained, flown or read from the bags twice.
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
+  EXPECT_EQ(fs::last_write_time(metrics / "seed0.txt"), metrics_time);
   EXPECT_EQ(log().find("== train"), std::string::npos) << log();
   EXPECT_EQ(log().find("== fly"), std::string::npos) << log();
   fs::remove_all(d);
