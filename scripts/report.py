@@ -402,16 +402,15 @@ def main(out):
         plots = []
         for algo in algos:
             for sd in seeds[algo]:
-                found_plots = [os.path.join(out, "metrics", world, algo, f"{sd}_{kind}.png")
+                found_plots = [(algo, sd[4:], kind, os.path.join(out, "metrics", world, algo, f"{sd}_{kind}.png"))
                                for kind in ("reward", "distance", "memory")]
-                found_plots = [p for p in found_plots if os.path.exists(p)]
+                found_plots = [f for f in found_plots if os.path.exists(f[3])]
                 if found_plots:
-                    plots += [(algo, sd[4:], p) for p in found_plots]
+                    plots += found_plots
                     break
         if plots:
             lines += ["### Plots (per algorithm, one seed each)", ""]
-            for algo, seed, p in plots:
-                kind = os.path.basename(p)[:-len(".png")].rpartition("_")[2]
+            for algo, seed, kind, p in plots:
                 lines.append(f"![{algo}, seed {seed}: {kind}]({os.path.relpath(p, out)})")
             lines.append("")
     if s.get("unseen_looks", "no") == "yes":
