@@ -41,7 +41,8 @@ target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${B
 add_library(uav_dqn_reward src/reward/reward.cpp)
 
 add_library(uav_dqn_learner
-  src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp)
+  src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp
+  src/learner/progress.cpp)
 target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 
 add_library(uav_dqn_evaluation src/evaluation/metrics.cpp src/evaluation/plot.cpp)

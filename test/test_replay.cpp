@@ -1,4 +1,5 @@
-// Learner core without networks: sum tree, schedules, configuration files, replay sequences.
+// Learner core without networks: sum tree, schedules, configuration files, replay sequences, the
+// progress line.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <random>
 
 #include "learner/config.h"
+#include "learner/progress.h"
 #include "learner/replay.h"
 #include "learner/sum_tree.h"
 
@@ -291,4 +293,31 @@ TEST(Replay, OverwriteCutsLinksAndUniformWeightsAreOne) {
   ReplayBuffer wrong(other, 12, 0);
   EXPECT_THROW(wrong.deserialize(r.serialize()), std::runtime_error);
   EXPECT_THROW(wrong.deserialize("garbage"), std::runtime_error);
+}
+
+TEST(Progress, FiguresWithoutAValueArePrintedAsADashNeverNan) {
+  // The random phase: steps at a few hundred per second, no episode ended yet, no update.
+  Progress p;
+  p.iterations = 1000, p.max_iterations = 150000, p.greedy_probability = 0, p.steps_per_s = 300;
+  std::string line = progressLine(p);
+  EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+  EXPECT_NE(line.find("return last - mean0 -"), std::string::npos) << line;
+  EXPECT_NE(line.find("distance mean - |"), std::string::npos) << line;
+  EXPECT_NE(line.find("loss - |"), std::string::npos) << line;
+  EXPECT_NE(line.find("target features reused - |"), std::string::npos) << line;
+  // 149,000 iterations at the random phase's 300 steps/s would read 00:08:16: not a training's ETA.
+  EXPECT_EQ(line.substr(line.size() - 6), " ETA -") << line;
+
+  // Training: 40 updates with a loss sum of 2 in the window, 20 steps/s, 9 of 10 target frames reused.
+  p.recent = 4, p.episodes = 7, p.last_return = 1.5, p.mean_return = 0.25, p.mean_distance_m = 3.04;
+  p.greedy_probability = 0.5, p.updates_in_window = 40, p.loss_sum = 2, p.steps_per_s = 20, p.updates_per_s = 10;
+  p.target_frames = 10, p.target_frames_computed = 1;
+  line = progressLine(p);
+  EXPECT_EQ(line,
+            "it 1000/150000 | episodes 7 | return last 1.50 mean4 0.25 | distance mean 3.0 m | greedy p 0.50 | "
+            "loss 0.0500 | 20.0 steps/s | 10.00 updates/s | target features reused 90 % | ETA 02:04:10");
+  p.max_iterations = 0;  // no limit: no ETA
+  EXPECT_EQ(progressLine(p).substr(progressLine(p).size() - 6), " ETA -");
+  EXPECT_EQ(hms(-1), "--:--:--");
+  EXPECT_EQ(hms(3661.5), "01:01:01");
 }

@@ -12,6 +12,7 @@
 #include "common/wall_throttle.h"
 #include "common/run_dir.h"
 #include "common/process.h"
+#include "learner/progress.h"
 #include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -30,14 +31,6 @@ std::string newestRunWithCheckpoint(const std::string& root) {
       best = e.path().string(), best_time = fs::last_write_time(ck);
   }
   return best;
-}
-
-std::string hms(double s) {
-  if (!(s >= 0) || s > 1e7) return "--:--:--";
-  const long t = static_cast<long>(s);
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
 }
 
 }  // namespace
@@ -228,37 +221,27 @@ void LearnerRos::publishStats(double dt) {
 }
 
 void LearnerRos::progress(double dt) {
-  double last = std::numeric_limits<double>::quiet_NaN(), mean = 0, dist = 0;
-  size_t n;
-  uint64_t total;
+  learner::Progress p;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    n = episodes_.size();
-    total = static_cast<uint64_t>(learner_->episodes());
-    if (n) last = episodes_.back().cumulative_reward;
-    for (const auto& e : episodes_) mean += e.cumulative_reward, dist += e.safe_flight_distance_m;
+    p.recent = episodes_.size();
+    p.episodes = static_cast<uint64_t>(learner_->episodes());
+    if (p.recent) p.last_return = episodes_.back().cumulative_reward;
+    for (const auto& e : episodes_) p.mean_return += e.cumulative_reward, p.mean_distance_m += e.safe_flight_distance_m;
   }
-  if (n) mean /= n, dist /= n;
-  const double steps_s = (learner_->envSteps() - env_at_progress_) / dt;
-  const double upd_s = (learner_->updates() - updates_at_progress_) / dt;
+  if (p.recent) p.mean_return /= p.recent, p.mean_distance_m /= p.recent;
+  p.iterations = learner_->envSteps();
+  p.max_iterations = max_iterations_;
+  p.greedy_probability = learner_->greedyProbability();
+  p.steps_per_s = (learner_->envSteps() - env_at_progress_) / dt;
+  p.updates_per_s = (learner_->updates() - updates_at_progress_) / dt;
+  p.updates_in_window = progress_n_, p.loss_sum = progress_loss_sum_;
+  p.target_frames = progress_target_frames_, p.target_frames_computed = progress_target_computed_;
   env_at_progress_ = learner_->envSteps();
   updates_at_progress_ = learner_->updates();
-  const double eta = max_iterations_ > 0 && steps_s > 0 ? (max_iterations_ - learner_->envSteps()) / steps_s : -1;
-  char line[400];
-  std::snprintf(line, sizeof(line),
-                "it %ld/%ld | episodes %lu | return last %.2f mean%zu %.2f | distance mean %.1f m | greedy p %.2f | "
-                "loss %.4f | %.1f steps/s | %.2f updates/s | target features reused %.0f %% | ETA %s",
-                static_cast<long>(learner_->envSteps()), static_cast<long>(max_iterations_),
-                static_cast<unsigned long>(total), last, n, mean, dist, learner_->greedyProbability(),
-                progress_n_ ? progress_loss_sum_ / progress_n_ : std::numeric_limits<double>::quiet_NaN(), steps_s,
-                upd_s,
-                progress_target_frames_ ? 100.0 * (progress_target_frames_ - progress_target_computed_) /
-                                              static_cast<double>(progress_target_frames_)
-                                        : std::numeric_limits<double>::quiet_NaN(),
-                hms(eta).c_str());
   progress_loss_sum_ = 0, progress_n_ = 0, progress_target_frames_ = progress_target_computed_ = 0;
-  ROS_INFO("learner: %s", line);
-  if (steps_s == 0 && !stop_ && (max_iterations_ == 0 || learner_->envSteps() < max_iterations_))
+  ROS_INFO("learner: %s", learner::progressLine(p).c_str());
+  if (p.steps_per_s == 0 && !stop_ && (max_iterations_ == 0 || learner_->envSteps() < max_iterations_))
     ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
   for (const auto& a : agents_)
     if (a->gaps > 0) {
