@@ -262,9 +262,14 @@ for world in $WORLDS; do
       [ "$UNSEEN" = none ] || fly "$run/unseen_flights" "$run/unseen_flights.log" "$UNSEEN" "$algo" \
         checkpoint:="$run/checkpoint.pt"
       # The training metrics and the paper's figures (reward, distance, memory per episode) from the
-      # run's bags, once per training: seedN.txt, written last, says they are there.
+      # run's bags, once per training: seedN.txt, written last, says they are there (read again when
+      # one of the files it sums up is missing).
       metrics="$OUT/metrics/$world/$algo"
-      if [ ! "$metrics/seed$seed.txt" -nt "$run/done" ]; then
+      made=yes
+      for f in episodes.csv metrics.csv reward.png distance.png; do
+        [ -f "$metrics/seed${seed}_$f" ] || made=no
+      done
+      if [ ! "$metrics/seed$seed.txt" -nt "$run/done" ] || [ $made = no ]; then
         mkdir -p "$metrics"
         rosrun uav_dqn bag_eval "$run" --labels "seed$seed" --out "$metrics" > "$metrics/seed$seed.txt.tmp"
         mv "$metrics/seed$seed.txt.tmp" "$metrics/seed$seed.txt"

@@ -126,7 +126,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 
 // reproduce.sh end to end on a fresh folder, as a user starts it: two seeds of a preset trained at
 // once (--jobs 2, one learner thread each, a few hundred iterations), flown beside the reference
-// policies, reported; called again, it keeps every finished piece (nothing trained or flown twice).
+// policies, reported; called again, it keeps every finished piece (nothing trained or flown twice),
+// and a figure deleted by hand is read again from the bags.
 TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);
@@ -180,6 +181,12 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
   EXPECT_EQ(fs::last_write_time(metrics / "seed0.txt"), metrics_time);
   EXPECT_EQ(log().find("== train"), std::string::npos) << log();
+  EXPECT_EQ(log().find("== fly"), std::string::npos) << log();
+  // A figure deleted by hand is made again (from the bags), the flights are not.
+  fs::remove(metrics / "seed0_reward.png");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << log();
+  EXPECT_TRUE(fs::exists(metrics / "seed0_reward.png"));
+  EXPECT_GT(fs::last_write_time(metrics / "seed0.txt"), metrics_time);
   EXPECT_EQ(log().find("== fly"), std::string::npos) << log();
   fs::remove_all(d);
 }
