@@ -1,10 +1,12 @@
 // The learner's own updates per second in the steady state of a training, scaled down (used by
 // learner_bench and pipeline_bench, so that both measure the same thing): new frames arrive at
 // the preset's train_interval per update, and the replay and the target interval shrink together
-// (to 100 updates), so that a frame is sampled as often per target copy and the replay renews as
-// much of itself between copies as in the preset (10,000 frames, 2000 updates): the target-feature
-// cache reuses what it would in a training. With the cache the timing starts at a target copy,
-// after one warm period, and covers whole periods.
+// (to 100 updates, steadyStateConfig), so that a frame is sampled as often per target copy and the
+// replay renews as much of itself between copies as in the preset (10,000 frames, 2000 updates):
+// the target-feature cache reuses what it would in a training. With the cache the timing starts at
+// a target copy, after one warm period, and covers whole periods. pipeline_bench runs its pipeline
+// on the same scaled configuration: a short run of the preset itself stays inside its first target
+// period, where the cache reuses more than it ever does later.
 #pragma once
 
 #include <algorithm>
@@ -22,12 +24,21 @@ inline double secondsNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// At least `seconds` of updates of a learner of configuration c (its torch threads as set there).
+constexpr int kScaledTargetPeriod = 100;  // updates
+
+// c with the target interval at kScaledTargetPeriod and the replay shrunk by the same factor (at
+// least 200 frames); a configuration already scaled is returned unchanged.
+inline learner::LearnerConfig steadyStateConfig(learner::LearnerConfig c) {
+  c.replay.capacity = std::max<int>(200, static_cast<int>(std::lround(c.replay.capacity * static_cast<double>(kScaledTargetPeriod) /
+                                                                       c.update.target_update_interval)));
+  c.update.target_update_interval = kScaledTargetPeriod;
+  return c;
+}
+
+// At least `seconds` of updates of a learner of configuration c, scaled (its torch threads as set there).
 inline double steadyUpdatesPerSecond(learner::LearnerConfig c, double seconds) {
-  const int period = 100;
-  c.replay.capacity = std::max<int>(
-      200, static_cast<int>(std::lround(c.replay.capacity * static_cast<double>(period) / c.update.target_update_interval)));
-  c.update.target_update_interval = period;
+  const int period = kScaledTargetPeriod;
+  c = steadyStateConfig(c);
   learner::DqnLearner learner(c);
   std::mt19937_64 rng(1);
   std::vector<std::vector<uint8_t>> pool(64, std::vector<uint8_t>(c.network.input_size * c.network.input_size * 3));

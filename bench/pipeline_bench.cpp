@@ -4,13 +4,17 @@
 // the same run at the same threads and precision). The transport share compares the random phase
 // (before wait_before_train, no updates) of the pipeline with the same work in one process without
 // ROS: render (the same camera and randomised looks), reward, the actor's core (ActorCore, as in the
-// node), replay.
+// node), replay. The learner's share compares like with like: the pipeline and the learner alone
+// run the preset scaled to a target copy every 100 updates (learner_rate.h), so that the bench's few
+// hundred updates cover several copies and the target-feature cache reuses what it does in the
+// steady state of a training (the preset itself would stay inside its first 2000-update period).
 // Usage: rosrun uav_dqn pipeline_bench [training_iterations] [learner_torch_threads] [algorithm]
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <stdexcept>
 
@@ -82,13 +86,6 @@ double inProcessStepsPerSecond(const learner::LearnerConfig& cfg, int steps) {
   return steps / (now() - t0);
 }
 
-// The learner's own updates per second (no ROS, no actors) at `threads` torch threads, in the
-// steady state learner_bench measures.
-double learnerUpdatesPerSecond(learner::LearnerConfig cfg, int threads, double seconds) {
-  cfg.torch_threads = threads;
-  return uav_dqn::bench::steadyUpdatesPerSecond(cfg, seconds);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,31 +99,44 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s\n  no algorithm '%s'\n", usage, algorithm.c_str());
     return 2;
   }
-  const learner::LearnerConfig cfg = learner::loadLearnerConfig(algorithm_file);
-  const double own_ups = learnerUpdatesPerSecond(cfg, threads, 5.0);
-  std::printf("the learner alone (%s, %d thread(s), %s): %.2f updates/s\n", algorithm.c_str(), threads,
-              learner::precisionName(learner::resolvePrecision(cfg.network.precision)), own_ups);
+  learner::LearnerConfig cfg = uav_dqn::bench::steadyStateConfig(learner::loadLearnerConfig(algorithm_file));
+  cfg.torch_threads = threads, cfg.seed = 0;  // as train.launch's arguments below set them
+  const double own_ups = uav_dqn::bench::steadyUpdatesPerSecond(cfg, 5.0);  // no ROS, no actors
+  std::printf("the learner alone (%s, %d thread(s), %s, target copy every %d updates, replay %d): %.2f updates/s\n",
+              algorithm.c_str(), threads, learner::precisionName(learner::resolvePrecision(cfg.network.precision)),
+              cfg.update.target_update_interval, cfg.replay.capacity, own_ups);
   const double inproc = inProcessStepsPerSecond(cfg, 3000);
   std::printf("in one process (render + reward + policy + replay): %.1f steps/s\n", inproc);
 
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_pipeline_bench_" + std::to_string(::getpid()));
+  const std::string scaled_file = run.string() + "_algorithm.yaml";  // the configuration measured alone
+  {
+    std::ofstream out(scaled_file);
+    out << learner::toYaml(cfg);
+    if (!out) {
+      std::fprintf(stderr, "pipeline_bench: cannot write %s\n", scaled_file.c_str());
+      return 1;
+    }
+  }
   const int port = uav_dqn::freePort();
   const int64_t max_it = cfg.exploration.wait_before_train + training;
   const std::string cmd = "ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " roslaunch -p " +
-                          std::to_string(port) + " uav_dqn train.launch algorithm:=" + algorithm_file +
+                          std::to_string(port) + " uav_dqn train.launch algorithm:=" + scaled_file +
                           " torch_threads:=" + std::to_string(threads) +
                           " max_iterations:=" + std::to_string(max_it) +
                           " run_dir:=" + run.string() + " > " + run.string() + ".log 2>&1";
   std::printf("running the pipeline for %ld iterations (%ld random, %d training): %s\n", static_cast<long>(max_it),
               static_cast<long>(cfg.exploration.wait_before_train), training, cmd.c_str());
   std::fflush(stdout);
-  if (std::system(cmd.c_str()) != 0) {
+  const int rc = std::system(cmd.c_str());
+  fs::remove(scaled_file);
+  if (rc != 0) {
     std::fprintf(stderr, "pipeline_bench: the pipeline failed, see %s.log\n", run.string().c_str());
     return 1;
   }
-  // The run's own copy of its configuration: the pipeline ran the algorithm measured alone.
-  if (learner::loadLearnerConfig((run / "algorithm.yaml").string()).name != cfg.name) {
-    std::fprintf(stderr, "pipeline_bench: the pipeline ran another algorithm than %s (see %s)\n", cfg.name.c_str(),
+  // The run's own copy of its configuration: the pipeline ran the configuration measured alone.
+  if (learner::toYaml(learner::loadLearnerConfig((run / "algorithm.yaml").string())) != learner::toYaml(cfg)) {
+    std::fprintf(stderr, "pipeline_bench: the pipeline ran another configuration than the one measured alone (see %s)\n",
                  (run / "algorithm.yaml").string().c_str());
     return 1;
   }
