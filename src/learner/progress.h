@@ -3,6 +3,7 @@
 // random phase's steps/s for the training's ETA) is printed as "-", never as nan or a guess.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
