@@ -109,6 +109,11 @@ TEST(Config, PresetsLoadAndTyposAreErrors) {
   EXPECT_FALSE(traditional.replay.prioritized);
   EXPECT_EQ(traditional.exploration.schedule, ExplorationConfig::Schedule::kLinear);
   EXPECT_EQ(parseLearnerConfig(toYaml(improved), "x").network.signature(), improved.network.signature());
+  // The run's algorithm.yaml is the configuration, every number exact (pipeline_bench compares them).
+  for (const char* preset : {"improved", "traditional", "tuned"}) {
+    const LearnerConfig c = loadLearnerConfig(dir + preset + ".yaml");
+    EXPECT_EQ(toYaml(parseLearnerConfig(toYaml(c), "x")), toYaml(c)) << preset;
+  }
   // Each ablation is the traditional preset with exactly one improvement of the improved one.
   auto improvements = [](const LearnerConfig& c) {
     return std::vector<bool>{c.network.feature_noise_std > 0, c.network.recurrent, c.replay.prioritized,
