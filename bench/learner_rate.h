@@ -6,7 +6,8 @@
 // the target-feature cache reuses what it would in a training. With the cache the timing starts at
 // a target copy, after one warm period, and covers whole periods. pipeline_bench runs its pipeline
 // on the same scaled configuration: a short run of the preset itself stays inside its first target
-// period, where the cache reuses more than it ever does later.
+// period, where the cache is never cleared and reuses more than over a training's whole periods
+// (an improved training on compact_living_room: 87 % on average, its 5-s windows 28-98 %).
 #pragma once
 
 #include <algorithm>
