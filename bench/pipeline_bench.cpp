@@ -14,13 +14,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <random>
 #include <stdexcept>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "common/atomic_file.h"
 #include "common/free_port.h"
 
 #include "args.h"
@@ -110,13 +110,11 @@ int main(int argc, char** argv) {
 
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_pipeline_bench_" + std::to_string(::getpid()));
   const std::string scaled_file = run.string() + "_algorithm.yaml";  // the configuration measured alone
-  {
-    std::ofstream out(scaled_file);
-    out << learner::toYaml(cfg);
-    if (!out) {
-      std::fprintf(stderr, "pipeline_bench: cannot write %s\n", scaled_file.c_str());
-      return 1;
-    }
+  try {
+    writeFileAtomically(scaled_file, learner::toYaml(cfg));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pipeline_bench: %s\n", e.what());
+    return 1;
   }
   const int port = uav_dqn::freePort();
   const int64_t max_it = cfg.exploration.wait_before_train + training;

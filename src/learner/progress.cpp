@@ -13,31 +13,31 @@ std::string hms(double s) {
 }
 
 namespace {
-std::string fixed(double v, int decimals) {
+// v with `decimals` decimals and its unit, or "-" when it has no value yet.
+std::string figure(bool known, double v, int decimals, const char* unit = "") {
+  if (!known) return "-";
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  std::snprintf(buf, sizeof(buf), "%.*f%s", decimals, v, unit);
   return buf;
 }
 }  // namespace
 
 std::string progressLine(const Progress& p) {
   const bool episodes = p.recent > 0, updates = p.updates_in_window > 0;
-  std::string line = "it " + std::to_string(p.iterations) + "/" + std::to_string(p.max_iterations) + " | episodes " +
-                     std::to_string(p.episodes) + " | return last " + (episodes ? fixed(p.last_return, 2) : "-") +
-                     " mean" + std::to_string(p.recent) + " " + (episodes ? fixed(p.mean_return, 2) : "-") +
-                     " | distance mean " + (episodes ? fixed(p.mean_distance_m, 1) + " m" : "-") + " | greedy p " +
-                     fixed(p.greedy_probability, 2) + " | loss " + (updates ? fixed(p.loss_sum / p.updates_in_window, 4) : "-") +
-                     " | " + fixed(p.steps_per_s, 1) + " steps/s | " + fixed(p.updates_per_s, 2) + " updates/s";
-  if (p.target_frames > 0)
-    line += " | target features reused " +
-            fixed(100.0 * (p.target_frames - p.target_frames_computed) / static_cast<double>(p.target_frames), 0) + " %";
-  else
-    line += " | target features reused -";
+  const double reused = p.target_frames > 0 ? 100.0 * (p.target_frames - p.target_frames_computed) /
+                                                  static_cast<double>(p.target_frames)
+                                            : 0;
   // The ETA is the remaining iterations at the training's rate: before the first update (the random
   // phase, several times faster) there is no such rate yet.
   const bool eta_known = updates && p.max_iterations > 0 && p.steps_per_s > 0;
-  line += " | ETA " + (eta_known ? hms((p.max_iterations - p.iterations) / p.steps_per_s) : std::string("-"));
-  return line;
+  return "it " + std::to_string(p.iterations) + "/" + std::to_string(p.max_iterations) + " | episodes " +
+         std::to_string(p.episodes) + " | return last " + figure(episodes, p.last_return, 2) + " mean" +
+         std::to_string(p.recent) + " " + figure(episodes, p.mean_return, 2) + " | distance mean " +
+         figure(episodes, p.mean_distance_m, 1, " m") + " | greedy p " + figure(true, p.greedy_probability, 2) +
+         " | loss " + figure(updates, updates ? p.loss_sum / p.updates_in_window : 0, 4) + " | " +
+         figure(true, p.steps_per_s, 1) + " steps/s | " + figure(true, p.updates_per_s, 2) +
+         " updates/s | target features reused " + figure(p.target_frames > 0, reused, 0, " %") + " | ETA " +
+         (eta_known ? hms((p.max_iterations - p.iterations) / p.steps_per_s) : std::string("-"));
 }
 
 }  // namespace uav_dqn::learner
