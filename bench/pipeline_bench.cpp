@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
   // learner_share: the pipeline's updates/s over the learner's own (1: ROS and the actors cost nothing).
   std::printf("pipeline_bench: iterations_per_s=%.2f transport_share=%.2f learner_share=%.2f\n", train_rate, share,
               own_ups > 0 ? pipeline_ups / own_ups : 0.0);
-  fs::remove_all(run);
+  fs::remove_all(run);  // and its log: kept only when something failed, for the message that names it
+  fs::remove(run.string() + ".log");
   return 0;
 }
