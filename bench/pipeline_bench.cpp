@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
 
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_pipeline_bench_" + std::to_string(::getpid()));
   const std::string scaled_file = run.string() + "_algorithm.yaml";  // the configuration measured alone
+  const std::string log = run.string() + ".log";  // roslaunch's output: kept only when something failed
   try {
     writeFileAtomically(scaled_file, learner::toYaml(cfg));
   } catch (const std::exception& e) {
@@ -122,14 +123,14 @@ int main(int argc, char** argv) {
                           std::to_string(port) + " uav_dqn train.launch algorithm:=" + scaled_file +
                           " torch_threads:=" + std::to_string(threads) +
                           " max_iterations:=" + std::to_string(max_it) +
-                          " run_dir:=" + run.string() + " > " + run.string() + ".log 2>&1";
+                          " run_dir:=" + run.string() + " > " + log + " 2>&1";
   std::printf("running the pipeline for %ld iterations (%ld random, %d training): %s\n", static_cast<long>(max_it),
               static_cast<long>(cfg.exploration.wait_before_train), training, cmd.c_str());
   std::fflush(stdout);
   const int rc = std::system(cmd.c_str());
   fs::remove(scaled_file);
   if (rc != 0) {
-    std::fprintf(stderr, "pipeline_bench: the pipeline failed, see %s.log\n", run.string().c_str());
+    std::fprintf(stderr, "pipeline_bench: the pipeline failed, see %s\n", log.c_str());
     return 1;
   }
   // The run's own copy of its configuration: the pipeline ran the configuration measured alone.
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
         if (auto s = m.instantiate<uav_dqn::TrainStats>()) reports.push_back(*s);
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "pipeline_bench: cannot read the run's bag: %s (see %s.log)\n", e.what(), run.string().c_str());
+    std::fprintf(stderr, "pipeline_bench: cannot read the run's bag: %s (see %s)\n", e.what(), log.c_str());
     return 1;
   }
   // Skip the first and last reports (start-up, end) of each phase.
@@ -165,7 +166,7 @@ int main(int argc, char** argv) {
   // learner_share: the pipeline's updates/s over the learner's own (1: ROS and the actors cost nothing).
   std::printf("pipeline_bench: iterations_per_s=%.2f transport_share=%.2f learner_share=%.2f\n", train_rate, share,
               own_ups > 0 ? pipeline_ups / own_ups : 0.0);
-  fs::remove_all(run);  // and its log: kept only when something failed, for the message that names it
-  fs::remove(run.string() + ".log");
+  fs::remove_all(run);
+  fs::remove(log);
   return 0;
 }
