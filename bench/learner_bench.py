@@ -25,8 +25,8 @@ class QNet(nn.Module):
         self.fc2 = nn.Linear(fc_units, actions)
 
     def features(self, x):
-        y = F.max_pool2d(F.relu(self.conv1(x)), 3, 2)
-        y = F.max_pool2d(F.relu(self.conv2(y)), 2, 2)
+        y = F.relu(F.max_pool2d(self.conv1(x), 3, 2))  # the same as ReLU then pool, as in C++
+        y = F.relu(F.max_pool2d(self.conv2(y), 2, 2))
         return F.relu(self.conv3(y)).flatten(1)
 
     def forward(self, x, noise_std=0.0, grad_until=None):  # x [T, N, 3, S, S]

@@ -9,8 +9,10 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include "common/process.h"
+#include "learner/adam.h"
 #include "learner/dqn.h"
 #include "learner/network.h"
 
@@ -116,6 +118,47 @@ TEST(Network, ShapesAndBurnInCarriesNoGradient) {
   EXPECT_EQ(p.sizes(), (std::vector<int64_t>{2, 3, 8, 8}));
   EXPECT_NEAR(p[0].mean().item<float>(), 0.0f, 1e-5);
   EXPECT_NEAR(p[1].std(false).item<float>(), 1.0f, 1e-3);
+}
+
+TEST(Network, BackboneIsPedrasReluThenPoolInValuesAndGradients) {
+  // features() pools before its ReLUs; the reference is PEDRA's order (ReLU, then max-pool), from
+  // the same weights. Negative inputs of whole pooling windows are in it (a large negative bias).
+  NetworkConfig c;
+  c.input_size = kSize, c.num_actions = 3, c.recurrent = false, c.fc_units = 8;
+  torch::manual_seed(5);
+  QNetwork net(c);
+  auto params = net->named_parameters();
+  {
+    torch::NoGradGuard no_grad;
+    params["conv1.bias"].sub_(0.2);
+  }
+  const torch::Tensor x = torch::randn({4, 3, kSize, kSize});
+  auto reference = [&] {
+    namespace F = torch::nn::functional;
+    torch::Tensor y = F::max_pool2d(torch::relu(torch::conv2d(x, params["conv1.weight"], params["conv1.bias"], 4)),
+                                    F::MaxPool2dFuncOptions(3).stride(2));
+    y = F::max_pool2d(torch::relu(torch::conv2d(y, params["conv2.weight"], params["conv2.bias"])),
+                      F::MaxPool2dFuncOptions(2).stride(2));
+    return torch::relu(torch::conv2d(y, params["conv3.weight"], params["conv3.bias"], 1, 1)).contiguous().flatten(1);
+  };
+  const torch::Tensor w = torch::randn({net->featureSize()});
+  auto gradients = [&](const torch::Tensor& f) {
+    for (auto& p : net->parameters()) p.mutable_grad().reset();
+    (f * w).sum().backward();
+    std::vector<torch::Tensor> g;
+    for (const char* name : {"conv1.weight", "conv1.bias", "conv2.weight", "conv3.weight"})
+      g.push_back(params[name].grad().clone());
+    return g;
+  };
+  const torch::Tensor ours = net->features(x), theirs = reference();
+  ASSERT_EQ(ours.sizes(), theirs.sizes());
+  EXPECT_GT((theirs == 0).sum().item<int64_t>(), 0) << "no ReLU was active";
+  EXPECT_TRUE(torch::allclose(ours, theirs, 1e-5, 1e-6));
+  const auto g_ours = gradients(ours), g_theirs = gradients(theirs);
+  for (size_t i = 0; i < g_ours.size(); ++i) {
+    EXPECT_GT(g_theirs[i].abs().sum().item<float>(), 0.0f) << i;
+    EXPECT_TRUE(torch::allclose(g_ours[i], g_theirs[i], 1e-4, 1e-5)) << i;
+  }
 }
 
 TEST(Network, PreprocessMatchesLibTorchStandardisation) {
@@ -561,6 +604,101 @@ TEST(Export, PresetPolicySizesAndCompactBfloat16Policies) {
     for (size_t k = 0; k < qf.size(); ++k)
       max_q = std::max(max_q, std::abs(double(qf[k]))), err = std::max(err, std::abs(double(qf[k] - qc[k])));
     EXPECT_LE(err, 0.03 * max_q + 1e-3) << preset;
+  }
+}
+
+TEST(Adam, OnePassStepIsLibTorchsAdamAndItsStateLoadsAcross) {
+  // Four parameters (a channels-last convolution weight, a matrix, a vector of several parallel
+  // chunks, a bias), stepped by adamStep and by LibTorch's Adam::step from the same gradients, one
+  // step without a gradient for the bias; then the state is saved, loaded into a fresh Adam over a
+  // copy of the weights (its moments come back contiguous) and stepped once more.
+  auto copyOf = [](const std::vector<torch::Tensor>& ps) {
+    std::vector<torch::Tensor> out;
+    for (const auto& p : ps) out.push_back(p.detach().clone().requires_grad_());  // clone keeps the layout
+    return out;
+  };
+  torch::manual_seed(2);
+  const std::vector<torch::Tensor> start = {
+      torch::randn({8, 3, 5, 5}).contiguous(at::MemoryFormat::ChannelsLast), torch::randn({40, 70}),
+      torch::randn({100000}), torch::randn({3})};
+  for (const auto& options : {torch::optim::AdamOptions(1e-3),
+                              torch::optim::AdamOptions(1e-2).betas({0.8, 0.99}).eps(1e-6).weight_decay(0.1)}) {
+    std::vector<torch::Tensor> ours = copyOf(start), theirs = copyOf(start);
+    torch::optim::Adam fused(ours, options), reference(theirs, options);
+    auto setGradients = [&](std::vector<torch::Tensor>& ps, int step) {
+      torch::manual_seed(100 + step);
+      for (size_t i = 0; i < ps.size(); ++i) {
+        ps[i].mutable_grad() = step == 2 && i == 3 ? torch::Tensor() : torch::randn_like(ps[i]);
+      }
+    };
+    for (int step = 0; step < 5; ++step) {
+      setGradients(ours, step), setGradients(theirs, step);
+      adamStep(fused);
+      reference.step();
+    }
+    auto expectSame = [&](const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b, const char* what) {
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_TRUE(torch::allclose(a[i], b[i], 1e-5, 1e-7)) << what << " parameter " << i;
+        EXPECT_EQ(a[i].strides(), b[i].strides()) << what << " parameter " << i;
+      }
+    };
+    expectSame(ours, theirs, "after 5 steps");
+    for (size_t i = 0; i < ours.size(); ++i) {
+      const auto key = [](const torch::Tensor& p) { return c10::guts::to_string(p.unsafeGetTensorImpl()); };
+      const auto& a = static_cast<torch::optim::AdamParamState&>(*fused.state().at(key(ours[i])));
+      const auto& b = static_cast<torch::optim::AdamParamState&>(*reference.state().at(key(theirs[i])));
+      EXPECT_EQ(a.step(), b.step()) << i;
+      EXPECT_EQ(a.step(), i == 3 ? 4 : 5) << i;
+      EXPECT_LT((a.exp_avg() - b.exp_avg()).abs().max().item<float>(), 1e-6f) << i;
+      EXPECT_LT((a.exp_avg_sq() - b.exp_avg_sq()).abs().max().item<float>(), 1e-6f) << i;
+    }
+    std::stringstream saved;
+    {
+      torch::serialize::OutputArchive archive;
+      fused.save(archive);
+      archive.save_to(saved);
+    }
+    std::vector<torch::Tensor> loaded = copyOf(ours);
+    torch::optim::Adam resumed(loaded, options);
+    torch::serialize::InputArchive archive;
+    archive.load_from(saved);
+    resumed.load(archive);
+    setGradients(loaded, 5), setGradients(theirs, 5);
+    adamStep(resumed);
+    reference.step();
+    expectSame(loaded, theirs, "after a save, a load and a sixth step");
+  }
+  std::vector<torch::Tensor> p = {torch::zeros({2}).requires_grad_()};
+  p[0].mutable_grad() = torch::ones({2});
+  torch::optim::Adam amsgrad(p, torch::optim::AdamOptions(1e-3).amsgrad(true));
+  EXPECT_THROW(adamStep(amsgrad), std::invalid_argument);
+}
+
+TEST(Update, EveryParameterGetsAGradient) {
+  // The update leaves gradients undefined before its backward (they are written, not added to
+  // zeros); a parameter without one would be skipped by Adam. Every preset's network gets all.
+  for (const char* preset : {"traditional", "improved", "tuned"}) {
+    LearnerConfig c = loadLearnerConfig(std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/" + preset + ".yaml");
+    c.network.input_size = kSize;
+    c.network.num_actions = 3;
+    c.replay.capacity = 200;
+    c.update.batch_size = 2;
+    DqnLearner l(c);
+    std::mt19937_64 rng(4);
+    for (uint32_t e = 0; e < 10; ++e)
+      for (uint32_t t = 0; t < 12; ++t) {  // episodes of 11 steps: the LSTM's state is not reset in them
+        const auto px = image(static_cast<int>((e + t) % 4), kSize, rng);
+        ObservationRecord o;
+        o.episode = e, o.step = t, o.pixels = px.data(), o.action = t < 11 ? static_cast<int>(t % 3) : -1;
+        o.reward = 0.1f * static_cast<float>(t % 4), o.terminal = t == 11;
+        l.observe(o);
+      }
+    l.update();
+    for (const auto& item : l.online()->named_parameters()) {
+      const torch::Tensor& g = item.value().grad();
+      ASSERT_TRUE(g.defined()) << preset << ": " << item.key();
+      EXPECT_GT(g.abs().sum().item<double>(), 0.0) << preset << ": " << item.key();
+    }
   }
 }
 

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "learner/adam.h"
 #include "learner/network.h"
 
 namespace uav_dqn::learner {
@@ -250,11 +251,13 @@ UpdateStats DqnLearner::update() {
   const torch::Tensor steps = valid.sum(0).clamp_min(1.0);
   const torch::Tensor loss = weightedLoss(q_sa, targets, valid, weights, config_.update.huber);
 
-  nets_->optimizer->zero_grad();
+  // Gradients start undefined rather than zeroed: the backward writes them instead of adding to
+  // zeros (every parameter gets one in every update, so Adam steps them all as before).
+  for (auto& p : nets_->online->parameters()) p.mutable_grad().reset();
   loss.backward();
   if (config_.update.grad_clip_norm > 0)
     torch::nn::utils::clip_grad_norm_(nets_->online->parameters(), config_.update.grad_clip_norm);
-  nets_->optimizer->step();
+  adamStep(*nets_->optimizer);
 
   // Priorities: eta * max + (1 - eta) * mean of |TD| over each sequence's steps.
   const torch::Tensor abs_td = td.detach().abs() * valid;

@@ -149,10 +149,14 @@ void QNetworkImpl::restoreLayout() {
 
 torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
   namespace F = torch::nn::functional;
-  // In-place ReLUs: a convolution's backward needs its input, not its output (one copy less each).
-  torch::Tensor y = F::max_pool2d(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast)).relu_(),
-                                  F::MaxPool2dFuncOptions(3).stride(2));
-  y = F::max_pool2d(conv2_(y).relu_(), F::MaxPool2dFuncOptions(2).stride(2));
+  // PEDRA's conv -> ReLU -> max-pool, computed as conv -> max-pool -> ReLU: the same values and
+  // gradients (the ReLU is monotonic, and the gradient of a pooling window whose maximum is not
+  // positive is zero either way) on a quarter of the elements (measured: the ReLU's backward was
+  // 5 % of a traditional update). In-place ReLUs: max-pooling's backward needs its input and
+  // indices, not its output (one copy less each).
+  torch::Tensor y = F::max_pool2d(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast)),
+                                  F::MaxPool2dFuncOptions(3).stride(2)).relu_();
+  y = F::max_pool2d(conv2_(y), F::MaxPool2dFuncOptions(2).stride(2)).relu_();
   y = conv3_(y).relu_();
   return y.contiguous().flatten(1);  // the layout of the features does not depend on the conv's
 }
