@@ -1,10 +1,10 @@
 // Learner benchmark: updates per second of the presets (traditional, improved with L = 1 and as
 // shipped, tuned) in float32 and bfloat16 side by side, float32 without the target-feature cache
 // beside them, in a scaled-down steady state of a training (learner_rate.h), acting latency at
-// batch 1, baseline rows of
-// the old padded float32 network (speedup_vs_baseline), the same float32 updates in Python
-// (python3-torch, the same LibTorch), and matmuls for the machine's reachable GFLOP/s in each
-// precision. All on `threads` torch threads (default 1).
+// batch 1, baseline rows of the old padded float32 network (speedup_vs_baseline) and the ratio of
+// their work per update to the presets' (work_ratio: the speedup if every layer ran as fast in
+// both), the same float32 updates in Python (python3-torch, the same LibTorch), and matmuls for
+// the machine's reachable GFLOP/s in each precision. All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <algorithm>
 #include <chrono>
@@ -27,16 +27,41 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// FLOPs of one forward pass of one frame (2 per multiply-add), from the layer shapes.
-double forwardFlops(const NetworkConfig& c) {
+// FLOPs (2 per multiply-add) of one frame through the network's parts, from the layer shapes.
+struct FrameFlops {
+  double conv1 = 0, backbone = 0;     // the first convolution, and the rest of the backbone
+  double projection = 0, after = 0;   // the LSTM's input projection, and the recurrence with the head
+  double forward() const { return conv1 + backbone + projection + after; }
+  double perFrame() const { return forward() - after; }  // what the target-feature cache keeps
+};
+
+FrameFlops frameFlops(const NetworkConfig& c) {
   auto conv = [](double out_hw, double cout, double k, double cin) { return 2 * out_hw * out_hw * cout * k * k * cin; };
   const double s1 = std::floor((c.input_size - 7) / 4.0) + 1, p1 = std::floor((s1 - 3) / 2) + 1;
   const double c2 = c.backbone == "same5" ? p1 : p1 - 4, p2 = std::floor((c2 - 2) / 2) + 1;
-  double f = conv(s1, 96, 7, 3) + conv(c2, 64, 5, 96) + conv(p2, 64, 3, 64);
-  const double feat = p2 * p2 * 64;
-  double head_in = feat;
-  if (c.recurrent) f += 2 * 4.0 * c.lstm_units * (feat + c.lstm_units), head_in = c.lstm_units;
-  return f + 2 * head_in * c.fc_units + 2 * c.fc_units * c.num_actions;
+  const double feat = p2 * p2 * 64, head_in = c.recurrent ? c.lstm_units : feat;
+  FrameFlops f;
+  f.conv1 = conv(s1, 96, 7, 3);
+  f.backbone = conv(c2, 64, 5, 96) + conv(p2, 64, 3, 64);
+  const double head = 2 * head_in * c.fc_units + 2 * c.fc_units * c.num_actions * (c.dueling ? 2 : 1);
+  if (c.recurrent) f.projection = 2 * 4.0 * c.lstm_units * feat, f.after = 2 * 4.0 * c.lstm_units * c.lstm_units + head;
+  else f.backbone += head;  // a feed-forward network's Q-values are all per frame
+  return f;
+}
+
+// FLOPs of one update: the online forward over every frame of the batch, its backward (twice the
+// forward, the first convolution once: no gradient for the images) over the frames with gradient,
+// and the target's forward over the frames after the first, its per-frame part counted as cached
+// where the cache is on (as it is for most frames in the steady state).
+double updateFlops(const LearnerConfig& c) {
+  const FrameFlops f = frameFlops(c.network);
+  const ReplayConfig layout = replayLayout(c);
+  const double L = layout.sequence_length, B = c.network.recurrent ? layout.burn_in : 0;
+  const double frames = c.network.recurrent ? B + L + 1 : 2, with_grad = c.network.recurrent ? L : 1;
+  const double target_frames = c.network.recurrent ? frames : 1;
+  const double target = c.update.target_feature_cache ? f.after : f.forward();
+  return c.update.batch_size *
+         (frames * f.forward() + with_grad * (f.conv1 + 2 * (f.forward() - f.conv1)) + target_frames * target);
 }
 
 double matmulGflops(double seconds, torch::ScalarType dtype = torch::kFloat32) {
@@ -103,7 +128,7 @@ int main(int argc, char** argv) {
     int batch = -1;    // -1: as in the preset
   };
   struct Measured {
-    double ups, act_ms, gflops;
+    double ups, act_ms, gflop, gflops;  // gflop: the work of one update (updateFlops)
   };
   auto measure = [&](const Case& k, const std::string& precision, bool cache) {
     LearnerConfig c = loadLearnerConfig(dir + "/config/algorithms/" + k.file + ".yaml");
@@ -116,16 +141,8 @@ int main(int argc, char** argv) {
     c.torch_threads = threads;
     Measured m;
     m.ups = uav_dqn::bench::steadyUpdatesPerSecond(c, seconds);
-    // Work per update, in forward passes of one frame: recurrent, the online forward over the
-    // B + L + 1 frames, its backward (~2 forwards) over the L frames with gradient and the target
-    // forward over all of them; feed-forward, the online forward over 2 frames (the start and the
-    // chain's end), its backward over 1 and the target over 1 (with the target-feature cache fewer
-    // are done: its GFLOP/s are then those the same updates would need without it).
-    const ReplayConfig layout = replayLayout(c);
-    const double L = layout.sequence_length, B = c.network.recurrent ? layout.burn_in : 0;
-    const double passes =
-        c.update.batch_size * (c.network.recurrent ? 2 * (B + L + 1) + 2.0 * L : 2 + 2.0 + 1);
-    m.gflops = m.ups * passes * forwardFlops(c.network) / 1e9;
+    m.gflop = updateFlops(c) / 1e9;
+    m.gflops = m.ups * m.gflop;
     Policy policy(c.network, 0);
     RecurrentState s;
     std::vector<uint8_t> px(c.network.input_size * c.network.input_size * 3, 100);
@@ -136,19 +153,19 @@ int main(int argc, char** argv) {
     return m;
   };
 
-  std::map<std::string, double> baseline;
+  std::map<std::string, Measured> baseline;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, "same5"},
                         Case{"improved_L1", "improved", 1, 0, "same5", 32}}) {
     const Measured m = measure(k, "float32", false);
-    baseline[k.name] = m.ups;
-    std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms\n",
-                k.name.c_str(), m.ups, m.act_ms);
+    baseline[k.name] = m;
+    std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms  %.2f GFLOP an update\n",
+                k.name.c_str(), m.ups, m.act_ms, m.gflop);
   }
-  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9;
+  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9, min_work = 1e9;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
                         Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
     const Measured f = measure(k, "float32", true);
-    const Measured b = bf16 ? measure(k, "bfloat16", true) : Measured{0, 0, 0};
+    const Measured b = bf16 ? measure(k, "bfloat16", true) : Measured{0, 0, 0, 0};
     const Measured uncached = measure(k, "float32", false);
     const Measured& best = bf16 && b.ups > f.ups ? b : f;
     const double py = python.count(k.name) ? python[k.name] : 0.0;
@@ -161,9 +178,11 @@ int main(int argc, char** argv) {
                 bf16 ? b.ups / f.ups : 0.0, py, ratio, python_tuned[k.name], best.gflops, 100 * fraction,
                 &best == &b ? "bfloat16" : "float32");
     if (baseline.count(k.name)) {
-      const double speedup = best.ups / baseline[k.name];
-      std::printf("  x%.2f the baseline", speedup);
+      // The work ratio: the speedup over the baseline if every layer ran as fast in both.
+      const double speedup = best.ups / baseline[k.name].ups, work = baseline[k.name].gflop / f.gflop;
+      std::printf("  x%.2f the baseline (%.2f GFLOP an update: x%.2f less work)", speedup, f.gflop, work);
       min_speedup = std::min(min_speedup, speedup);
+      min_work = std::min(min_work, work);
     }
     std::printf("\n");
     if (py > 0) min_ratio = std::min(min_ratio, ratio);
@@ -171,7 +190,7 @@ int main(int argc, char** argv) {
     if (k.name == "improved_L1") improved_ups = best.ups;
   }
   std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
-              "speedup_vs_baseline=%.2f\n",
-              improved_ups, min_ratio, min_fraction, min_speedup);
+              "speedup_vs_baseline=%.2f work_ratio=%.2f\n",
+              improved_ups, min_ratio, min_fraction, min_speedup, min_work);
   return 0;
 }

@@ -20,18 +20,19 @@ struct DqnLearner::Nets {
   QNetwork online{nullptr}, target{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
 
-  // The target network's backbone features per replay slot ([capacity, F] float32) and which of
-  // them are current: an entry holds until its slot is written again or the target network
-  // changes, so a frame goes through the target's convolutions once per target copy instead of
-  // once per sample (update.target_feature_cache).
-  torch::Tensor target_features;
+  // The target network's frame outputs per replay slot ([capacity, frameOutputSize()] float32:
+  // what it computes from one frame alone, QNetworkImpl::frameOutputs) and which of them are
+  // current: an entry holds until its slot is written again or the target network changes, so a
+  // frame goes through the target's convolutions once per target copy instead of once per sample
+  // (update.target_feature_cache).
+  torch::Tensor target_outputs;
   std::vector<uint8_t> target_cached;
   void forgetTargetFeatures() { std::fill(target_cached.begin(), target_cached.end(), 0); }
   void forgetTargetFeatures(size_t slot) {
     if (slot < target_cached.size()) target_cached[slot] = 0;
   }
   // The target network's Q [T, N, A] for preprocessed frames x [T, N, 3, S, S] copied from the
-  // replay slots `slots` ([T * N]): with `cache`, its features from the cache where current.
+  // replay slots `slots` ([T * N]): with `cache`, its frame outputs from the cache where current.
   torch::Tensor targetQ(const torch::Tensor& x, const int64_t* slots, size_t capacity, bool cache,
                         const torch::Tensor& reset = {}, const RecurrentState& initial = {});
   int64_t last_computed = 0;  // frames whose features the last targetQ computed
@@ -45,8 +46,8 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
     last_computed = M;
     return target->forward(x, state, false, reset, initial);
   }
-  if (!target_features.defined()) {
-    target_features = torch::empty({static_cast<int64_t>(capacity), target->featureSize()});
+  if (!target_outputs.defined()) {
+    target_outputs = torch::empty({static_cast<int64_t>(capacity), target->frameOutputSize()});
     target_cached.assign(capacity, 0);
   }
   std::vector<int64_t> rows, fresh;  // frames of slots not cached, one per slot
@@ -58,8 +59,8 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
     }
   try {
     if (!rows.empty()) {
-      const torch::Tensor f = target->frameFeatures(x.flatten(0, 1).index_select(0, torch::tensor(rows)));
-      target_features.index_copy_(0, torch::tensor(fresh), f);
+      const torch::Tensor o = target->frameOutputs(x.flatten(0, 1).index_select(0, torch::tensor(rows)));
+      target_outputs.index_copy_(0, torch::tensor(fresh), o);
     }
     last_computed = static_cast<int64_t>(rows.size());
   } catch (...) {
@@ -67,7 +68,7 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
     throw;
   }
   const torch::Tensor index = torch::from_blob(const_cast<int64_t*>(slots), {M}, torch::kInt64);
-  return target->forwardFeatures(target_features.index_select(0, index).view({T, N, -1}), state, reset, initial);
+  return target->forwardFromFrameOutputs(target_outputs.index_select(0, index).view({T, N, -1}), state, reset, initial);
 }
 
 namespace {

@@ -197,17 +197,22 @@ torch::Tensor QNetworkImpl::forward(const torch::Tensor& x, RecurrentState& stat
   return afterBackbone(f_any, state, reset, initial, grad_from, grad_until, all_grad);
 }
 
-torch::Tensor QNetworkImpl::frameFeatures(const torch::Tensor& x) {
+torch::Tensor QNetworkImpl::frameOutputs(const torch::Tensor& x) {
   const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
   torch::NoGradGuard no_grad;
-  return features(x).to(torch::kFloat32);
+  const torch::Tensor f = features(x);
+  if (!config_.recurrent) return head(f);
+  const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);  // as in training
+  const auto& params = lstm_->named_parameters();
+  return torch::linear(f.to(torch::kFloat32), params["weight_ih_l0"], params["bias_ih_l0"]);
 }
 
-torch::Tensor QNetworkImpl::forwardFeatures(const torch::Tensor& f, RecurrentState& state, const torch::Tensor& reset,
-                                            const RecurrentState& initial) {
-  const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
+torch::Tensor QNetworkImpl::forwardFromFrameOutputs(const torch::Tensor& o, RecurrentState& state,
+                                                    const torch::Tensor& reset, const RecurrentState& initial) {
   torch::NoGradGuard no_grad;
-  return afterBackbone(f, state, reset, initial, 0, f.size(0), true);
+  if (!config_.recurrent) return o;
+  const Bf16Autocast autocast(precision_ == Precision::kBFloat16);
+  return recurrence(o, state, reset, initial, 0, o.size(0));
 }
 
 torch::Tensor QNetworkImpl::afterBackbone(const torch::Tensor& f_any, RecurrentState& state, const torch::Tensor& reset,
@@ -217,36 +222,41 @@ torch::Tensor QNetworkImpl::afterBackbone(const torch::Tensor& f_any, RecurrentS
   if (!config_.recurrent) return head(f_any.flatten(0, 1)).view({T, N, -1});
   const torch::Tensor f = f_any.to(torch::kFloat32);
 
-  // The LSTM's recurrence runs in float32 whatever the precision (in bfloat16 it fails the memory
-  // task of test_learner); its state stays float32 between calls (it is stored in the replay as
-  // float32).
-  const int64_t U = config_.lstm_units;
-  const auto zeros = torch::zeros({1, N, U}, f.options().dtype(torch::kFloat32));
-  torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
+  // The LSTM runs in float32 whatever the precision (in bfloat16 it fails the memory task of
+  // test_learner, and so does a bfloat16 input projection); its state stays float32 between calls
+  // (it is stored in the replay as float32).
+  const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
   if (!reset.defined() && all_grad) {  // acting: one fused unroll of LibTorch's LSTM
-    const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
-    auto [y, hc] = lstm_(f, std::make_tuple(h, c));
+    const auto zeros = torch::zeros({1, N, config_.lstm_units}, f.options());
+    auto [y, hc] = lstm_(f, std::make_tuple(state.defined() ? state.h : zeros, state.defined() ? state.c : zeros));
     state = {std::get<0>(hc), std::get<1>(hc)};
     return head(y.flatten(0, 1)).view({T, N, -1});
   }
   // Training: the input projection of every frame in one matmul (with gradient only for the frames
-  // that have it), then the recurrence step by step, all in float32 (a bfloat16 projection fails
-  // the memory task too). The same weights and gate order (i, f, g, o) as LibTorch's LSTM, which
-  // the fused path above runs.
-  const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
+  // that have it), then the recurrence step by step, with the same weights and gate order (i, f,
+  // g, o) as LibTorch's LSTM, which the fused path above runs.
   const auto& params = lstm_->named_parameters();
-  const torch::Tensor &w_ih = params["weight_ih_l0"], &w_hh = params["weight_hh_l0"];
-  const torch::Tensor &b_ih = params["bias_ih_l0"], &b_hh = params["bias_hh_l0"];
   std::vector<torch::Tensor> projected;
   auto project = [&](int64_t t0, int64_t t1, bool grad) {
     if (t1 <= t0) return;
     torch::AutoGradMode mode(grad && torch::GradMode::is_enabled());
-    projected.push_back(torch::linear(f.slice(0, t0, t1), w_ih, b_ih));
+    projected.push_back(torch::linear(f.slice(0, t0, t1), params["weight_ih_l0"], params["bias_ih_l0"]));
   };
   project(0, grad_from, false);
   project(grad_from, grad_until, true);
   project(grad_until, T, false);
-  const torch::Tensor xp = projected.size() == 1 ? projected[0] : torch::cat(projected, 0);  // [T, N, 4U]
+  return recurrence(projected.size() == 1 ? projected[0] : torch::cat(projected, 0), state, reset, initial, grad_from,
+                    grad_until);
+}
+
+torch::Tensor QNetworkImpl::recurrence(const torch::Tensor& xp, RecurrentState& state, const torch::Tensor& reset,
+                                       const RecurrentState& initial, int64_t grad_from, int64_t grad_until) {
+  const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
+  const int64_t T = xp.size(0), N = xp.size(1), U = config_.lstm_units;
+  const auto& params = lstm_->named_parameters();
+  const torch::Tensor &w_hh = params["weight_hh_l0"], &b_hh = params["bias_hh_l0"];
+  const auto zeros = torch::zeros({1, N, U}, xp.options().dtype(torch::kFloat32));
+  torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
   const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
   h = h[0], c = c[0];  // [N, U]
   std::vector<torch::Tensor> out;

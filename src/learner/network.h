@@ -32,12 +32,15 @@ class QNetworkImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, RecurrentState& state, bool noise, const torch::Tensor& reset = {},
                         const RecurrentState& initial = {}, int64_t grad_from = 0, int64_t grad_until = -1);
 
-  // The same in two halves, for features computed once and reused (the target network's, per
-  // replay frame): the backbone's features of frames without gradient or noise, [M, 3, S, S] ->
-  // [M, F] float32, and everything after the backbone from such features [T, N, F].
-  torch::Tensor frameFeatures(const torch::Tensor& x);
-  torch::Tensor forwardFeatures(const torch::Tensor& f, RecurrentState& state, const torch::Tensor& reset = {},
-                                const RecurrentState& initial = {});
+  // The same in two halves, for the part that depends on one frame alone, computed once and
+  // reused (the target network's, per replay frame; no gradient, no noise): frameOutputs [M, 3, S,
+  // S] -> [M, frameOutputSize()] float32 are a feed-forward network's Q-values, and a recurrent
+  // one's LSTM input projections (the backbone's features times W_ih plus b_ih, before the
+  // recurrence); forwardFromFrameOutputs [T, N, frameOutputSize()] -> Q [T, N, A] does the rest.
+  torch::Tensor frameOutputs(const torch::Tensor& x);
+  torch::Tensor forwardFromFrameOutputs(const torch::Tensor& o, RecurrentState& state, const torch::Tensor& reset = {},
+                                        const RecurrentState& initial = {});
+  int64_t frameOutputSize() const { return config_.recurrent ? 4 * config_.lstm_units : config_.num_actions; }
 
   torch::Tensor features(const torch::Tensor& x);  // [M, 3, S, S] -> [M, F]
   int64_t featureSize() const { return feature_size_; }
@@ -57,6 +60,10 @@ class QNetworkImpl : public torch::nn::Module {
   // After the backbone: features [T, N, F] (with gradient in [grad_from, grad_until)) -> Q [T, N, A].
   torch::Tensor afterBackbone(const torch::Tensor& f_any, RecurrentState& state, const torch::Tensor& reset,
                               const RecurrentState& initial, int64_t grad_from, int64_t grad_until, bool all_grad);
+  // The LSTM's recurrence, step by step in float32, and the head: input projections xp [T, N, 4U]
+  // (with gradient in [grad_from, grad_until)) -> Q [T, N, A].
+  torch::Tensor recurrence(const torch::Tensor& xp, RecurrentState& state, const torch::Tensor& reset,
+                           const RecurrentState& initial, int64_t grad_from, int64_t grad_until);
 
   NetworkConfig config_;
   Precision precision_ = Precision::kFloat32;
