@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   struct Measured {
     double ups, act_ms, gflop, gflops;  // gflop: the work of one update (updateFlops)
   };
-  auto measure = [&](const Case& k, const std::string& precision, bool cache) {
+  auto configure = [&](const Case& k, const std::string& precision, bool cache) {
     LearnerConfig c = loadLearnerConfig(dir + "/config/algorithms/" + k.file + ".yaml");
     if (k.seq > 0) c.replay.sequence_length = k.seq;
     if (k.burn_in >= 0) c.replay.burn_in = k.burn_in;
@@ -139,47 +140,64 @@ int main(int argc, char** argv) {
     c.network.precision = precision;
     c.update.target_feature_cache = cache;
     c.torch_threads = threads;
-    Measured m;
-    m.ups = uav_dqn::bench::steadyUpdatesPerSecond(c, seconds);
-    m.gflop = updateFlops(c) / 1e9;
-    m.gflops = m.ups * m.gflop;
-    Policy policy(c.network, 0);
-    RecurrentState s;
-    std::vector<uint8_t> px(c.network.input_size * c.network.input_size * 3, 100);
-    for (int i = 0; i < 5; ++i) policy.act(px.data(), s, 1.0, false);
-    const double a0 = now();
-    for (int i = 0; i < 100; ++i) policy.act(px.data(), s, 1.0, false);
-    m.act_ms = (now() - a0) * 10.0;
-    return m;
+    return c;
+  };
+  // Per case its configurations are timed in turns, kRounds slices of seconds / kRounds each
+  // (SteadyLearner), so that the ratios between them are measured side by side.
+  constexpr int kRounds = 3;
+  auto measureInTurns = [&](const std::vector<LearnerConfig>& configs) {
+    std::vector<std::unique_ptr<uav_dqn::bench::SteadyLearner>> learners;
+    for (const auto& c : configs) learners.push_back(std::make_unique<uav_dqn::bench::SteadyLearner>(c));
+    for (int round = 0; round < kRounds; ++round)
+      for (auto& l : learners) l->run(seconds / kRounds);
+    std::vector<Measured> out;
+    for (size_t i = 0; i < configs.size(); ++i) {
+      const LearnerConfig& c = configs[i];
+      Measured m;
+      m.ups = learners[i]->updatesPerSecond();
+      m.gflop = updateFlops(c) / 1e9;
+      m.gflops = m.ups * m.gflop;
+      Policy policy(c.network, 0);
+      RecurrentState s;
+      std::vector<uint8_t> px(c.network.input_size * c.network.input_size * 3, 100);
+      for (int j = 0; j < 5; ++j) policy.act(px.data(), s, 1.0, false);
+      const double a0 = now();
+      for (int j = 0; j < 100; ++j) policy.act(px.data(), s, 1.0, false);
+      m.act_ms = (now() - a0) * 10.0;
+      out.push_back(m);
+    }
+    return out;
   };
 
-  std::map<std::string, Measured> baseline;
-  for (const Case& k : {Case{"traditional", "traditional", -1, -1, "same5"},
-                        Case{"improved_L1", "improved", 1, 0, "same5", 32}}) {
-    const Measured m = measure(k, "float32", false);
-    baseline[k.name] = m;
-    std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms  %.2f GFLOP an update\n",
-                k.name.c_str(), m.ups, m.act_ms, m.gflop);
-  }
+  // The baselines: the old padded (same5) backbone in float32, without the cache.
+  const std::map<std::string, Case> baselines = {{"traditional", Case{"traditional", "traditional", -1, -1, "same5"}},
+                                                 {"improved_L1", Case{"improved_L1", "improved", 1, 0, "same5", 32}}};
   double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9, min_work = 1e9;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
                         Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
-    const Measured f = measure(k, "float32", true);
-    const Measured b = bf16 ? measure(k, "bfloat16", true) : Measured{0, 0, 0, 0};
-    const Measured uncached = measure(k, "float32", false);
-    const Measured& best = bf16 && b.ups > f.ups ? b : f;
+    std::vector<LearnerConfig> configs = {configure(k, "float32", true), configure(k, "float32", false)};
+    if (bf16) configs.push_back(configure(k, "bfloat16", true));
+    const bool with_baseline = baselines.count(k.name) > 0;
+    if (with_baseline) configs.push_back(configure(baselines.at(k.name), "float32", false));
+    const std::vector<Measured> m = measureInTurns(configs);
+    const Measured &f = m[0], &uncached = m[1];
+    const Measured b = bf16 ? m[2] : Measured{0, 0, 0, 0};
+    const Measured& best = bf16 && b.ups > f.ups ? m[2] : f;
     const double py = python.count(k.name) ? python[k.name] : 0.0;
     const double ratio = py > 0 ? f.ups / py : 0.0;
-    const double fraction = &best == &b ? b.gflops / peak_bf16 : f.gflops / peak;
+    const double fraction = &best == &f ? f.gflops / peak : b.gflops / peak_bf16;
+    if (with_baseline)
+      std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms  %.2f GFLOP an update\n",
+                  k.name.c_str(), m.back().ups, m.back().act_ms, m.back().gflop);
     std::printf("%-12s float32 %6.2f updates/s (act %.2f ms; without the target-feature cache %6.2f, x%.2f)  "
                 "bfloat16 %6.2f (act %.2f ms, x%.2f)  python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f  "
                 "%5.1f GFLOP/s (%.0f %% of %s matmul)",
                 k.name.c_str(), f.ups, f.act_ms, uncached.ups, f.ups / uncached.ups, b.ups, b.act_ms,
                 bf16 ? b.ups / f.ups : 0.0, py, ratio, python_tuned[k.name], best.gflops, 100 * fraction,
-                &best == &b ? "bfloat16" : "float32");
-    if (baseline.count(k.name)) {
+                &best == &f ? "float32" : "bfloat16");
+    if (with_baseline) {
       // The work ratio: the speedup over the baseline if every layer ran as fast in both.
-      const double speedup = best.ups / baseline[k.name].ups, work = baseline[k.name].gflop / f.gflop;
+      const double speedup = best.ups / m.back().ups, work = m.back().gflop / f.gflop;
       std::printf("  x%.2f the baseline (%.2f GFLOP an update: x%.2f less work)", speedup, f.gflop, work);
       min_speedup = std::min(min_speedup, speedup);
       min_work = std::min(min_work, work);

@@ -36,38 +36,63 @@ inline learner::LearnerConfig steadyStateConfig(learner::LearnerConfig c) {
   return c;
 }
 
-// At least `seconds` of updates of a learner of configuration c, scaled (its torch threads as set there).
-inline double steadyUpdatesPerSecond(learner::LearnerConfig c, double seconds) {
-  const int period = kScaledTargetPeriod;
-  c = steadyStateConfig(c);
-  learner::DqnLearner learner(c);
-  std::mt19937_64 rng(1);
-  std::vector<std::vector<uint8_t>> pool(64, std::vector<uint8_t>(c.network.input_size * c.network.input_size * 3));
-  for (auto& px : pool)
-    for (auto& v : px) v = static_cast<uint8_t>(rng());
-  std::vector<float> h(c.network.lstm_units, 0.1f);
-  int64_t i = 0;
-  auto observe = [&] {  // episodes of 50 frames, the last a crash
+// A learner of configuration c, scaled (steadyStateConfig) and brought into its steady state:
+// its replay full, with the cache one target period done. run() adds at least `seconds` of
+// updates to its timing (with the cache, whole target periods), so that several configurations
+// can be timed in turns: a machine that slows down or speeds up during a benchmark then affects
+// each of them alike.
+class SteadyLearner {
+ public:
+  explicit SteadyLearner(const learner::LearnerConfig& config)
+      : c_(steadyStateConfig(config)),
+        learner_(c_),
+        pool_(64, std::vector<uint8_t>(static_cast<size_t>(c_.network.input_size) * c_.network.input_size * 3)),
+        h_(static_cast<size_t>(c_.network.lstm_units), 0.1f) {
+    for (auto& px : pool_)
+      for (auto& v : px) v = static_cast<uint8_t>(rng_());
+    while (i_ < c_.replay.capacity) observe();
+    for (int u = 0; u < (cached() ? kScaledTargetPeriod : 1); ++u) step();
+  }
+
+  void run(double seconds) {
+    int n = 0;
+    const double t0 = secondsNow();
+    while (secondsNow() - t0 < seconds || (cached() && n % kScaledTargetPeriod != 0)) step(), ++n;
+    seconds_ += secondsNow() - t0, updates_ += n;
+  }
+  double updatesPerSecond() const { return seconds_ > 0 ? updates_ / seconds_ : 0.0; }
+
+ private:
+  bool cached() const { return c_.update.target_feature_cache; }
+  void observe() {  // episodes of 50 frames, the last a crash
     learner::ObservationRecord o;
-    o.episode = static_cast<uint32_t>(i / 50), o.step = static_cast<uint32_t>(i % 50);
-    o.pixels = pool[static_cast<size_t>(rng() % pool.size())].data(), o.reward = 0.3f;
-    o.action = o.step == 49 ? -1 : static_cast<int>(rng() % static_cast<uint64_t>(c.network.num_actions));
+    o.episode = static_cast<uint32_t>(i_ / 50), o.step = static_cast<uint32_t>(i_ % 50);
+    o.pixels = pool_[static_cast<size_t>(rng_() % pool_.size())].data(), o.reward = 0.3f;
+    o.action = o.step == 49 ? -1 : static_cast<int>(rng_() % static_cast<uint64_t>(c_.network.num_actions));
     o.terminal = o.step == 49;
-    o.h = h.data(), o.c = h.data();
-    learner.observe(o);
-    ++i;
-  };
-  while (i < c.replay.capacity) observe();
-  auto step = [&] {
-    for (int s = 0; s < c.update.train_interval; ++s) observe();
-    learner.update();
-  };
-  const bool cache = c.update.target_feature_cache;
-  for (int u = 0; u < (cache ? period : 1); ++u) step();
-  int n = 0;
-  const double t0 = secondsNow();
-  while (secondsNow() - t0 < seconds || (cache && n % period != 0)) step(), ++n;
-  return n / (secondsNow() - t0);
+    o.h = h_.data(), o.c = h_.data();
+    learner_.observe(o);
+    ++i_;
+  }
+  void step() {  // new frames at the preset's train_interval per update
+    for (int s = 0; s < c_.update.train_interval; ++s) observe();
+    learner_.update();
+  }
+
+  learner::LearnerConfig c_;
+  learner::DqnLearner learner_;
+  std::mt19937_64 rng_{1};
+  std::vector<std::vector<uint8_t>> pool_;
+  std::vector<float> h_;
+  int64_t i_ = 0, updates_ = 0;
+  double seconds_ = 0;
+};
+
+// At least `seconds` of updates of a learner of configuration c, scaled (its torch threads as set there).
+inline double steadyUpdatesPerSecond(const learner::LearnerConfig& c, double seconds) {
+  SteadyLearner learner(c);
+  learner.run(seconds);
+  return learner.updatesPerSecond();
 }
 
 }  // namespace uav_dqn::bench
