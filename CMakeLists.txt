@@ -42,7 +42,7 @@ add_library(uav_dqn_reward src/reward/reward.cpp)
 
 add_library(uav_dqn_learner
   src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp
-  src/learner/progress.cpp src/learner/adam.cpp)
+  src/learner/progress.cpp src/learner/adam.cpp src/learner/lstm.cpp)
 target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
 # Adam's loop vectorises only where sqrt need not set errno (nothing reads it).
 set_source_files_properties(src/learner/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

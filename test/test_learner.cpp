@@ -14,6 +14,7 @@
 #include "common/process.h"
 #include "learner/adam.h"
 #include "learner/dqn.h"
+#include "learner/lstm.h"
 #include "learner/network.h"
 
 using namespace uav_dqn::learner;
@@ -159,6 +160,52 @@ TEST(Network, BackboneIsPedrasReluThenPoolInValuesAndGradients) {
     EXPECT_GT(g_theirs[i].abs().sum().item<float>(), 0.0f) << i;
     EXPECT_TRUE(torch::allclose(g_ours[i], g_theirs[i], 1e-4, 1e-5)) << i;
   }
+}
+
+TEST(Network, RecurrenceMatchesAutogradOfLibTorchsCellWithResetsAndAGradientRange) {
+  // lstmRecurrence (its own backward) against the LSTM cell written in LibTorch's operations and
+  // differentiated by autograd: 7 steps of 3 sequences, a restart of sequence 1 at step 3 (inside
+  // the range with gradient) and of sequence 2 at step 1 (in the burn-in), gradient in [2, 5).
+  torch::manual_seed(8);
+  const int64_t T = 7, N = 3, U = 5;
+  const torch::Tensor xp0 = torch::randn({T, N, 4 * U}), w0 = 0.5 * torch::randn({4 * U, U}), b0 = torch::randn({4 * U});
+  const torch::Tensor h_start = torch::randn({N, U}), c_start = torch::randn({N, U});
+  const torch::Tensor h0 = torch::randn({N, U}), c0 = torch::randn({N, U});
+  torch::Tensor reset = torch::zeros({T, N}, torch::kBool);
+  reset[3][1] = true, reset[1][2] = true;
+  const torch::Tensor weight = torch::randn({T, N, U});  // a loss over every output
+  auto run = [&](bool ours) {
+    torch::Tensor xp = xp0.clone().requires_grad_(), w = w0.clone().requires_grad_(), b = b0.clone().requires_grad_();
+    torch::Tensor h = h_start, c = c_start, out;
+    if (ours) {
+      out = lstmRecurrence(xp, h, c, reset, h0, c0, w, b, 2, 5);
+    } else {
+      std::vector<torch::Tensor> steps;
+      for (int64_t t = 0; t < T; ++t) {
+        const torch::Tensor r = reset[t].view({N, 1});
+        h = torch::where(r, h0, h), c = torch::where(r, c0, c);
+        if (t == 2) h = h.detach(), c = c.detach();
+        torch::AutoGradMode mode(t >= 2 && t < 5);
+        const auto g = (xp[t] + torch::linear(h, w, b)).chunk(4, 1);
+        c = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
+        h = torch::sigmoid(g[3]) * torch::tanh(c);
+        steps.push_back(h);
+      }
+      out = torch::stack(steps);
+    }
+    (out * weight).sum().backward();
+    return std::vector<torch::Tensor>{out.detach(), h.detach(), c.detach(), xp.grad(), w.grad(), b.grad()};
+  };
+  const auto ours = run(true), reference = run(false);
+  const char* names[] = {"outputs", "last h", "last c", "d xp", "d w_hh", "d b_hh"};
+  for (size_t i = 0; i < ours.size(); ++i) {
+    ASSERT_TRUE(ours[i].defined()) << names[i];
+    EXPECT_TRUE(torch::allclose(ours[i], reference[i], 1e-4, 1e-5))
+        << names[i] << ": largest difference " << (ours[i] - reference[i]).abs().max().item<float>();
+  }
+  EXPECT_EQ(ours[3].slice(0, 0, 2).abs().sum().item<float>(), 0.0f);  // the burn-in: no gradient
+  EXPECT_EQ(ours[3].slice(0, 5).abs().sum().item<float>(), 0.0f);     // after the range: none
+  EXPECT_GT(ours[3].slice(0, 2, 5).abs().min().item<float>(), 0.0f);
 }
 
 TEST(Network, PreprocessMatchesLibTorchStandardisation) {

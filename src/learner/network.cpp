@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 
+#include "learner/lstm.h"
+
 namespace uav_dqn::learner {
 namespace {
 
@@ -252,29 +254,15 @@ torch::Tensor QNetworkImpl::afterBackbone(const torch::Tensor& f_any, RecurrentS
 torch::Tensor QNetworkImpl::recurrence(const torch::Tensor& xp, RecurrentState& state, const torch::Tensor& reset,
                                        const RecurrentState& initial, int64_t grad_from, int64_t grad_until) {
   const c10::impl::ExcludeDispatchKeyGuard float32(c10::DispatchKey::AutocastCPU);
-  const int64_t T = xp.size(0), N = xp.size(1), U = config_.lstm_units;
+  const int64_t N = xp.size(1), U = config_.lstm_units;
   const auto& params = lstm_->named_parameters();
-  const torch::Tensor &w_hh = params["weight_hh_l0"], &b_hh = params["bias_hh_l0"];
-  const auto zeros = torch::zeros({1, N, U}, xp.options().dtype(torch::kFloat32));
-  torch::Tensor h = state.defined() ? state.h : zeros, c = state.defined() ? state.c : zeros;
-  const torch::Tensor h0 = initial.defined() ? initial.h : zeros, c0 = initial.defined() ? initial.c : zeros;
-  h = h[0], c = c[0];  // [N, U]
-  std::vector<torch::Tensor> out;
-  for (int64_t t = 0; t < T; ++t) {
-    if (reset.defined()) {
-      const torch::Tensor r = reset[t].view({N, 1});
-      h = torch::where(r, h0[0], h);
-      c = torch::where(r, c0[0], c);
-    }
-    if (t == grad_from) h = h.detach(), c = c.detach();  // the burn-in carries no gradient
-    torch::AutoGradMode mode(t >= grad_from && t < grad_until && torch::GradMode::is_enabled());
-    const std::vector<torch::Tensor> g = (xp[t] + torch::linear(h, w_hh, b_hh)).chunk(4, 1);
-    c = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
-    h = torch::sigmoid(g[3]) * torch::tanh(c);
-    out.push_back(h);
-  }
+  const auto zeros = torch::zeros({N, U}, xp.options().dtype(torch::kFloat32));
+  torch::Tensor h = state.defined() ? state.h[0] : zeros, c = state.defined() ? state.c[0] : zeros;
+  const torch::Tensor out = lstmRecurrence(xp, h, c, reset, initial.defined() ? initial.h[0] : zeros,
+                                           initial.defined() ? initial.c[0] : zeros, params["weight_hh_l0"],
+                                           params["bias_hh_l0"], grad_from, grad_until);
   state = {h.unsqueeze(0), c.unsqueeze(0)};
-  return head(torch::stack(out, 0).flatten(0, 1)).view({T, N, -1});
+  return head(out.flatten(0, 1)).view({xp.size(0), N, -1});
 }
 
 torch::Tensor doubleDqnTargets(const torch::Tensor& q_online_next, const torch::Tensor& q_target_next,
