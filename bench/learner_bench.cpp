@@ -32,8 +32,7 @@ double now() { return std::chrono::duration<double>(std::chrono::steady_clock::n
 struct FrameFlops {
   double conv1 = 0, backbone = 0;     // the first convolution, and the rest of the backbone
   double projection = 0, after = 0;   // the LSTM's input projection, and the recurrence with the head
-  double forward() const { return conv1 + backbone + projection + after; }
-  double perFrame() const { return forward() - after; }  // what the target-feature cache keeps
+  double forward() const { return conv1 + backbone + projection + after; }  // the cache keeps all but `after`
 };
 
 FrameFlops frameFlops(const NetworkConfig& c) {
