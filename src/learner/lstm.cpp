@@ -31,8 +31,9 @@ void applyReset(const bool* reset, torch::Tensor& h, torch::Tensor& c, const tor
     }
 }
 
-// The steps over xp [S, N, 4U] (contiguous float32) from (h, c) [N, U]; returns the outputs
-// [S, N, U], and (h, c) become the last state. With `saved`, keeps what the backward needs.
+// The steps over xp [S, N, 4U] (contiguous float32) from (h, c) [N, U], restarting rows from
+// (h0, c0) where reset [S, N] (contiguous bool) is set; returns the outputs [S, N, U], and (h, c)
+// become the last state. With `saved`, keeps what the backward needs.
 torch::Tensor unroll(const torch::Tensor& xp, torch::Tensor& h, torch::Tensor& c, const torch::Tensor& reset,
                      const torch::Tensor& h0, const torch::Tensor& c0, const torch::Tensor& w_hh,
                      const torch::Tensor& b_hh, Saved* saved) {
@@ -49,7 +50,7 @@ torch::Tensor unroll(const torch::Tensor& xp, torch::Tensor& h, torch::Tensor& c
   const torch::Tensor w_t = w_hh.detach().t(), b = b_hh.detach();
   h = h.detach().contiguous(), c = c.detach().contiguous();
   for (int64_t t = 0; t < S; ++t) {
-    if (reset.defined()) applyReset(reset[t].data_ptr<bool>(), h, c, h0, c0);
+    applyReset(reset[t].data_ptr<bool>(), h, c, h0, c0);
     if (saved) saved->h_prev[t].copy_(h), saved->c_prev[t].copy_(c);
     torch::Tensor g = gates[saved ? t : 0];
     torch::addmm_out(g, b, h, w_t);
@@ -123,11 +124,9 @@ class Recurrence : public torch::autograd::Function<Recurrence> {
           dcp[k] = dcell * f;  // to the cell state before step t
         }
       dh_next = torch::mm(d_gates[t], w_hh);  // to the output before step t
-      if (reset.defined()) {  // rows that restarted at t came from (h0, c0): no gradient before
-        const bool* r = reset[t].data_ptr<bool>();
-        for (int64_t n = 0; n < N; ++n)
-          if (r[n]) dh_next[n].zero_(), dc[n].zero_();
-      }
+      const bool* r = reset[t].data_ptr<bool>();  // rows that restarted at t: no gradient before
+      for (int64_t n = 0; n < N; ++n)
+        if (r[n]) dh_next[n].zero_(), dc[n].zero_();
     }
     const torch::Tensor flat = d_gates.view({S * N, 4 * U});
     return {d_gates, torch::mm(flat.t(), h_prev.view({S * N, U})), flat.sum(0), torch::Tensor(), torch::Tensor(),
