@@ -128,7 +128,7 @@ install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/rviz_screenshot.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/xvfb.py scripts/free_port.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)

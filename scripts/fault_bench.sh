@@ -100,13 +100,15 @@ trial() {
 }
 
 # The random draws in this shell, in trial order (a trial's kill moment and its four ports), so a
-# seed gives the same trials whatever --jobs is; ports distinct across the whole benchmark.
+# seed gives the same trials whatever --jobs is; ports distinct across the whole benchmark, below the
+# ephemeral range and free when drawn (scripts/free_port.py says why).
 declare -A taken=()
+EPHEMERAL_LOW=$(awk '{print $1}' /proc/sys/net/ipv4/ip_local_port_range 2>/dev/null || echo 32768)
 draw_port() {
   local p
   while :; do
-    p=$((20000 + RANDOM % 20000))
-    [ -z "${taken[$p]:-}" ] && break
+    p=$((20000 + RANDOM % (EPHEMERAL_LOW > 21000 ? EPHEMERAL_LOW - 20000 : 12000)))
+    [ -z "${taken[$p]:-}" ] && free_port "$p" && break
   done
   taken[$p]=1
   port=$p

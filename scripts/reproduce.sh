@@ -100,12 +100,18 @@ for a in $ALGORITHMS; do
   [ -f "$(algorithm_file "$a")" ] || { echo "reproduce.sh: no algorithm '$a' ($(algorithm_file "$a"))" >&2; exit 2; }
 done
 
-# Each launch on a master of its own, so that nothing is shared with a running ROS graph.
-PORT=$(( 20000 + RANDOM % 20000 ))
+# Each launch on a master of its own, so that nothing is shared with a running ROS graph: a port free
+# when drawn, and another if it was taken before the master bound it (then nothing had started).
 launch() {  # LOG ARGS...
-  local log="$1"; shift
-  PORT=$(( PORT + 1 ))
-  ROS_MASTER_URI="http://localhost:$PORT" roslaunch -p "$PORT" uav_dqn "$@" > "$log" 2>&1
+  local log="$1" port try rc; shift
+  for try in 1 2 3; do
+    port="$(free_port)" || return 1
+    rc=0
+    ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_dqn "$@" > "$log" 2>&1 || rc=$?
+    master_port_taken "$log" || return $rc
+    echo "reproduce.sh: port $port was taken before its master started; another" >&2
+  done
+  return 1
 }
 timed() {  # PHASE WORLD POLICY SEED COMMAND... : its status is the command's
   local phase="$1" world="$2" policy="$3" seed="$4" rc=0; shift 4
@@ -219,8 +225,7 @@ train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; n
   touch "$run/done"
 }
 
-# First every training that is not done, up to --jobs at once (each on a master of its own: the
-# port base moves on per job), then the validation flights one at a time, so that nothing else runs
+# First every training that is not done, up to --jobs at once (each on a master of its own), then the validation flights one at a time, so that nothing else runs
 # beside a flight whose processing time per metre is measured.
 TRAININGS=()  # "world algo seed" of every training this call asks for
 for world in $WORLDS; do for algo in $ALGORITHMS; do for seed in $SEEDS; do
@@ -239,7 +244,6 @@ for t in "${TRAININGS[@]}"; do
       while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || STOPPED=1; done
       [ "$STOPPED" = 0 ] || break
       train_seed "$world" "$algo" "$seed" &
-      PORT=$(( PORT + 10 ))
     fi
   fi
 done

@@ -40,3 +40,14 @@ training_done() {  # LOG
 last_iteration() {  # LOG
   grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0
 }
+
+# A TCP port that nothing holds now, for a master of one's own (roslaunch -p), drawn below the
+# kernel's ephemeral range (scripts/free_port.py says why); with a PORT, whether that one is free.
+free_port() {  # [PORT]
+  /usr/bin/python3 "$ROOT/scripts/free_port.py" "$@"
+}
+
+# Whether a launch's LOG failed because its master's port was taken meanwhile (nothing started).
+master_port_taken() {  # LOG
+  grep -qE "Unable to start XML-RPC server, port [0-9]+ is already in use" "$1" 2>/dev/null
+}

@@ -20,7 +20,13 @@ fi
 targets="$(make -C build help | sed -nE 's/^\.\.\. (run_tests_uav_dqn_[a-z]+_.+)$/\1/p')"
 one_at_a_time="$(echo "$targets" | grep -v "_gtest_test_learner_")"
 if [ -z "$one_at_a_time" ]; then echo "no test targets in build/ (make help)"; echo "0 passed, 1 failed"; exit 1; fi
-show() { grep -E "^\[ *(RUN|OK|FAILED|PASSED|SKIPPED) |Failure|RESULT|rays,|\[Testcase" || true; }
+# What is shown of the tests' output: each test's name and outcome, the figures they print, and a
+# failure's message (up to 60 lines of it, up to the next test's line).
+show() {
+  awk '/^\[ *(RUN|OK|FAILED|PASSED|SKIPPED) |RESULT|rays,|\[Testcase/ { print; failing = 0; next }
+       /Failure/ { print; failing = /: Failure$/ ? 60 : 0; next }
+       failing > 0 { print; if (--failing == 0) print "    (the rest of this failure is in build/test_results)" }'
+}
 $CATKIN test_learner_parts -j"$(nproc)" 2>&1 | show
 # shellcheck disable=SC2086  # the target list splits into words
 $CATKIN $one_at_a_time -j1 2>&1 | show

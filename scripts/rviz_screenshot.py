@@ -9,7 +9,6 @@ saves the screen as OUT.png and stops everything.
 """
 import argparse
 import os
-import random
 import shutil
 import signal
 import subprocess
@@ -18,6 +17,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from free_port import free_port  # noqa: E402
 from xvfb import VirtualDisplay  # noqa: E402
 
 
@@ -30,7 +30,7 @@ def main():
     if not a.out.endswith(".png"):
         sys.exit("rviz_screenshot.py: OUT must end in .png")
     runs = tempfile.mkdtemp(prefix="uav_dqn_rviz_")
-    port = 20000 + random.randrange(20000)
+    port = free_port()
     with VirtualDisplay(1600, 900) as display:
         env = display.env()
         env["ROS_MASTER_URI"] = f"http://localhost:{port}"

@@ -48,7 +48,7 @@ case "$ALGORITHM" in */*) ;; *) ALGORITHM="$ROOT/config/algorithms/$ALGORITHM.ya
 CAPACITY=$(grep -oE "capacity: *[0-9]+" "$ALGORITHM" | grep -oE "[0-9]+" | head -n 1)
 CAPACITY=${CAPACITY:-10000}
 if [ -z "$ATTACH" ]; then
-  port=$((20000 + RANDOM % 20000))
+  port="$(free_port)"
   ROS_MASTER_URI="http://localhost:$port" setsid roslaunch -p "$port" uav_dqn train.launch algorithm:="$ALGORITHM" \
     max_iterations:=0 run_dir:="$RUN" "${ARGS[@]}" > "$LOG" 2>&1 &
   launch=$!

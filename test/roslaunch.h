@@ -31,13 +31,19 @@ inline std::string roslaunchCommand(const std::string& args, int port, int timeo
          " " + args + " > " + log.string() + " 2>&1";
 }
 
+// Runs the launch on PORT; should the port be taken before its master bound it (then nothing had
+// started), again on another free one.
 inline LaunchResult roslaunchOn(const std::string& args, int port, int timeout_s) {
-  const std::filesystem::path log = std::filesystem::temp_directory_path() /
-                                    ("uav_dqn_launch_" + std::to_string(getpid()) + "_" + std::to_string(port) + ".log");
-  const int status = std::system(roslaunchCommand(args, port, timeout_s, log).c_str());
-  LaunchResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, fileText(log)};
-  std::filesystem::remove(log);
-  return r;
+  for (int attempt = 0;; ++attempt, port = uav_dqn::freePort()) {
+    const std::filesystem::path log = std::filesystem::temp_directory_path() /
+                                      ("uav_dqn_launch_" + std::to_string(getpid()) + "_" + std::to_string(port) + ".log");
+    const int status = std::system(roslaunchCommand(args, port, timeout_s, log).c_str());
+    LaunchResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, fileText(log)};
+    std::filesystem::remove(log);
+    if (attempt == 2 || r.log.find("Unable to start XML-RPC server, port " + std::to_string(port) + " is already in use") ==
+                            std::string::npos)
+      return r;
+  }
 }
 
 inline LaunchResult roslaunch(const std::string& args, int timeout_s) {

@@ -1,9 +1,12 @@
 // Nothing open to the network: a training run started the way the scripts start it
 // (scripts/ros_env.sh: ROS_IP=127.0.0.1 and the loopback shim preloaded) listens on loopback only,
-// master and nodes alike (checked with ss on every process the launch started).
+// master and nodes alike (checked with ss on every process the launch started); and the masters' ports
+// are drawn where nothing else takes them.
 #include <gtest/gtest.h>
 
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -104,4 +107,61 @@ TEST(Loopback, ADefaultRunListensOnLoopbackOnly) {
   EXPECT_GE(listening_pids.size(), 7u) << "fewer processes listen than the launch starts:\n" << listing;
   EXPECT_TRUE(exposed.empty()) << "listening beyond loopback:\n" << listing;
   fs::remove_all(dir);
+}
+
+// A master's port: a connection's TIME_WAIT on its ephemeral port refuses a master's bind there
+// (as it refused the reproduction's two masters in a CI run), so freePort and scripts/free_port.py
+// draw below the ephemeral range and say such a port is not free.
+TEST(FreePort, BelowTheEphemeralRangeAndNeverOneInTimeWait) {
+  int ephemeral_low = 0;
+  std::ifstream("/proc/sys/net/ipv4/ip_local_port_range") >> ephemeral_low;
+  ASSERT_GT(ephemeral_low, 24000) << "this test expects an ephemeral range above 24000 (Linux's default)";
+
+  // A connection closed by the client first: its ephemeral port stays in TIME_WAIT.
+  const int server = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(bind(server, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(listen(server, 1), 0);
+  socklen_t len = sizeof a;
+  getsockname(server, reinterpret_cast<sockaddr*>(&a), &len);
+  const int client = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_EQ(connect(client, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int accepted = accept(server, nullptr, nullptr);
+  sockaddr_in c{};
+  len = sizeof c;
+  getsockname(client, reinterpret_cast<sockaddr*>(&c), &len);
+  const int waiting = ntohs(c.sin_port);
+  close(client);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  close(accepted), close(server);
+  ASSERT_GE(waiting, ephemeral_low);
+  EXPECT_NE(output("ss -tanH state time-wait").find(":" + std::to_string(waiting) + " "), std::string::npos)
+      << "the client's port " << waiting << " is not in TIME_WAIT";
+  {  // what the master does: SO_REUSEADDR, and still refused
+    const int s = socket(AF_INET, SOCK_STREAM, 0);
+    const int one = 1;
+    setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    sockaddr_in m{};
+    m.sin_family = AF_INET;
+    m.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    m.sin_port = htons(static_cast<uint16_t>(waiting));
+    EXPECT_NE(bind(s, reinterpret_cast<sockaddr*>(&m), sizeof m), 0) << "a master could bind a port in TIME_WAIT";
+    close(s);
+  }
+  EXPECT_FALSE(uav_dqn::portIsFree(waiting));
+  const std::string script = std::string("/usr/bin/python3 ") + UAV_DQN_SOURCE_DIR + "/scripts/free_port.py";
+  EXPECT_NE(std::system((script + " " + std::to_string(waiting)).c_str()), 0) << "free_port.py calls it free";
+
+  for (int i = 0; i < 20; ++i) {
+    const int p = uav_dqn::freePort();
+    EXPECT_GE(p, 20000);
+    EXPECT_LT(p, ephemeral_low);
+    EXPECT_TRUE(uav_dqn::portIsFree(p)) << p;
+    EXPECT_EQ(std::system((script + " " + std::to_string(p)).c_str()), 0) << "free_port.py calls " << p << " taken";
+    const int q = std::stoi(output(script));
+    EXPECT_GE(q, 20000);
+    EXPECT_LT(q, ephemeral_low);
+  }
 }
