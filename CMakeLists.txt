@@ -127,8 +127,8 @@ install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/rviz_screenshot.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(FILES scripts/xvfb.py scripts/free_port.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -180,6 +180,8 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_node_params sim_node reward_node)
   catkin_add_gtest(test_wall_throttle test/test_wall_throttle.cpp)
   target_link_libraries(test_wall_throttle ${catkin_LIBRARIES} gtest_main)
+  catkin_add_gtest(test_package test/test_package.cpp)
+  target_link_libraries(test_package gtest_main)
   catkin_add_gtest(test_loopback test/test_loopback.cpp)
   target_link_libraries(test_loopback gtest_main)
   add_dependencies(test_loopback uav_dqn_loopback sim_node reward_node actor_node learner_node run_recorder)
