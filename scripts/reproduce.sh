@@ -225,8 +225,9 @@ train_seed() {  # WORLD ALGO SEED: trains (or resumes) one seed to the budget; n
   touch "$run/done"
 }
 
-# First every training that is not done, up to --jobs at once (each on a master of its own), then the validation flights one at a time, so that nothing else runs
-# beside a flight whose processing time per metre is measured.
+# First every training that is not done, up to --jobs at once (each on a master of its own), then
+# the validation flights one at a time, so that nothing else runs beside a flight whose processing
+# time per metre is measured.
 TRAININGS=()  # "world algo seed" of every training this call asks for
 for world in $WORLDS; do for algo in $ALGORITHMS; do for seed in $SEEDS; do
   TRAININGS+=("$world $algo $seed")
