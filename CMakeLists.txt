@@ -20,7 +20,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Torch REQUIRED)
 
 add_message_files(FILES
-  Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg ReplayStep.msg)
+  Action.msg StepInfo.msg StepReward.msg Experience.msg EpisodeStats.msg TrainStats.msg PolicyWeights.msg ReplayStep.msg EpisodeWorld.msg)
 add_service_files(FILES ResetEpisode.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs)
 
@@ -34,7 +34,7 @@ include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_
 
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
-  src/sim/world.cpp src/sim/voxelize.cpp src/sim/scan.cpp src/sim/generator.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
+  src/sim/world.cpp src/sim/voxelize.cpp src/sim/scan.cpp src/sim/generator.cpp src/sim/families.cpp src/sim/world_set.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
   src/sim/action_model.cpp src/sim/simulator.cpp)
 target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
 

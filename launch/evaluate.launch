@@ -11,7 +11,7 @@
   <arg name="checkpoint" default="" doc="a training run's checkpoint.pt or an exported policy; a relative path is taken from the directory roslaunch was started in"/>
   <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive (reference policies)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML (relative: from the directory roslaunch was started in); empty: algorithm.yaml beside the checkpoint"/>
-  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="pedra (the paper's 320x180) or small; the one the policy was trained with"/>
   <arg name="appearance" default="fixed" doc="fixed | unseen (looks never drawn in training) | randomized"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
@@ -75,7 +75,7 @@
     <param name="bag_name" value="flights"/>
     <param name="regex" value="false"/>
     <rosparam param="topics">
-      [/uav0/action, /uav0/reward, /uav0/experience, /uav0/episode_stats, /uav0/odom, /uav0/step_info, /tf, /tf_static]
+      [/uav0/action, /uav0/reward, /uav0/experience, /uav0/episode_stats, /uav0/episode_world, /uav0/odom, /uav0/step_info, /tf, /tf_static]
     </rosparam>
   </node>
 </launch>

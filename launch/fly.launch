@@ -1,7 +1,7 @@
 <!-- Flies a fixed action sequence through the simulator and prints what the drone sees and earns.
      roslaunch uav_dqn fly.launch steps:=200 -->
 <launch>
-  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="pedra (320x180) or small (103x103)"/>
   <arg name="steps" default="80" doc="actions to take before the scripted actor ends"/>
   <arg name="actions" default="[12, 12, 12, 11, 12, 13, 12, 7, 12, 17]" doc="cycled action indices"/>

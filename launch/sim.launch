@@ -1,7 +1,7 @@
 <!-- The simulator and the reward node of one agent, in its own namespace.
      roslaunch uav_dqn sim.launch world:=compact_living_room rviz:=true -->
 <launch>
-  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180) or small (103x103, faster)"/>
   <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
@@ -13,6 +13,8 @@
   <arg name="markers" default="faces" doc="world/markers: faces (a TRIANGLE_LIST of the face rectangles) or voxels (a CUBE_LIST, large)"/>
   <arg name="start_jitter_m" default="0.0" doc="drawn starts: a world start moved by up to this much (m)"/>
   <arg name="start_jitter_yaw_deg" default="0.0" doc="drawn starts: ... and turned by up to this much"/>
+  <arg name="world_order" default="random" doc="a set of worlds: random (each block of episodes in a world drawn from the seed) or cycle (block b in the set's world b, as the benchmark flies)"/>
+  <arg name="world_block_episodes" default="20" doc="a set of worlds: episodes (draws) flown in one world before the next is drawn"/>
 
   <param name="/use_sim_time" value="$(eval arg('clock') == 'sim')"/>
   <group ns="$(arg ns)">
@@ -28,6 +30,8 @@
       <param name="unknown_space" value="$(arg unknown_space)"/>
       <param name="start_jitter_m" value="$(arg start_jitter_m)"/>
       <param name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
+      <param name="world_order" value="$(arg world_order)"/>
+      <param name="world_block_episodes" value="$(arg world_block_episodes)"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
       <rosparam command="load" file="$(find uav_dqn)/config/reward.yaml"/>

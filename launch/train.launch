@@ -2,7 +2,7 @@
      roslaunch uav_dqn train.launch world:=long_corridor algorithm:=improved agents:=1
      Ends by itself at max_iterations: final checkpoint, bag closed, all nodes exit. -->
 <launch>
-  <arg name="world" default="long_corridor" doc="embedded name, random:SEED, a .yaml path or a .bt/.ot file"/>
+  <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="algorithm" default="improved" doc="improved | traditional | a YAML path"/>
   <arg name="agents" default="1" doc="sim + reward + actor groups (uav0 .. uavN-1), all feeding one learner"/>
   <arg name="seed" default="0" doc="seeds the learner, the actors' exploration, the starts and the looks"/>
@@ -67,7 +67,7 @@
     <param name="split_size_mb" value="$(arg bag_split_mb)"/>
     <param name="run_dir" value="$(arg run_dir)" if="$(eval arg('run_dir') != '' and not arg('resume'))"/>
     <rosparam param="topics" subst_value="true">
-      - /uav[0-9]+/(action|reward|experience|episode_stats|odom|step_info)
+      - /uav[0-9]+/(action|reward|experience|episode_stats|episode_world|odom|step_info)
       - /tf
       - /tf_static
       - /learner/train_stats

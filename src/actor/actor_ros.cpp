@@ -249,6 +249,7 @@ bool ActorRos::reset() {
     reset_ = ros::ServiceClient();  // reconnect next time
     return false;
   }
+  last_progress_ = ros::WallTime::now();  // the call may have waited for a world being built
   // A flight ends as a success at the distance cap, or where the world ends for this start.
   // limits_ keeps the configured cap; the core's limits are this episode's.
   const double cap = limits_.distance_cap_m;

@@ -9,50 +9,28 @@
 #include "sim/world_detail.h"
 
 namespace uav_dqn::sim {
+
+void detail::addMaterials(WorldSpec& w, Rng& rng) {
+  const Rgb palette[] = {{196, 180, 150}, {150, 170, 190}, {200, 150, 130}, {160, 190, 150},
+                         {210, 200, 170}, {120, 140, 170}, {190, 160, 190}, {170, 170, 170}};
+  auto pick = [&]() { return palette[rng.integer(0, 7)]; };
+  w.materials.push_back({"wall", Material{pick(), {90, 90, 90}, Texture::kBricks, rng.uniform(0.4, 0.8), 0.05}});
+  w.materials.push_back({"floor", Material{{150, 120, 90}, {100, 80, 60}, Texture::kChecker, 0.5, 0.05}});
+  w.materials.push_back({"ceiling", Material{{235, 235, 230}, {200, 200, 200}, Texture::kPlain, 0.5, 0.03}});
+  w.materials.push_back({"fabric", Material{pick(), {60, 60, 80}, Texture::kNoise, 0.2, 0.08}});
+  w.materials.push_back({"wood", Material{{140, 95, 55}, {110, 70, 40}, Texture::kStripes, 0.15, 0.05}});
+  w.materials.push_back({"metal", Material{{180, 185, 190}, {120, 125, 130}, Texture::kStripes, 0.3, 0.04}});
+}
+
 namespace {
 
-using detail::splitmix64;
-
-// Deterministic RNG for the generator: same sequence on every platform.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t next() { return splitmix64(state_++); }
-  double uniform(double lo, double hi) {
-    return lo + (hi - lo) * (static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0));
-  }
-  int integer(int lo, int hi) {  // inclusive
-    return lo + static_cast<int>(next() % static_cast<uint64_t>(hi - lo + 1));
-  }
-  bool chance(double p) { return uniform(0.0, 1.0) < p; }
-
- private:
-  uint64_t state_;
-};
+using detail::addBox;
+using detail::addCylinder;
+using detail::Rng;
 
 struct Room {
   double x0, y0, x1, y1;
 };
-
-void addBox(WorldSpec& w, Eigen::Vector3d lo, Eigen::Vector3d hi, const std::string& material) {
-  Solid s;
-  s.shape = Solid::Shape::kBox;
-  s.min = lo.cwiseMin(hi);
-  s.max = lo.cwiseMax(hi);
-  s.material = material;
-  w.solids.push_back(s);
-}
-
-void addCylinder(WorldSpec& w, double x, double y, double r, double z0, double z1, const std::string& material) {
-  Solid s;
-  s.shape = Solid::Shape::kCylinder;
-  s.center = {x, y};
-  s.radius = r;
-  s.min = {0, 0, z0};
-  s.max = {0, 0, z1};
-  s.material = material;
-  w.solids.push_back(s);
-}
 
 // A wall segment along x (horizontal=true, at y = c) or along y (at x = c), from a to b, with an
 // optional door centred at `door` (NaN: none).
@@ -84,16 +62,7 @@ WorldSpec generateWorld(const GeneratorConfig& g, uint64_t seed) {
   w.name = "random_" + std::to_string(seed);
   w.resolution_m = g.resolution_m;
 
-  // Materials: a palette picked by the seed.
-  const Rgb palette[] = {{196, 180, 150}, {150, 170, 190}, {200, 150, 130}, {160, 190, 150},
-                         {210, 200, 170}, {120, 140, 170}, {190, 160, 190}, {170, 170, 170}};
-  auto pick = [&]() { return palette[rng.integer(0, 7)]; };
-  w.materials.push_back({"wall", Material{pick(), {90, 90, 90}, Texture::kBricks, rng.uniform(0.4, 0.8), 0.05}});
-  w.materials.push_back({"floor", Material{{150, 120, 90}, {100, 80, 60}, Texture::kChecker, 0.5, 0.05}});
-  w.materials.push_back({"ceiling", Material{{235, 235, 230}, {200, 200, 200}, Texture::kPlain, 0.5, 0.03}});
-  w.materials.push_back({"fabric", Material{pick(), {60, 60, 80}, Texture::kNoise, 0.2, 0.08}});
-  w.materials.push_back({"wood", Material{{140, 95, 55}, {110, 70, 40}, Texture::kStripes, 0.15, 0.05}});
-  w.materials.push_back({"metal", Material{{180, 185, 190}, {120, 125, 130}, Texture::kStripes, 0.3, 0.04}});
+  detail::addMaterials(w, rng);
 
   // Room grid: column widths and row depths.
   std::vector<double> xs{0.0}, ys{0.0};

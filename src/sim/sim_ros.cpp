@@ -12,6 +12,7 @@
 
 #include "common/params.h"
 #include "common/wall_throttle.h"
+#include "uav_dqn/EpisodeWorld.h"
 #include "uav_dqn/StepInfo.h"
 
 namespace uav_dqn {
@@ -135,12 +136,25 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   const std::string unknown = p.text("unknown_space", "occupied");
   if (unknown != "occupied" && unknown != "free")
     throw ParamError("parameter " + p.fullName("unknown_space") + " must be occupied or free, got '" + unknown + "'");
+  cfg.world_block_episodes = p.integer("world_block_episodes", cfg.world_block_episodes, 1, 1000000);
+  cfg.world_cache = p.integer("world_cache", cfg.world_cache, 1, 64);
+  const std::string order = p.text("world_order", "random");
+  if (order != "random" && order != "cycle")
+    throw ParamError("parameter " + p.fullName("world_order") + " must be random or cycle, got '" + order + "'");
+  cfg.world_cycle = order == "cycle";
+  const sim::UnknownSpace unknown_space = unknown == "free" ? sim::UnknownSpace::kFree : sim::UnknownSpace::kOccupied;
+  const sim::WorldSet worlds(world);
   sim_ = std::make_unique<sim::Simulator>(
-      sim::loadWorld(world, worlds_dir, unknown == "free" ? sim::UnknownSpace::kFree : sim::UnknownSpace::kOccupied),
+      worlds, [worlds_dir, unknown_space](const std::string& arg) { return sim::loadWorld(arg, worlds_dir, unknown_space); },
       cfg);
+  if (!worlds.single())
+    ROS_INFO("sim: a set of %llu worlds (%s), in blocks of %d episodes (%s order), %d built worlds kept",
+             static_cast<unsigned long long>(worlds.size()), world.c_str(), cfg.world_block_episodes, order.c_str(),
+             cfg.world_cache);
+  world_changes_ = sim_->worldChanges();
   ROS_INFO("sim: world '%s' (%s): %zu face rectangles, %zu start poses, bounds [%.1f %.1f %.1f]..[%.1f %.1f %.1f] m, "
            "camera %dx%d, %d actions, appearance %s; built in %.2f s",
-           sim_->world().name.c_str(), world.c_str(), sim_->mesh().rects.size(), sim_->starts().size(),
+           sim_->world().name.c_str(), sim_->worldArg().c_str(), sim_->mesh().rects.size(), sim_->starts().size(),
            sim_->world().bounds.min().x(), sim_->world().bounds.min().y(), sim_->world().bounds.min().z(),
            sim_->world().bounds.max().x(), sim_->world().bounds.max().y(), sim_->world().bounds.max().z(),
            cfg.camera.width, cfg.camera.height, cfg.actions.size(),
@@ -161,11 +175,13 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   step_pub_ = nh_.advertise<StepInfo>("step_info", 10);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("world/markers", 1, true);
+  episode_world_pub_ = nh_.advertise<EpisodeWorld>("episode_world", 1, true);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = nh_.advertiseService("reset", &SimRos::onReset, this);
 
   // The world's markers leave out the top layer (the ceiling) so that rviz sees the drone inside.
+  markers_max_z_set_ = pnh.hasParam("markers_max_z_m");
   markers_max_z_m_ = p.number("markers_max_z_m", sim_->world().bounds.max().z() - 0.35, -1e4, 1e4);
   publishStatic();
   publishMarkers();
@@ -378,6 +394,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
     ROS_ERROR("sim: reset refused: %s", e.what());
     return true;
   }
+  afterWorldChange();
   last_displacement_.setZero();
   last_yaw_change_ = 0.0;
   res.success = true;
@@ -387,8 +404,29 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   res.header.frame_id = world_frame_;
   res.pose = toPose(sim_->basePose());
   res.reach_m = sim_->reach();
+  res.world = sim_->worldArg();
+  EpisodeWorld where;
+  where.header = res.header;
+  where.episode = res.episode;
+  where.world = res.world;
+  where.name = sim_->world().name;
+  where.reach_m = res.reach_m;
+  episode_world_pub_.publish(where);
   res.message = "episode " + std::to_string(res.episode) + " started";
   return true;
+}
+
+// A set of worlds: a reset may have moved the drone into another world. rviz gets its markers,
+// the log the worlds the set refused.
+void SimRos::afterWorldChange() {
+  for (; skipped_logged_ < sim_->skippedWorlds().size(); ++skipped_logged_)
+    ROS_WARN("sim: world %s refused, another of the set flies instead: %s",
+             sim_->skippedWorlds()[skipped_logged_].first.c_str(), sim_->skippedWorlds()[skipped_logged_].second.c_str());
+  if (sim_->worldChanges() == world_changes_) return;
+  world_changes_ = sim_->worldChanges();
+  ROS_DEBUG("sim: episode %u flies in world %s", sim_->state().episode, sim_->worldArg().c_str());
+  markers_max_z_m_ = markers_max_z_set_ ? markers_max_z_m_ : sim_->world().bounds.max().z() - 0.35;
+  publishMarkers();
 }
 
 void SimRos::publishObservation() {

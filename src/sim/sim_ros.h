@@ -31,6 +31,7 @@ class SimRos {
   void publishObservation();
   void publishStatic();
   void publishMarkers();
+  void afterWorldChange();
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulator> sim_;
@@ -41,10 +42,13 @@ class SimRos {
   ros::Time stamp_;          // the current observation's stamp
   ros::Time nextStamp();     // a new observation's: sim time, or wall time (strictly increasing)
   double markers_max_z_m_ = 0.0;  // surface voxels above this height are left out of the markers
+  bool markers_max_z_set_ = false;  // by the parameter (else: per world, under its ceiling)
+  uint64_t world_changes_ = 0;      // the simulator's count as of the latest markers
+  size_t skipped_logged_ = 0;       // refused worlds of the set already logged
 
   image_transport::ImageTransport it_;
   image_transport::CameraPublisher rgb_pub_, depth_pub_;
-  ros::Publisher odom_pub_, step_pub_, marker_pub_, clock_pub_;
+  ros::Publisher odom_pub_, step_pub_, marker_pub_, clock_pub_, episode_world_pub_;
   ros::WallTimer clock_timer_;  // republishes the standing sim time
   ros::Subscriber action_sub_;
   ros::ServiceServer reset_srv_;

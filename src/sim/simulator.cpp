@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <chrono>
 #include <string>
 
 #include "reward/reward.h"
@@ -24,6 +25,8 @@ void SimConfig::validate() const {
   if (!(start_min_view_m >= 0.0 && start_min_view_m <= 20.0))
     throw std::invalid_argument("start_min_view_m must be in [0, 20], got " + std::to_string(start_min_view_m));
   if (generated_starts < 1) throw std::invalid_argument("generated_starts must be >= 1");
+  if (world_block_episodes < 1) throw std::invalid_argument("world_block_episodes must be >= 1");
+  if (world_cache < 1) throw std::invalid_argument("world_cache must be >= 1");
   if (!(start_jitter_m >= 0.0 && start_jitter_m <= 100.0))
     throw std::invalid_argument("start_jitter_m must be in [0, 100], got " + std::to_string(start_jitter_m));
   if (!(start_jitter_yaw_deg >= 0.0 && start_jitter_yaw_deg <= 180.0))
@@ -32,71 +35,213 @@ void SimConfig::validate() const {
   randomization.validate();
 }
 
-Simulator::Simulator(World world, SimConfig config)
-    : world_(std::move(world)), config_(std::move(config)) {
-  config_.validate();
-  if (!world_.tree) throw WorldError("simulator: world '" + world_.name + "' has no OctoMap");
-  auto mesh = std::make_shared<VoxelMesh>(
-      VoxelMesh::build(*world_.tree, size_t(1) << 30, world_.unknown_is_occupied ? &world_.known_free : nullptr));
-  if (world_.spec) mesh->assignMaterials(*world_.spec);
-  mesh_ = mesh;
-  renderer_ = std::make_unique<Renderer>(mesh_);
-  drawLook(0);
-  collision_ = std::make_unique<CollisionWorld>(*mesh_, config_.body_radius_m);
+namespace {
 
-  starts_ = world_.starts;
-  for (size_t i = 0; i < starts_.size(); ++i) {
-    StartPose& s = starts_[i];
+Simulator::View viewIn(const Scene& scene, const SimConfig& config, const StartPose& pose) {
+  const CameraModel& cam = config.camera;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = pose.position;
+  base.linear() = Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+  link.translation() = config.camera_offset_m;
+  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
+  scene.renderer->render(base * link * Simulator::opticalInCameraLink(), cam, depth.data(), nullptr);
+  const reward::DepthReward score{reward::RewardConfig{}};
+  Simulator::View v;
+  v.view_m = score.compute(depth.data(), cam.width, cam.height, cam.width).depth_score * score.config().thresh_m;
+  size_t none = 0;
+  for (float d : depth) none += std::isnan(d);
+  v.no_hit_fraction = static_cast<double>(none) / depth.size();
+  return v;
+}
+
+double mostOpenYaw(const Scene& scene, const SimConfig& config, const Eigen::Vector3d& position) {
+  double best = 0.0, best_view = -1.0;
+  for (int k = 0; k < 16; ++k) {
+    const double yaw = -M_PI + k * M_PI / 8;
+    const double view = viewIn(scene, config, {position, yaw, 0.0}).view_m;
+    if (view > best_view + 1e-9) best = yaw, best_view = view;
+  }
+  return best;
+}
+
+// Mesh, renderer, collision and the checked starts of a world (throws WorldError for a start that
+// is blocked or sees too little, or a world without a free start).
+std::shared_ptr<Scene> buildScene(World world, const SimConfig& config) {
+  auto scene = std::make_shared<Scene>();
+  scene->world = std::move(world);
+  const World& w = scene->world;
+  if (!w.tree) throw WorldError("simulator: world '" + w.name + "' has no OctoMap");
+  auto mesh = std::make_shared<VoxelMesh>(
+      VoxelMesh::build(*w.tree, size_t(1) << 30, w.unknown_is_occupied ? &w.known_free : nullptr));
+  if (w.spec) mesh->assignMaterials(*w.spec);
+  scene->mesh = mesh;
+  scene->renderer = std::make_unique<Renderer>(scene->mesh);
+  scene->collision = std::make_unique<CollisionWorld>(*scene->mesh, config.body_radius_m);
+
+  std::vector<StartPose>& starts = scene->starts;
+  starts = w.starts;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    StartPose& s = starts[i];
     char where[160];
-    std::snprintf(where, sizeof where, "world '%s': start %zu at (%.2f, %.2f, %.2f)", world_.name.c_str(), i,
+    std::snprintf(where, sizeof where, "world '%s': start %zu at (%.2f, %.2f, %.2f)", w.name.c_str(), i,
                   s.position.x(), s.position.y(), s.position.z());
-    if (collision_->blocked(s.position)) throw WorldError(std::string(where) + " is inside or touching an obstacle");
-    if (std::isnan(s.yaw_rad)) s.yaw_rad = mostOpenYaw(s.position);
-    const double view = viewFrom(s).view_m;
-    if (view < config_.start_min_view_m) {
+    if (scene->collision->blocked(s.position)) throw WorldError(std::string(where) + " is inside or touching an obstacle");
+    if (std::isnan(s.yaw_rad)) s.yaw_rad = mostOpenYaw(*scene, config, s.position);
+    const double view = viewIn(*scene, config, s).view_m;
+    if (view < config.start_min_view_m) {
       char what[200];
       std::snprintf(what, sizeof what,
                     ", yaw %.1f deg, sees only %.2f m ahead (the reward's central view; start_min_view_m = %.2f): "
                     "its first steps would crash; turn it (yaw_deg: auto picks the most open heading) or move it",
-                    s.yaw_rad * 180.0 / M_PI, view, config_.start_min_view_m);
+                    s.yaw_rad * 180.0 / M_PI, view, config.start_min_view_m);
       throw WorldError(where + std::string(what));
     }
   }
-  if (starts_.empty()) {
+  if (starts.empty()) {
     // Seeded free poses with clearance of three body radii.
-    std::mt19937_64 gen(config_.seed ^ 0x5eedull);
-    const Eigen::AlignedBox3d& b = world_.bounds;
-    const double clearance = 3.0 * config_.body_radius_m;
-    for (int tries = 0; tries < 200000 && static_cast<int>(starts_.size()) < config_.generated_starts; ++tries) {
+    std::mt19937_64 gen(config.seed ^ 0x5eedull);
+    const Eigen::AlignedBox3d& b = w.bounds;
+    const double clearance = 3.0 * config.body_radius_m;
+    for (int tries = 0; tries < 200000 && static_cast<int>(starts.size()) < config.generated_starts; ++tries) {
       Eigen::Vector3d p;
       for (int a = 0; a < 3; ++a)
         p[a] = std::uniform_real_distribution<double>(b.min()[a] + clearance, b.max()[a] - clearance)(gen);
-      bool free = !collision_->blocked(p);
+      bool free = !scene->collision->blocked(p);
       for (int a = 0; a < 3 && free; ++a)
-        for (double s : {-1.0, 1.0}) free = free && !collision_->blocked(p + s * clearance * Eigen::Vector3d::Unit(a));
+        for (double sgn : {-1.0, 1.0})
+          free = free && !scene->collision->blocked(p + sgn * clearance * Eigen::Vector3d::Unit(a));
       if (!free) continue;
       (void)std::uniform_real_distribution<double>(-M_PI, M_PI)(gen);  // the heading once drawn here
-      const StartPose start{p, mostOpenYaw(p), 0.0};
-      if (viewFrom(start).view_m >= config_.start_min_view_m) starts_.push_back(start);
+      const StartPose start{p, mostOpenYaw(*scene, config, p), 0.0};
+      if (viewIn(*scene, config, start).view_m >= config.start_min_view_m) starts.push_back(start);
     }
-    if (starts_.empty())
-      throw WorldError("world '" + world_.name + "': no free start pose found inside its bounds" +
-                       (world_.unknown_is_occupied
+    if (starts.empty())
+      throw WorldError("world '" + w.name + "': no free start pose found inside its bounds" +
+                       (w.unknown_is_occupied
                             ? std::string(" (its unknown space counts as occupied: a map without observed free space "
                                           "needs unknown_space:=free)")
                             : std::string()));
   }
-  state_.position = starts_.front().position;
-  state_.yaw_rad = starts_.front().yaw_rad;
+  return scene;
+}
+
+}  // namespace
+
+Simulator::Simulator(World world, SimConfig config) : config_(std::move(config)) {
+  config_.validate();
+  world_arg_ = world.name;
+  scene_ = buildScene(std::move(world), config_);
+  drawLook(0);
+  state_.position = starts().front().position;
+  state_.yaw_rad = starts().front().yaw_rad;
+}
+
+Simulator::Simulator(const WorldSet& worlds, WorldLoader load, SimConfig config)
+    : config_(std::move(config)), set_(std::make_unique<WorldSet>(worlds)), load_(std::move(load)) {
+  config_.validate();
+  // Every named world (an embedded name, a file) is built now: a wrong one is the user's mistake
+  // and stops the start. A world of a range that fails its checks is skipped (skippedWorlds).
+  for (const std::string& arg : set_->named())
+    if (!sceneFromCache(arg)) remember(arg, buildScene(load_(arg), config_));
+  for (;;) {
+    const std::string arg = worldFor(0);
+    try {
+      enter(sceneFor(arg), arg);
+      break;
+    } catch (const std::exception& e) {
+      skip(arg, e.what());
+    }
+  }
+  world_changes_ = 0;
+  drawLook(0);
+  state_.position = starts().front().position;
+  state_.yaw_rad = starts().front().yaw_rad;
+  prefetch(worldFor(static_cast<uint64_t>(config_.world_block_episodes)));
+}
+
+Simulator::~Simulator() {
+  if (pending_.valid()) pending_.wait();
+}
+
+std::string Simulator::worldFor(uint64_t draw) {
+  if (!set_) return world_arg_;
+  const uint64_t block = draw / static_cast<uint64_t>(config_.world_block_episodes);
+  for (uint64_t attempt = 0;; ++attempt) {
+    const std::string arg = config_.world_cycle ? set_->at((block + attempt) % set_->size())
+                                                : set_->draw(config_.seed, block + attempt * 0x9E3779B97F4A7C15ull);
+    bool refused = false;
+    for (const auto& s : skipped_) refused |= s.first == arg;
+    if (!refused) return arg;
+    if (attempt >= 1000)
+      throw WorldError("world set '" + set_->text() + "': 1000 worlds in a row were refused, the last: " + skipped_.back().second);
+  }
+}
+
+void Simulator::skip(const std::string& arg, const std::string& why) {
+  skipped_.emplace_back(arg, why);
+  if (skipped_.size() >= 1000 || (set_ && skipped_.size() >= set_->size()))
+    throw WorldError("world set '" + (set_ ? set_->text() : arg) + "': every world tried was refused, the last: " + why);
+}
+
+std::shared_ptr<Scene> Simulator::sceneFromCache(const std::string& arg) {
+  for (auto it = cache_.begin(); it != cache_.end(); ++it)
+    if (it->first == arg) {
+      cache_.splice(cache_.begin(), cache_, it);  // most recent first
+      return cache_.front().second;
+    }
+  return nullptr;
+}
+
+void Simulator::remember(const std::string& arg, std::shared_ptr<Scene> scene) {
+  cache_.emplace_front(arg, std::move(scene));
+  while (cache_.size() > static_cast<size_t>(config_.world_cache)) cache_.pop_back();
+}
+
+std::shared_ptr<Scene> Simulator::sceneFor(const std::string& arg) {
+  if (auto scene = sceneFromCache(arg)) return scene;
+  if (pending_.valid() && pending_arg_ == arg) {
+    pending_arg_.clear();
+    std::shared_ptr<Scene> scene = pending_.get();  // waits while it is still being built; rethrows its error
+    remember(arg, scene);
+    return scene;
+  }
+  std::shared_ptr<Scene> scene = buildScene(load_(arg), config_);
+  remember(arg, scene);
+  return scene;
+}
+
+void Simulator::prefetch(const std::string& arg) {
+  if (arg == world_arg_ || pending_arg_ == arg) return;
+  for (const auto& c : cache_)
+    if (c.first == arg) return;
+  if (pending_.valid()) {
+    if (pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;  // one build at a time
+    const std::string done = pending_arg_;
+    pending_arg_.clear();
+    try {
+      remember(done, pending_.get());
+    } catch (const std::exception& e) {
+      skip(done, e.what());
+    }
+  }
+  pending_arg_ = arg;
+  pending_ = std::async(std::launch::async, [load = load_, config = config_, arg] { return buildScene(load(arg), config); });
+}
+
+void Simulator::enter(std::shared_ptr<Scene> scene, const std::string& arg) {
+  scene_ = std::move(scene);
+  world_arg_ = arg;
+  ++world_changes_;
 }
 
 const DroneState& Simulator::reset(int start_index) {
-  if (start_index >= static_cast<int>(starts_.size()))
+  if (start_index >= static_cast<int>(starts().size()))
     throw std::out_of_range("start_index " + std::to_string(start_index) + " is out of range: the world has " +
-                            std::to_string(starts_.size()) + " start poses");
+                            std::to_string(starts().size()) + " start poses");
   if (start_index < 0) return resetDrawn(state_.episode + 1ull);
-  resetTo(starts_[start_index]);
-  reach_m_ = starts_[start_index].reach_m;
+  resetTo(starts()[start_index]);
+  reach_m_ = starts()[start_index].reach_m;
   return state_;
 }
 
@@ -106,7 +251,7 @@ StartPose Simulator::drawStart(uint64_t draw) const {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   std::mt19937_64 gen(z ^ (z >> 31));
-  const StartPose& base = starts_[std::uniform_int_distribution<size_t>(0, starts_.size() - 1)(gen)];
+  const StartPose& base = starts()[std::uniform_int_distribution<size_t>(0, starts().size() - 1)(gen)];
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const double yaw_jitter = config_.start_jitter_yaw_deg * M_PI / 180.0;
   for (int tries = 0; tries < 100 && (config_.start_jitter_m > 0 || yaw_jitter > 0); ++tries) {
@@ -117,7 +262,7 @@ StartPose Simulator::drawStart(uint64_t draw) const {
     p.position.head<2>() += config_.start_jitter_m * d;
     p.yaw_rad += yaw_jitter * unit(gen);
     p.reach_m = base.reach_m > 0 ? std::max(0.1, base.reach_m - config_.start_jitter_m) : 0.0;
-    if (world_.bounds.contains(p.position) && !collision_->blocked(p.position) &&
+    if (world().bounds.contains(p.position) && !collision().blocked(p.position) &&
         viewFrom(p).view_m >= config_.start_min_view_m)
       return p;
   }
@@ -125,6 +270,20 @@ StartPose Simulator::drawStart(uint64_t draw) const {
 }
 
 const DroneState& Simulator::resetDrawn(uint64_t draw) {
+  if (set_) {
+    for (;;) {
+      const std::string arg = worldFor(draw);
+      if (arg == world_arg_) break;
+      try {
+        enter(sceneFor(arg), arg);
+        break;
+      } catch (const std::exception& e) {
+        skip(arg, e.what());
+      }
+    }
+    const uint64_t block = static_cast<uint64_t>(config_.world_block_episodes);
+    prefetch(worldFor((draw / block + 1) * block));
+  }
   const StartPose p = drawStart(draw);
   resetTo(p);
   reach_m_ = p.reach_m;
@@ -133,16 +292,16 @@ const DroneState& Simulator::resetDrawn(uint64_t draw) {
 }
 
 void Simulator::drawLook(uint64_t draw) {
-  look_ = drawAppearance(config_.appearance, config_.randomization, config_.seed, draw, mesh_->materials.size());
+  look_ = drawAppearance(config_.appearance, config_.randomization, config_.seed, draw, scene_->mesh->materials.size());
   look_draw_ = draw;
-  renderer_->setAppearance(look_);
+  scene_->renderer->setAppearance(look_);
 }
 
 const DroneState& Simulator::resetTo(const StartPose& pose) {
   if (!pose.position.allFinite() || !std::isfinite(pose.yaw_rad))
     throw std::invalid_argument("reset pose is not finite");
-  if (!world_.bounds.contains(pose.position)) throw std::invalid_argument("reset pose lies outside the world's bounds");
-  if (collision_->blocked(pose.position)) throw std::invalid_argument("reset pose is inside or touching an obstacle");
+  if (!world().bounds.contains(pose.position)) throw std::invalid_argument("reset pose lies outside the world's bounds");
+  if (collision().blocked(pose.position)) throw std::invalid_argument("reset pose is inside or touching an obstacle");
   const uint64_t tick = state_.tick + 1;
   const uint32_t episode = state_.episode + 1;
   state_ = DroneState{};
@@ -163,7 +322,7 @@ const DroneState& Simulator::step(int action) {
   bool collided = false, outside = false;
   // Leaving the bounds: stop where the motion crosses them.
   double fraction = 1.0;
-  const Eigen::AlignedBox3d& b = world_.bounds;
+  const Eigen::AlignedBox3d& b = world().bounds;
   for (int a = 0; a < 3; ++a) {
     const double d = m.displacement[a];
     if (to[a] > b.max()[a]) fraction = std::min(fraction, (b.max()[a] - from[a]) / d);
@@ -173,7 +332,7 @@ const DroneState& Simulator::step(int action) {
     outside = true;
     fraction = std::max(0.0, fraction);
   }
-  const CollisionWorld::Sweep sweep = collision_->sweep(from, from + fraction * m.displacement);
+  const CollisionWorld::Sweep sweep = collision().sweep(from, from + fraction * m.displacement);
   if (sweep.hit) {
     collided = true;
     fraction *= sweep.fraction;
@@ -195,33 +354,7 @@ const DroneState& Simulator::step(int action) {
   return state_;
 }
 
-Simulator::View Simulator::viewFrom(const StartPose& pose) const {
-  const CameraModel& cam = config_.camera;
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
-  base.translation() = pose.position;
-  base.linear() = Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
-  link.translation() = config_.camera_offset_m;
-  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
-  renderer_->render(base * link * opticalInCameraLink(), cam, depth.data(), nullptr);
-  const reward::DepthReward score{reward::RewardConfig{}};
-  View v;
-  v.view_m = score.compute(depth.data(), cam.width, cam.height, cam.width).depth_score * score.config().thresh_m;
-  size_t none = 0;
-  for (float d : depth) none += std::isnan(d);
-  v.no_hit_fraction = static_cast<double>(none) / depth.size();
-  return v;
-}
-
-double Simulator::mostOpenYaw(const Eigen::Vector3d& position) const {
-  double best = 0.0, best_view = -1.0;
-  for (int k = 0; k < 16; ++k) {
-    const double yaw = -M_PI + k * M_PI / 8;
-    const double view = viewFrom({position, yaw, 0.0}).view_m;
-    if (view > best_view + 1e-9) best = yaw, best_view = view;
-  }
-  return best;
-}
+Simulator::View Simulator::viewFrom(const StartPose& pose) const { return viewIn(*scene_, config_, pose); }
 
 Eigen::Isometry3d Simulator::basePose() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -248,7 +381,7 @@ Eigen::Isometry3d Simulator::opticalPose() const {
 }
 
 void Simulator::render(float* depth, uint8_t* rgb, PixelHit* hits) const {
-  renderer_->render(opticalPose(), config_.camera, depth, rgb, hits);
+  scene_->renderer->render(opticalPose(), config_.camera, depth, rgb, hits);
   if (!rgb) return;
   blurRgb(rgb, config_.camera.width, config_.camera.height, look_.blur_sigma_px);
   const uint64_t noise_seed = (config_.seed * 0x9E3779B97F4A7C15ull) ^ (look_draw_ << 20) ^ state_.step;

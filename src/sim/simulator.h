@@ -3,8 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <future>
+#include <list>
 #include <memory>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -12,6 +18,7 @@
 #include "sim/collision.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
+#include "sim/world_set.h"
 
 namespace uav_dqn::sim {
 
@@ -37,6 +44,13 @@ struct SimConfig {
   // draws its own from (seed, draw), the same draw index as its start.
   Appearance appearance;
   AppearanceRanges randomization;
+  // A set of worlds (WorldSet): episodes fly in blocks of world_block_episodes draws, each block
+  // in the world drawn for (seed, block) (random) or in the set's next world (cycle: block b flies
+  // world b mod size, as a benchmark does). The next block's world is built in the background while
+  // the current one flies; up to world_cache built worlds are kept.
+  int world_block_episodes = 10;
+  bool world_cycle = false;
+  int world_cache = 4;
 
   void validate() const;  // throws std::invalid_argument naming the bad parameter
 };
@@ -53,9 +67,26 @@ struct DroneState {
   uint64_t tick = 0;        // steps and resets since construction; sim time = (1 + tick) * step_duration_s
 };
 
+// A world made ready to fly: its mesh, renderer, collision world and checked starts.
+struct Scene {
+  World world;
+  std::shared_ptr<const VoxelMesh> mesh;
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<CollisionWorld> collision;
+  std::vector<StartPose> starts;
+};
+
+// Turns a world argument into a World (loadWorld with the node's worlds_dir and unknown space).
+using WorldLoader = std::function<World(const std::string& world_arg)>;
+
 class Simulator {
  public:
   Simulator(World world, SimConfig config);  // throws WorldError / std::invalid_argument
+  // A set of worlds: the first episode's world is built at once (throws as above); the others as
+  // the draws need them. A drawn world that fails its checks is skipped for the next candidate
+  // of the same block (deterministic) and named in skippedWorlds().
+  Simulator(const WorldSet& worlds, WorldLoader load, SimConfig config);
+  ~Simulator();
 
   // Starts a new episode at start pose `start_index` of the world, or, when it is negative, at
   // the start drawn for the new episode's counter: resetDrawn(episode). Throws std::out_of_range
@@ -90,29 +121,45 @@ class Simulator {
   Eigen::Isometry3d basePose() const;     // base_link in the world
   Eigen::Isometry3d opticalPose() const;  // camera_optical_frame in the world
   static Eigen::Isometry3d opticalInCameraLink();
-  const World& world() const { return world_; }
-  const std::vector<StartPose>& starts() const { return starts_; }
+  const World& world() const { return scene_->world; }
+  const std::string& worldArg() const { return world_arg_; }  // the current world's argument
+  const std::vector<StartPose>& starts() const { return scene_->starts; }
+  // Worlds of the set drawn but refused (world argument, why), oldest first.
+  const std::vector<std::pair<std::string, std::string>>& skippedWorlds() const { return skipped_; }
+  // The world argument that draw `draw` flies in (the set's rule; a skipped world's replacement).
+  std::string worldFor(uint64_t draw);
   // How far a flight from the current episode's start can get (0: no end): the start's reach_m,
   // less the jitter.
   double reach() const { return reach_m_; }
   const SimConfig& config() const { return config_; }
-  const VoxelMesh& mesh() const { return *mesh_; }
-  const CollisionWorld& collision() const { return *collision_; }
+  const VoxelMesh& mesh() const { return *scene_->mesh; }
+  const CollisionWorld& collision() const { return *scene_->collision; }
+  // Counts the world switches since construction (a node republishes its markers on a change).
+  uint64_t worldChanges() const { return world_changes_; }
 
  private:
-  World world_;
   SimConfig config_;
-  std::shared_ptr<const VoxelMesh> mesh_;
-  std::unique_ptr<Renderer> renderer_;
-  std::unique_ptr<CollisionWorld> collision_;
-  std::vector<StartPose> starts_;
+  std::unique_ptr<WorldSet> set_;  // null: one world
+  WorldLoader load_;
+  std::shared_ptr<Scene> scene_;
+  std::string world_arg_;
+  std::list<std::pair<std::string, std::shared_ptr<Scene>>> cache_;  // most recent first
+  std::string pending_arg_;                                          // being built in the background
+  std::future<std::shared_ptr<Scene>> pending_;
+  std::vector<std::pair<std::string, std::string>> skipped_;
+  uint64_t world_changes_ = 0;
   DroneState state_;
   double reach_m_ = 0.0;
   Appearance look_;
   uint64_t look_draw_ = 0;
 
   void drawLook(uint64_t draw);
-  double mostOpenYaw(const Eigen::Vector3d& position) const;  // of 16 headings
+  void enter(std::shared_ptr<Scene> scene, const std::string& arg);
+  std::shared_ptr<Scene> sceneFor(const std::string& arg);  // cached, the one being built, or built now
+  std::shared_ptr<Scene> sceneFromCache(const std::string& arg);
+  void remember(const std::string& arg, std::shared_ptr<Scene> scene);
+  void prefetch(const std::string& arg);  // builds it in the background (one at a time)
+  void skip(const std::string& arg, const std::string& why);  // throws when every world was refused
 };
 
 }  // namespace uav_dqn::sim

@@ -286,18 +286,19 @@ std::string worldToYaml(const WorldSpec& spec) {
 
 World loadWorld(const std::string& world_arg, const std::string& worlds_dir, UnknownSpace unknown) {
   namespace fs = std::filesystem;
-  if (world_arg.rfind("random:", 0) == 0) {
-    const std::string seed = world_arg.substr(7);
+  const std::string ext = fs::path(world_arg).extension().string();
+  if (ext == ".bt" || ext == ".ot") return loadOctomapFile(world_arg, 0.5, unknown);
+  if (ext == ".yaml" || ext == ".yml") return buildWorld(loadWorldYaml(world_arg));
+  const size_t colon = world_arg.find(':');
+  if (colon != std::string::npos && world_arg.find('/') == std::string::npos) {
+    const std::string family = world_arg.substr(0, colon), seed = world_arg.substr(colon + 1);
     char* end = nullptr;
     errno = 0;
     const unsigned long long value = std::strtoull(seed.c_str(), &end, 10);
     if (seed.empty() || !std::isdigit(static_cast<unsigned char>(seed[0])) || *end != '\0' || errno == ERANGE)
-      throw WorldError("world '" + world_arg + "': expected random:<seed>, a non-negative integer below 2^64");
-    return buildWorld(generateWorld(GeneratorConfig{}, value));
+      throw WorldError("world '" + world_arg + "': expected " + family + ":<seed>, a non-negative integer below 2^64");
+    return buildWorld(generateFamily(family, value));
   }
-  const std::string ext = fs::path(world_arg).extension().string();
-  if (ext == ".bt" || ext == ".ot") return loadOctomapFile(world_arg, 0.5, unknown);
-  if (ext == ".yaml" || ext == ".yml") return buildWorld(loadWorldYaml(world_arg));
   const fs::path embedded = fs::path(worlds_dir) / (world_arg + ".yaml");
   if (world_arg.find('/') == std::string::npos && fs::exists(embedded)) return buildWorld(loadWorldYaml(embedded));
   std::string names;
@@ -305,6 +306,6 @@ World loadWorld(const std::string& world_arg, const std::string& worlds_dir, Unk
     for (const auto& e : fs::directory_iterator(worlds_dir))
       if (e.path().extension() == ".yaml") names += " " + e.path().stem().string();
   throw WorldError("world '" + world_arg + "': not an embedded world (" + (names.empty() ? " none found" : names) +
-                   " ), not random:<seed>, and not a .yaml/.bt/.ot file");
+                   " ), not FAMILY:<seed> (rooms, corridor, hall, office, mixed; random = rooms), and not a .yaml/.bt/.ot file");
 }
 }  // namespace uav_dqn::sim

@@ -109,6 +109,20 @@ struct GeneratorConfig {
 };
 WorldSpec generateWorld(const GeneratorConfig& config, uint64_t seed);
 
+// The families of generated worlds, as world arguments FAMILY:SEED (docs/simulator.md):
+//   rooms     the grid of furnished rooms above (random:SEED is the same world)
+//   corridor  a corridor of width 1.6-4 m and height 2.4-4 m along a self-avoiding walk (straight
+//             runs, L and U turns, dead-end branches at T junctions) or a closed loop, with doorways,
+//             narrowings, ducts, beams, lamps and boxes; its starts know their reach (the dead end)
+//   hall      one hall of 12-30 x 10-24 m, 3-6 m high, with pillars, partitions and clutter
+//   office    a corridor with furnished rooms off both sides through doors
+//   mixed     one of the four, drawn by the seed
+// kGeneratorVersion changes whenever a seed of any family would give another world: a benchmark
+// suite names the version it was made with (config/benchmark/suite.yaml).
+constexpr int kGeneratorVersion = 2;
+const std::vector<std::string>& generatorFamilies();
+WorldSpec generateFamily(const std::string& family, uint64_t seed);  // throws WorldError
+
 // A voxel of material m at key k, centre p, has the colour materialTexture(m, p) scaled by
 // materialJitter(m, k) (the per-voxel brightness noise); the renderer evaluates the texture at the
 // hit point instead of the centre.
@@ -125,8 +139,8 @@ std::shared_ptr<octomap::ColorOcTree> buildOctree(const WorldSpec& spec);
 // poses are left empty (see findStartPoses).
 World loadOctomapFile(const std::string& path, double margin_m = 0.5, UnknownSpace unknown = UnknownSpace::kOccupied);
 
-// Resolves a world argument: an embedded name (a YAML file in worlds_dir), "random:<seed>", a YAML
-// path, or an OctoMap file (.bt / .ot).
+// Resolves a world argument: an embedded name (a YAML file in worlds_dir), FAMILY:SEED of a
+// generator family (random:SEED as rooms:SEED), a YAML path, or an OctoMap file (.bt / .ot).
 World loadWorld(const std::string& world_arg, const std::string& worlds_dir,
                 UnknownSpace unknown = UnknownSpace::kOccupied);
 World buildWorld(const WorldSpec& spec);

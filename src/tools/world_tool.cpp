@@ -1,7 +1,11 @@
 // world_tool: inspect, generate and convert worlds without ROS.
 //   world_tool info WORLD              what the world holds
 //   world_tool save-ot WORLD OUT.ot    the world's OctoMap, for octovis
-//   world_tool generate SEED OUT.yaml  a random indoor world as YAML
+//   world_tool topview WORLD OUT.png   the world from above: floor, what stands in the flight band
+//                                      (darker: higher), the starts and their headings
+//   world_tool generate [FAMILY:]SEED OUT.yaml
+//                                      a generated world as YAML (world.h: the families; rooms
+//                                      when no family is given)
 //   world_tool snapshot WORLD POSE OUT.png [--small] [--looks N]
 //                                      what the camera sees from POSE: RGB beside depth (turbo
 //                                      colours up to 20 m, black: nothing within range); --looks N
@@ -92,6 +96,53 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
   return 0;
 }
 
+// A top view: every column of the world drawn from above at `px_per_m`, the floor light, what
+// stands in the flight band (0.3 m up to 0.3 m under the ceiling) dark by its height, the starts
+// as red dots with a line along their heading.
+int topview(const std::string& world, const std::string& dir, const std::string& out) {
+  SimConfig cfg;
+  cfg.camera.width = 320, cfg.camera.height = 180;
+  const Simulator sim(loadWorld(world, dir), cfg);
+  const Eigen::AlignedBox3d& b = sim.world().bounds;
+  const double px_per_m = std::clamp(1200.0 / std::max(b.sizes().x(), b.sizes().y()), 4.0, 20.0);
+  const int W = static_cast<int>(b.sizes().x() * px_per_m) + 1, H = static_cast<int>(b.sizes().y() * px_per_m) + 1;
+  cv::Mat image(H, W, CV_8UC3, cv::Scalar(40, 40, 40));
+  auto pixel = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x - b.min().x()) * px_per_m), H - 1 - static_cast<int>((y - b.min().y()) * px_per_m));
+  };
+  const octomap::ColorOcTree& tree = *sim.world().tree;
+  const double top = b.max().z() - 0.3, res = tree.getResolution();
+  cv::Mat floor_seen(H, W, CV_8UC1, cv::Scalar(0)), height(H, W, CV_32FC1, cv::Scalar(0));
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double size = it.getSize(), z = it.getZ();
+    const cv::Point p0 = pixel(it.getX() - size / 2, it.getY() + size / 2), p1 = pixel(it.getX() + size / 2 - res / 4, it.getY() - size / 2 + res / 4);
+    const cv::Rect r = cv::Rect(p0, p1 + cv::Point(1, 1)) & cv::Rect(0, 0, W, H);
+    if (z < 0.3) floor_seen(r).setTo(255);
+    else if (z < top) height(r).setTo(cv::Scalar(std::max<double>(z, 0.0)), height(r) < z);
+  }
+  image.setTo(cv::Scalar(225, 225, 225), floor_seen);
+  cv::Mat grey;
+  height.convertTo(grey, CV_8UC1, -150.0 / std::max(0.5, top), 170.0);  // higher: darker
+  cv::Mat standing = height > 0;
+  cv::Mat shade;
+  cv::cvtColor(grey, shade, cv::COLOR_GRAY2BGR);
+  shade.copyTo(image, standing);
+  for (const StartPose& s : sim.starts()) {
+    const cv::Point p = pixel(s.position.x(), s.position.y());
+    cv::line(image, p, pixel(s.position.x() + std::cos(s.yaw_rad), s.position.y() + std::sin(s.yaw_rad)), cv::Scalar(0, 0, 220), 2);
+    cv::circle(image, p, 4, cv::Scalar(0, 0, 220), cv::FILLED);
+  }
+  cv::putText(image, sim.world().name, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 2);
+  const std::string tmp = out + ".tmp.png";
+  if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(out + ": cannot write the image");
+  }
+  std::printf("wrote %s (%dx%d, %.1f px/m, %zu starts)\n", out.c_str(), W, H, px_per_m, sim.starts().size());
+  return 0;
+}
+
 int starts(const std::string& world, const std::string& dir, uint64_t seed, int flights, bool small, double jitter_m,
            double jitter_yaw_deg) {
   SimConfig cfg;  // the sim node's defaults, as evaluate.launch starts it
@@ -121,7 +172,7 @@ double nonNegative(const char* what, const char* text) {
 
 int main(int argc, char** argv) {
   const std::string usage =
-      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | generate SEED OUT.yaml |\n"
+      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | generate [FAMILY:]SEED OUT.yaml |\n"
       "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N] |\n"
       "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
@@ -150,6 +201,7 @@ int main(int argc, char** argv) {
       if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
       return snapshot(args[1], dir, args[2], args[3], small, looks);
     }
+    if (args.size() == 3 && args[0] == "topview") return topview(args[1], dir, args[2]);
     if (args.size() == 2 && args[0] == "info") {
       SimConfig cfg;
       cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml
@@ -177,7 +229,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args.size() == 3 && args[0] == "generate") {
-      const WorldSpec spec = generateWorld(GeneratorConfig{}, std::stoull(args[1]));
+      // FAMILY:SEED, or a bare SEED of the rooms family.
+      const size_t colon = args[1].find(':');
+      const std::string family = colon == std::string::npos ? "rooms" : args[1].substr(0, colon);
+      const WorldSpec spec = generateFamily(family, std::stoull(args[1].substr(colon == std::string::npos ? 0 : colon + 1)));
       const std::string tmp = args[2] + ".tmp";
       std::ofstream(tmp) << worldToYaml(spec);
       if (std::rename(tmp.c_str(), args[2].c_str()) != 0) throw WorldError(args[2] + ": cannot write");
