@@ -9,7 +9,7 @@
      after the last flight: RUN_DIR/flights.csv, flights.md and flights_0.bag. -->
 <launch>
   <arg name="checkpoint" default="" doc="a training run's checkpoint.pt or an exported policy; a relative path is taken from the directory roslaunch was started in"/>
-  <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive (reference policies)"/>
+  <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive | gap (reference policies: docs/evaluation.md)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML (relative: from the directory roslaunch was started in); empty: algorithm.yaml beside the checkpoint"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="pedra (the paper's 320x180) or small; the one the policy was trained with"/>
@@ -19,6 +19,8 @@
   <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far (or to the world's end) ends as a success"/>
   <arg name="start_jitter_m" default="0.5" doc="each flight's start: a world start moved by up to this much"/>
   <arg name="start_jitter_yaw_deg" default="20" doc="... and turned by up to this much"/>
+  <arg name="world_order" default="cycle" doc="a set of worlds: cycle (flight i in the set's world i, modulo its size) or random (drawn from the seed)"/>
+  <arg name="world_block_episodes" default="1" doc="a set of worlds: flights flown in one world before the next"/>
   <arg name="max_episode_steps" default="2000" doc="a flight that lasts this many steps ends (a timeout)"/>
   <arg name="record" default="true" doc="record the flights in flights_0.bag (needed by flight_steps and replay.launch)"/>
   <arg name="record_observations" default="true" doc="Experience (observations, actions) in the bag, for replay.launch"/>
@@ -40,6 +42,8 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="start_jitter_m" value="$(arg start_jitter_m)"/>
     <arg name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
+    <arg name="world_order" value="$(arg world_order)"/>
+    <arg name="world_block_episodes" value="$(arg world_block_episodes)"/>
   </include>
   <group ns="uav0">
     <!-- Required: a bad checkpoint ends the launch; after its flights it idles until the report is written. -->

@@ -10,6 +10,8 @@
 #include "actor/episode.h"
 #include "actor/reference_policy.h"
 
+using uav_dqn::actor::gapAction;
+using uav_dqn::actor::GapConfig;
 using uav_dqn::actor::reactiveAction;
 
 namespace {
@@ -43,6 +45,59 @@ TEST(Reactive, SteersTowardsTheDeepestCell) {
   d = imageWithDeepCell(0, 0, 9.0f);
   EXPECT_EQ(reactiveAction(d.data(), 50, 50, 50 * 4, {12, 0, -12}, {21.3, 0, -21.3}, 20.0f), 0);
   EXPECT_THROW(reactiveAction(d.data(), 3, 3, 12, kClimb, kYaw, 20.0f), std::invalid_argument);
+}
+
+// The gap rule on a 100x60 depth image: columns (u) and rows (v) set to depths by hand.
+struct DepthImage {
+  std::vector<float> d = std::vector<float>(100 * 60, 10.0f);
+  void columns(int u0, int u1, float depth) {
+    for (int v = 0; v < 60; ++v)
+      for (int u = u0; u <= u1; ++u) d[v * 100 + u] = depth;
+  }
+  void rows(int v0, int v1, float depth) {
+    for (int v = v0; v <= v1; ++v)
+      for (int u = 0; u < 100; ++u) d[v * 100 + u] = depth;
+  }
+  int gap(const GapConfig& c = GapConfig{}) const { return gapAction(d.data(), 100, 60, 100 * 4, kClimb, kYaw, c); }
+};
+
+TEST(Gap, SteersToTheWidestGapThatTheBodyFitsThrough) {
+  DepthImage straight;  // walls at 1 m on both sides, open in the middle: straight on
+  straight.columns(0, 29, 1.0f), straight.columns(70, 99, 1.0f);
+  EXPECT_EQ(straight.gap(), 2 * 5 + 2);
+  DepthImage right;  // open on the right only: the largest right turn
+  right.columns(0, 69, 1.0f);
+  EXPECT_EQ(right.gap(), 2 * 5 + 0);
+  // A narrow slot far left and a wide gap slightly right, both 10 m deep: the wide one (centre at
+  // -11.8 deg: yaw -10.7), not the first found or the farthest.
+  DepthImage two;
+  two.columns(0, 99, 1.0f), two.columns(5, 14, 10.0f), two.columns(50, 74, 10.0f);
+  EXPECT_EQ(two.gap(), 2 * 5 + 1);
+  // A slot of 2.8 deg on the right is narrower than the body with its margin (5.2 deg at 10 m):
+  // no gap, so the largest turn towards the side with more room in all (the left: 1.9 m).
+  DepthImage slot;
+  slot.columns(0, 49, 1.9f), slot.columns(50, 99, 0.8f), slot.columns(85, 89, 10.0f);
+  EXPECT_EQ(slot.gap(), 2 * 5 + 4);
+  GapConfig thin;  // without the margin the slot would do
+  thin.body_radius_m = 0.01, thin.margin_m = 0.0;
+  EXPECT_EQ(slot.gap(thin), 2 * 5 + 0);
+  EXPECT_THROW(gapAction(straight.d.data(), 3, 3, 12, kClimb, kYaw, GapConfig{}), std::invalid_argument);
+}
+
+TEST(Gap, ClimbsTowardsFreeRowsAndSlowsUnderTheCeiling) {
+  GapConfig wide;  // a 150 deg camera: four rows are 17 deg
+  wide.hfov_rad = 150.0 * M_PI / 180.0;
+  DepthImage open;  // something low ahead (rows 44-59): climb at the largest angle
+  open.rows(44, 59, 0.3f);
+  EXPECT_EQ(open.gap(wide), 4 * 5 + 2);
+  DepthImage ceiling = open;  // ... under a ceiling 1 m ahead-above: the gentlest climb
+  ceiling.rows(0, 7, 1.0f);
+  EXPECT_EQ(ceiling.gap(wide), 3 * 5 + 2);
+  ceiling.rows(0, 7, 0.5f);  // ... 0.5 m: no climb at all
+  EXPECT_EQ(ceiling.gap(wide), 2 * 5 + 2);
+  DepthImage low;  // the ceiling close and the floor far: descend
+  low.rows(0, 7, 1.0f);
+  EXPECT_EQ(low.gap(), 1 * 5 + 2);
 }
 
 // The camera image reaches the network as training expects: the paper's 320x180 frame squeezed to

@@ -39,9 +39,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   limits_.distance_cap_m = p.number("distance_cap_m", 0.0, 0.0, 1e7);
   const std::string kind = p.text("policy", "network");
   if (kind == "random") kind_ = PolicyKind::kRandom;
-  else if (kind == "reactive") kind_ = PolicyKind::kReference;  // the reactive rule on the depth image
+  else if (kind == "reactive" || kind == "gap") kind_ = PolicyKind::kReference;  // rules on the depth image
   else if (kind != "network")
-    throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random or reactive");
+    throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random, reactive or gap");
+  gap_rule_ = kind == "gap";
   actor::ActorConfig core;
   core.kind = kind_;
   // A reference policy is a fixed rule: greedy, no exploration schedule, no learner.
@@ -73,6 +74,8 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
     if (!checkpoint.empty())
       throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
     reactive_max_depth_m_ = static_cast<float>(p.number("reactive_max_depth_m", 10.0, 0.1, 1000.0));
+    gap_.max_depth_m = reactive_max_depth_m_;
+    gap_.hfov_rad = Params(nh).number("camera/hfov_deg", 80.0, 1.0, 179.0) * M_PI / 180.0;  // the camera preset's
   }
   // The sim's action grid must give the network's (or the reference rule's) actions. A reference
   // policy needs the grid; a network checks it where a sim publishes one (a real drone has none).
@@ -457,8 +460,9 @@ int ActorRos::referenceAction(const sensor_msgs::Image& depth) const {
     throw std::invalid_argument("the depth image's encoding '" + depth.encoding + "' is not 32FC1");
   if (depth.step < depth.width * 4 || depth.data.size() < static_cast<size_t>(depth.step) * depth.height)
     throw std::invalid_argument("the depth image holds fewer bytes than step x height");
-  return actor::reactiveAction(reinterpret_cast<const float*>(depth.data.data()), depth.width, depth.height,
-                               depth.step, climb_deg_, yaw_deg_, reactive_max_depth_m_);
+  const float* d = reinterpret_cast<const float*>(depth.data.data());
+  if (gap_rule_) return actor::gapAction(d, depth.width, depth.height, depth.step, climb_deg_, yaw_deg_, gap_);
+  return actor::reactiveAction(d, depth.width, depth.height, depth.step, climb_deg_, yaw_deg_, reactive_max_depth_m_);
 }
 
 }  // namespace uav_dqn

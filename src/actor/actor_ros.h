@@ -4,8 +4,9 @@
 // limit, distance cap) with EpisodeStats and a reset. Takes new weights from the learner whenever
 // they arrive and keeps acting on the last ones when the learner is gone.
 // ~policy selects what acts: "network" (the Q-network), or a reference policy of the validation:
-// "random" (uniform actions) or "reactive" (the deepest cell of the depth image, see
-// actor/reference_policy.h; it also joins camera/depth/image_raw and reads the sim's action grid).
+// "random" (uniform actions), "reactive" (the deepest cell of the depth image) or "gap" (the widest
+// free gap with a clearance margin; both in
+// actor/reference_policy.h; they also join camera/depth/image_raw and read the sim's action grid).
 #pragma once
 
 #include <memory>
@@ -20,6 +21,8 @@
 #include <sensor_msgs/Image.h>
 
 #include "actor/actor_core.h"
+#include "actor/reference_policy.h"
+#include "actor/reference_policy.h"
 #include "learner/dqn.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/PolicyWeights.h"
@@ -42,7 +45,7 @@ class ActorRos {
   static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
 
  private:
-  using PolicyKind = actor::PolicyKind;  // kReference: the reactive rule
+  using PolicyKind = actor::PolicyKind;  // kReference: the reactive or the gap rule
   using Sync = message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry>;
   using SyncDepth =
       message_filters::TimeSynchronizer<sensor_msgs::Image, StepReward, nav_msgs::Odometry, sensor_msgs::Image>;
@@ -51,7 +54,7 @@ class ActorRos {
               const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth);
   void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
                           const nav_msgs::Odometry::ConstPtr& odom);
-  // The reactive reference policy's action for this step's depth image; throws std::invalid_argument.
+  // The reference rule's (reactive or gap) action for this step's depth image; throws std::invalid_argument.
   int referenceAction(const sensor_msgs::Image& depth) const;
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
@@ -69,6 +72,8 @@ class ActorRos {
   std::unique_ptr<actor::ActorCore> core_;  // the policy, the schedule and the episode's bookkeeping
   std::vector<double> climb_deg_, yaw_deg_;  // the sim's action grid (kReactive)
   float reactive_max_depth_m_ = 10.0f;
+  bool gap_rule_ = false;  // policy:=gap (else reactive) for kReference
+  actor::GapConfig gap_;
   actor::EpisodeLimits limits_;
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;
   int start_index_ = -1, expected_width_ = 0, expected_height_ = 0, max_lead_ = 200;

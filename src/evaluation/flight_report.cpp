@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <ros/ros.h>
@@ -17,6 +18,7 @@
 #include "common/run_dir.h"
 #include "evaluation/episode_record.h"
 #include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/EpisodeWorld.h"
 
 namespace fs = std::filesystem;
 using uav_dqn::evaluation::EpisodeRecord;
@@ -45,6 +47,10 @@ class FlightReport {
     fs::create_directories(dir_);
     pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + dir_);
     sub_ = nh.subscribe("episode_stats", 100, &FlightReport::onEpisode, this);
+    // Which world each flight flew in and how far its start lets it get (a set of worlds).
+    world_sub_ = nh.subscribe<uav_dqn::EpisodeWorld>("episode_world", 100, [this](const uav_dqn::EpisodeWorld::ConstPtr& w) {
+      worlds_[w->episode] = {w->world, w->reach_m};
+    });
     ROS_INFO("flight_report: %d validation flights of %s into %s", flights_, label_.c_str(), dir_.c_str());
   }
 
@@ -62,13 +68,16 @@ class FlightReport {
     done_ = true;
     const auto f = uav_dqn::evaluation::summarizeFlights(flights_seen_);
     std::ostringstream csv, md;
-    csv << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason\n";
+    csv << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason,world,reach_m\n";
     md << "# Validation flights: " << label_ << "\n\n| flight | distance (m) | time per metre (s) | steps | ended by |\n"
        << "|---|---|---|---|---|\n";
     for (size_t i = 0; i < flights_seen_.size(); ++i) {
       const EpisodeRecord& e = flights_seen_[i];
       csv << i << ',' << e.agent << ',' << e.episode << ',' << e.steps << ',' << e.distance_m << ','
-          << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endReasonName(e.end_reason) << '\n';
+          << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endReasonName(e.end_reason) << ',';
+      const auto w = worlds_.find(e.episode);  // the sim's episode counter
+      if (w != worlds_.end()) csv << w->second.first << ',' << w->second.second << '\n';
+      else csv << ",\n";
       char row[200];
       std::snprintf(row, sizeof row, "| %zu | %.2f | %.4f | %u | %s |\n", i, e.distance_m, e.time_per_metre_s, e.steps,
                     endReasonName(e.end_reason));
@@ -95,7 +104,8 @@ class FlightReport {
   bool done_ = false;
   std::string label_, dir_;
   std::vector<EpisodeRecord> flights_seen_;
-  ros::Subscriber sub_;
+  std::map<uint32_t, std::pair<std::string, double>> worlds_;  // episode: world argument, reach_m
+  ros::Subscriber sub_, world_sub_;
 };
 
 }  // namespace

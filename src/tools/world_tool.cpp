@@ -1,6 +1,8 @@
 // world_tool: inspect, generate and convert worlds without ROS.
 //   world_tool info WORLD              what the world holds
 //   world_tool save-ot WORLD OUT.ot    the world's OctoMap, for octovis
+//   world_tool check SET               every world of a set (world_set.h) through the sim's checks
+//   world_tool digest SET              a digest of the generated worlds of a set (benchmark suites)
 //   world_tool topview WORLD OUT.png   the world from above: floor, what stands in the flight band
 //                                      (darker: higher), the starts and their headings
 //   world_tool generate [FAMILY:]SEED OUT.yaml
@@ -172,7 +174,7 @@ double nonNegative(const char* what, const char* text) {
 
 int main(int argc, char** argv) {
   const std::string usage =
-      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | generate [FAMILY:]SEED OUT.yaml |\n"
+      "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | check SET | digest SET | generate [FAMILY:]SEED OUT.yaml |\n"
       "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N] |\n"
       "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
@@ -202,6 +204,40 @@ int main(int argc, char** argv) {
       return snapshot(args[1], dir, args[2], args[3], small, looks);
     }
     if (args.size() == 3 && args[0] == "topview") return topview(args[1], dir, args[2]);
+    if (args.size() == 2 && args[0] == "digest") {
+      // FNV-1a over the YAML of every generated world of the set, in order: what a benchmark suite
+      // pins (config/benchmark/suite.yaml), so that a generator change cannot pass unseen.
+      const WorldSet set(args[1]);
+      uint64_t h = 1469598103934665603ull;
+      for (uint64_t i = 0; i < set.size(); ++i) {
+        const std::string arg = set.at(i);
+        const size_t colon = arg.find(':');
+        if (colon == std::string::npos) throw std::invalid_argument("digest: '" + arg + "' is not a generated world");
+        for (unsigned char c : worldToYaml(generateFamily(arg.substr(0, colon), std::stoull(arg.substr(colon + 1)))))
+          h = (h ^ c) * 1099511628211ull;
+      }
+      std::printf("%016llx\n", static_cast<unsigned long long>(h));
+      return 0;
+    }
+    if (args.size() == 2 && args[0] == "check") {
+      // Every world of the set through the simulator's checks (the sim node's pedra camera).
+      SimConfig cfg;
+      cfg.camera.width = 320, cfg.camera.height = 180;
+      const WorldSet set(args[1]);
+      uint64_t refused = 0;
+      for (uint64_t i = 0; i < set.size(); ++i) {
+        try {
+          const Simulator sim(loadWorld(set.at(i), dir), cfg);
+          std::printf("%s: ok, %zu starts\n", set.at(i).c_str(), sim.starts().size());
+        } catch (const std::exception& e) {
+          ++refused;
+          std::printf("%s: REFUSED: %s\n", set.at(i).c_str(), e.what());
+        }
+      }
+      std::printf("check: worlds=%llu ok=%llu refused=%llu\n", static_cast<unsigned long long>(set.size()),
+                  static_cast<unsigned long long>(set.size() - refused), static_cast<unsigned long long>(refused));
+      return refused == 0 ? 0 : 1;
+    }
     if (args.size() == 2 && args[0] == "info") {
       SimConfig cfg;
       cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml

@@ -1,0 +1,133 @@
+#!/usr/bin/python3
+"""The benchmark's report (scripts/benchmark.sh): OUT/benchmark_RANGE.md from the flights of
+OUT/RANGE/FAMILY/POLICY and OUT/worlds/WORLD/POLICY.
+
+Per world and overall (the generated families pooled, a flight keyed by (family, index)): each
+policy's mean flight with its 95 % interval, its successes and what the starts allow, and its
+paired difference to the reactive and to the gap rule on the same starts, with the verdict read
+from the interval only (scripts/stats.py, as report.py). The last line is
+`benchmark: POLICY RATIO x the reactive rule overall [LO, HI], ...` for the scripts that call it.
+
+    benchmark_report.py --suite config/benchmark/suite.yaml --range selection --out DIR
+"""
+import argparse
+import csv
+import datetime
+import os
+import subprocess
+import sys
+
+import yaml
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from stats import Comparison, mean_ci, verdict  # noqa: E402
+
+REFERENCES = ("random", "reactive", "gap")
+
+
+def read_flights(path):
+    """{flight index: (distance, success, reach_m or None)} of a flights.csv."""
+    out = {}
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            reach = r.get("reach_m") or ""
+            out[int(r["flight"])] = (float(r["safe_flight_distance_m"]), r["end_reason"] == "distance cap",
+                                     float(reach) if reach else None)
+    return out
+
+
+def fmt(stat, digits=2):
+    m, h, _ = stat
+    if m is None:
+        return "-"
+    return f"{m:.{digits}f}" + (f" ± {h:.{digits}f}" if h is not None else "")
+
+
+def ratio_text(c):
+    r, (lo, hi) = c.ratio()
+    if r is None:
+        return "-"
+    return f"{r:.2f}x" + (f" [{lo:.2f}, {hi:.2f}]" if lo is not None else "")
+
+
+def table(lines, flights, cap, min_flights):
+    """One world's (or the pooled) table: flights is {policy: {key: (distance, success, reach)}}."""
+    dist = {p: {k: v[0] for k, v in f.items()} for p, f in flights.items()}
+    allowed = [min(cap, v[2]) if v[2] else cap for f in flights.values() for v in f.values()]
+    lines += ["| policy | flights | flight distance (m) | successes | against reactive (paired, m) | "
+              "x reactive | verdict | against gap (paired, m) | verdict |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for p, f in flights.items():
+        row = [p, str(len(f)), fmt(mean_ci(list(dist[p].values()))), f"{sum(v[1] for v in f.values())}/{len(f)}"]
+        for ref in ("reactive", "gap"):
+            if ref not in dist or p == ref:
+                row += ["-", "-", "-"] if ref == "reactive" else ["-", "-"]
+                continue
+            c = Comparison([dist[p]], dist[ref])
+            row += [fmt(c.overall)] + ([ratio_text(c)] if ref == "reactive" else []) + [verdict(c.overall, c.flights, min_flights)]
+        lines.append("| " + " | ".join(row) + " |")
+    if allowed:
+        n = len(flights) or 1
+        lines.append(f"\nThe starts allow {sum(allowed) / len(allowed):.2f} m on average (min({cap:g} m, the world's "
+                     f"reach from each start); {len(allowed) // n} starts per policy).")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--suite", required=True)
+    ap.add_argument("--range", required=True, choices=("selection", "test"))
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    suite = yaml.safe_load(open(a.suite))
+    n, cap = suite["flights"], suite["distance_cap_m"]
+    worlds = [(f, os.path.join(a.out, a.range, f)) for f in suite["families"]] + \
+             [(w, os.path.join(a.out, "worlds", w)) for w in suite["worlds"]]
+    found = {}  # world: {policy: flights}
+    for world, d in worlds:
+        if not os.path.isdir(d):
+            continue
+        for p in sorted(os.listdir(d), key=lambda p: (p not in REFERENCES, REFERENCES.index(p) if p in REFERENCES else 0, p)):
+            path = os.path.join(d, p, "flights.csv")
+            if os.path.isfile(path):
+                found.setdefault(world, {})[p] = read_flights(path)
+    try:
+        commit = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True).stdout.strip()
+    except OSError:
+        commit = "?"
+    lines = [f"# Benchmark {suite['name']}: the {a.range} range", "",
+             f"Generated worlds {suite['ranges'][a.range]} of each family (flight i of a family flies its world "
+             f"FIRST + i), never drawn by a training over the families ({suite['training_range']}), and the paper's "
+             f"worlds; {n} flights each, the same starts for every policy (seed {suite['seed']}), up to {cap:g} m; "
+             f"camera {suite['camera']}, appearance {suite['appearance']}. Intervals are 95 %; a verdict comes from "
+             f"the paired interval only and needs {n} flights. Written {datetime.date.today()} at commit {commit}.", ""]
+    pooled = {}
+    for world, _ in worlds:
+        if world in suite["families"]:
+            for p, f in found.get(world, {}).items():
+                if len(f) == n:  # only complete flight sets are pooled
+                    pooled.setdefault(p, {}).update({(world, k): v for k, v in f.items()})
+    families = [f for f in suite["families"] if f in found]
+    pooled = {p: f for p, f in pooled.items() if len(f) == n * len(families)}
+    lines += [f"## Overall: the {len(families)} generated families pooled ({n * len(families)} flights per policy)", ""]
+    table(lines, pooled, cap, n)
+    for world, _ in worlds:
+        if world in found:
+            lines += ["", f"## {world}" + (" (generated)" if world in suite["families"] else " (the paper's world)"), ""]
+            table(lines, found[world], cap, n)
+    os.makedirs(a.out, exist_ok=True)
+    path = os.path.join(a.out, f"benchmark_{a.range}.md")
+    with open(path + ".tmp", "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(path + ".tmp", path)
+    summary = []
+    for p, f in pooled.items():
+        if p in REFERENCES or "reactive" not in pooled:
+            continue
+        c = Comparison([{k: v[0] for k, v in f.items()}], {k: v[0] for k, v in pooled["reactive"].items()})
+        summary.append(f"{p} {ratio_text(c)} the reactive rule overall")
+    print(f"benchmark: {'; '.join(summary) if summary else 'no trained policy flown'}; report in {path}")
+
+
+if __name__ == "__main__":
+    main()
