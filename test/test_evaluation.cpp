@@ -252,3 +252,98 @@ TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
   EXPECT_NE(bad.find("missing.pt does not exist"), std::string::npos) << bad;
   EXPECT_NE(bad.find("evaluate: failed: "), std::string::npos) << bad;
 }
+
+namespace {
+
+std::pair<int, std::string> runCommand(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? pclose(p) : -1;
+  return {status, out};
+}
+
+std::string readText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+// scripts/benchmark.sh on a suite of two flights: every policy flies every world of the suite (a
+// generated family's flight i in its world FIRST + i), the report pairs them, finished flights
+// are kept, and a suite whose worlds the generator no longer makes is refused.
+TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
+  auto digest = [](const std::string& set) {
+    std::string d = runCommand("rosrun uav_dqn world_tool digest " + set).second;
+    return d.substr(0, d.find('\n'));
+  };
+  auto suite = [&](const fs::path& path, const std::string& hall_digest) {
+    std::ofstream(path) << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\ncamera: pedra\n"
+                           "appearance: fixed\ntraining_range: 0-899999\nranges: {selection: 900000-900001, test: 950000-950001}\n"
+                           "families: [corridor, hall]\nworlds: [long_corridor]\ndigests:\n  selection: {corridor: \""
+                        << digest("corridor:900000-900001") << "\", hall: \"" << hall_digest << "\"}\n  test: {corridor: x, hall: x}\n";
+  };
+  suite(dir_ / "suite.yaml", digest("hall:900000-900001"));
+  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/benchmark.sh --references 'reactive gap' ";
+  const fs::path out = dir_ / "bench";
+  const std::string args = "--suite " + (dir_ / "suite.yaml").string() + " --out " + out.string() +
+                           " --policy tiny=" + (dir_ / "run/checkpoint.pt").string();
+  const auto [status, log] = runCommand(script + args);
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("benchmark: tiny "), std::string::npos) << log;
+  EXPECT_NE(log.find("report in " + (out / "benchmark_selection.md").string()), std::string::npos) << log;
+  const std::string report = readText(out / "benchmark_selection.md");
+  for (const char* part : {"## Overall: the 2 generated families pooled (4 flights per policy)", "| tiny | 4 |", "| gap | 4 |",
+                           "## corridor (generated)", "## long_corridor (the paper's world)", "| tiny | 2 |"})
+    EXPECT_NE(report.find(part), std::string::npos) << part << "\n" << report;
+  const std::string flights = readText(out / "selection/hall/gap/flights.csv");
+  EXPECT_NE(flights.find(",hall:900000,"), std::string::npos) << flights;
+  EXPECT_NE(flights.find(",hall:900001,"), std::string::npos) << flights;
+
+  const auto [again_status, again] = runCommand(script + args);  // everything is there: nothing flies
+  EXPECT_EQ(again_status, 0) << again;
+  EXPECT_EQ(again.find("evaluate: "), std::string::npos) << again;
+
+  suite(dir_ / "changed.yaml", "0123456789abcdef");
+  const auto [changed_status, changed] =
+      runCommand(script + "--suite " + (dir_ / "changed.yaml").string() + " --out " + (dir_ / "bench2").string());
+  EXPECT_NE(changed_status, 0) << changed;
+  EXPECT_NE(changed.find("the generator changed"), std::string::npos) << changed;
+  EXPECT_FALSE(fs::exists(dir_ / "bench2/selection"));
+}
+
+// The benchmark's report pairs flights by their start: a policy that flies every start 0.5 m
+// farther than the reactive rule, on starts that differ by tens of metres, beats it (an unpaired
+// comparison could not tell); one that flies the same is not said to beat it.
+TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
+  const fs::path out = dir_ / "paired";
+  std::ofstream(dir_ / "suite50.yaml") << "name: t\ngenerator_version: 2\nseed: 1\nflights: 50\ndistance_cap_m: 100\n"
+                                          "camera: pedra\nappearance: fixed\ntraining_range: 0-9\n"
+                                          "ranges: {selection: 10-59, test: 60-109}\nfamilies: [corridor]\nworlds: []\n"
+                                          "digests: {selection: {corridor: x}, test: {corridor: x}}\n";
+  auto write = [&](const std::string& policy, double plus) {
+    fs::create_directories(out / "selection/corridor" / policy);
+    std::ofstream csv(out / "selection/corridor" / policy / "flights.csv");
+    csv << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason,world,reach_m\n";
+    for (int i = 0; i < 50; ++i)
+      csv << i << ",uav0," << i + 1 << ",10," << 5.0 + (i * 37 % 50) + plus + 0.01 * (i % 3) << ",0.01,1,crash,corridor:"
+          << 10 + i << ",0\n";
+  };
+  write("reactive", 0.0), write("better", 0.5), write("same", 0.0);
+  const auto [status, log] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/benchmark_report.py --suite " +
+                                        (dir_ / "suite50.yaml").string() + " --range selection --out " + out.string());
+  ASSERT_EQ(status, 0) << log;
+  const std::string report = readText(out / "benchmark_selection.md");
+  const size_t better = report.find("| better | 50 |"), same = report.find("| same | 50 |");
+  ASSERT_NE(better, std::string::npos) << report;
+  ASSERT_NE(same, std::string::npos) << report;
+  const std::string better_row = report.substr(better, report.find('\n', better) - better);
+  const std::string same_row = report.substr(same, report.find('\n', same) - same);
+  EXPECT_NE(better_row.find("| beats |"), std::string::npos) << better_row;
+  EXPECT_EQ(same_row.find("beats"), std::string::npos) << same_row;
+  EXPECT_NE(log.find("benchmark: better 1.02x"), std::string::npos) << log;
+}

@@ -6,6 +6,8 @@
 #include <map>
 #include <set>
 
+#include <yaml-cpp/yaml.h>
+
 #include "sim/simulator.h"
 
 using namespace uav_dqn::sim;
@@ -173,4 +175,20 @@ TEST(WorldSet, EveryFamilyIsSeededAndItsWorldsPassTheChecks) {
     EXPECT_TRUE(matches) << "mixed:" << seed;
   }
   EXPECT_GE(kinds.size(), 3u);
+}
+
+// The benchmark suite pins its generated worlds: when the generator changes any of them, this
+// fails (and benchmark.sh refuses to fly), so that a figure never changes its meaning silently.
+TEST(WorldSet, TheBenchmarkSuitesWorldsAreTheGeneratorsWorlds) {
+  const YAML::Node suite = YAML::LoadFile(std::string(UAV_DQN_SOURCE_DIR) + "/config/benchmark/suite.yaml");
+  EXPECT_EQ(suite["generator_version"].as<int>(), kGeneratorVersion)
+      << "the generator's version changed: make a new suite (name and digests) for it";
+  for (const char* range : {"selection", "test"})
+    for (const auto& family : suite["families"]) {
+      const std::string set = family.as<std::string>() + ":" + suite["ranges"][range].as<std::string>();
+      char digest[17];
+      std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(generatedDigest(WorldSet(set))));
+      EXPECT_EQ(suite["digests"][range][family.as<std::string>()].as<std::string>(), digest) << set;
+    }
+  EXPECT_NE(errorOf([] { generatedDigest(WorldSet("long_corridor")); }).find("not a generated world"), std::string::npos);
 }

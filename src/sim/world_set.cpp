@@ -68,4 +68,17 @@ std::string WorldSet::draw(uint64_t seed, uint64_t block) const {
   return item.family + ":" + std::to_string(item.first + (span == 0 ? r : r % span));
 }
 
+uint64_t generatedDigest(const WorldSet& set) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint64_t i = 0; i < set.size(); ++i) {
+    const std::string arg = set.at(i);
+    const size_t colon = arg.find(':');
+    uint64_t seed = 0;
+    if (colon == std::string::npos || !parseSeed(arg.substr(colon + 1), seed))
+      throw WorldError("digest: '" + arg + "' is not a generated world FAMILY:SEED");
+    for (unsigned char c : worldToYaml(generateFamily(arg.substr(0, colon), seed))) h = (h ^ c) * 1099511628211ull;
+  }
+  return h;
+}
+
 }  // namespace uav_dqn::sim

@@ -35,4 +35,9 @@ class WorldSet {
   std::vector<Item> items_;
 };
 
+// FNV-1a over the YAML of every world of the set, in order (each must be a generated FAMILY:SEED;
+// throws WorldError otherwise): what a benchmark suite pins (config/benchmark/suite.yaml), so that
+// a change to the generator cannot pass unseen.
+uint64_t generatedDigest(const WorldSet& set);
+
 }  // namespace uav_dqn::sim

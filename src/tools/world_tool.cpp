@@ -205,17 +205,8 @@ int main(int argc, char** argv) {
     }
     if (args.size() == 3 && args[0] == "topview") return topview(args[1], dir, args[2]);
     if (args.size() == 2 && args[0] == "digest") {
-      // FNV-1a over the YAML of every generated world of the set, in order: what a benchmark suite
-      // pins (config/benchmark/suite.yaml), so that a generator change cannot pass unseen.
-      const WorldSet set(args[1]);
-      uint64_t h = 1469598103934665603ull;
-      for (uint64_t i = 0; i < set.size(); ++i) {
-        const std::string arg = set.at(i);
-        const size_t colon = arg.find(':');
-        if (colon == std::string::npos) throw std::invalid_argument("digest: '" + arg + "' is not a generated world");
-        for (unsigned char c : worldToYaml(generateFamily(arg.substr(0, colon), std::stoull(arg.substr(colon + 1)))))
-          h = (h ^ c) * 1099511628211ull;
-      }
+      // What a benchmark suite pins (config/benchmark/suite.yaml).
+      const uint64_t h = generatedDigest(WorldSet(args[1]));
       std::printf("%016llx\n", static_cast<unsigned long long>(h));
       return 0;
     }
