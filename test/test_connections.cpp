@@ -11,8 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <ros/network.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 #include <rosbag/view.h>
 
 #include "common/connections.h"
@@ -23,6 +25,34 @@
 namespace {
 
 namespace fs = std::filesystem;
+
+// How many messages of `topic` the node has received, by its own account (the slave API's
+// getBusStats; a subscription's stats are [topic, [[connection id, bytes received, messages
+// received, drops, ...], ...]]); negative: the node is not known or does not answer.
+int messagesReceived(const std::string& node, const std::string& topic) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::master::execute("lookupNode", args, result, payload, false) ||
+      !ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    return -1;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue caller, stats;
+  caller[0] = ros::this_node::getName();
+  const bool answered = client.execute("getBusStats", caller, stats);
+  client.close();
+  if (!answered || stats.getType() != XmlRpc::XmlRpcValue::TypeArray || stats.size() < 2) return -2;
+  // roscpp answers [publish stats, subscribe stats] themselves; the slave API's form is [code, status, stats].
+  XmlRpc::XmlRpcValue& subscriptions = stats[0].getType() == XmlRpc::XmlRpcValue::TypeInt ? stats[2][1] : stats[1];
+  int n = 0;
+  for (int i = 0; i < subscriptions.size(); ++i) {
+    if (static_cast<std::string>(subscriptions[i][0]) != topic) continue;
+    for (int c = 0; c < subscriptions[i][1].size(); ++c) n += static_cast<int>(subscriptions[i][1][c][2]);
+  }
+  return n;
+}
 
 std::vector<std::string> sorted(std::vector<std::string> v) {
   std::sort(v.begin(), v.end());
@@ -82,7 +112,11 @@ TEST(Connections, NothingMissingMeansTheRecorderGetsTheNextMessage) {
   uav_dqn::EpisodeStats s;
   s.episode = 7;
   stats.publish(s);
-  ros::WallDuration(1.0).sleep();  // the recorder's write queue
+  // Interrupted once it holds both (not after a fixed sleep): what it received is in the bag.
+  EXPECT_TRUE(waitFor([&] { return messagesReceived("/rec", "/flight/action") >= 1 &&
+                                   messagesReceived("/rec", "/flight/episode_stats") >= 1; }, 30.0))
+      << "the recorder did not receive both messages: it counts " << messagesReceived("/rec", "/flight/action") << " and "
+      << messagesReceived("/rec", "/flight/episode_stats");
   kill(recorder, SIGINT);
   int status = 0;
   ASSERT_EQ(waitpid(recorder, &status, 0), recorder);
