@@ -1,6 +1,12 @@
 <!-- Agents index .. count-1: sim + reward + actor, each in namespace uav<index> (included
      recursively by train.launch and evaluate-style launches). -->
 <launch>
+  <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
+       where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->
+  <env if="$(eval optenv('ROS_IP', '') == '' and optenv('ROS_HOSTNAME', '') == '')" name="ROS_IP" value="127.0.0.1"/>
+  <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
+       value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
+  <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="index" default="0" doc="this agent's index (namespace uavINDEX); the file includes itself for index+1 .. count-1"/>
   <arg name="count" default="1" doc="how many agents (sim + reward + actor groups) to start"/>
   <arg name="world" doc="as train.launch's world"/>

@@ -8,6 +8,12 @@
      Flight i starts at the same pose for every policy of the same world and seed. Ends by itself
      after the last flight: RUN_DIR/flights.csv, flights.md and flights_0.bag. -->
 <launch>
+  <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
+       where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->
+  <env if="$(eval optenv('ROS_IP', '') == '' and optenv('ROS_HOSTNAME', '') == '')" name="ROS_IP" value="127.0.0.1"/>
+  <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
+       value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
+  <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="checkpoint" default="" doc="a training run's checkpoint.pt or an exported policy; a relative path is taken from the directory roslaunch was started in"/>
   <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive | gap (reference policies: docs/evaluation.md)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML (relative: from the directory roslaunch was started in); empty: algorithm.yaml beside the checkpoint"/>

@@ -7,6 +7,12 @@
      outputs are uav_dqn/ReplayStep on /replay/steps and BAG_replay.csv.
      Ends by itself when every recorded observation has been replayed. -->
 <launch>
+  <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
+       where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->
+  <env if="$(eval optenv('ROS_IP', '') == '' and optenv('ROS_HOSTNAME', '') == '')" name="ROS_IP" value="127.0.0.1"/>
+  <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
+       value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
+  <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="bag" doc="a recorded run (train_N.bag, flights_N.bag) with */experience; the chunks of a split bag: their paths separated by spaces; relative paths are taken from the directory roslaunch was started in (as for every path here)"/>
   <arg name="checkpoint" doc="the checkpoint.pt (or exported policy) of the policy to replay"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>

@@ -2,6 +2,12 @@
      roslaunch uav_dqn train.launch world:=long_corridor algorithm:=improved agents:=1
      Ends by itself at max_iterations: final checkpoint, bag closed, all nodes exit. -->
 <launch>
+  <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
+       where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->
+  <env if="$(eval optenv('ROS_IP', '') == '' and optenv('ROS_HOSTNAME', '') == '')" name="ROS_IP" value="127.0.0.1"/>
+  <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
+       value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
+  <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="algorithm" default="improved" doc="improved | traditional | a YAML path"/>
   <arg name="agents" default="1" doc="sim + reward + actor groups (uav0 .. uavN-1), all feeding one learner"/>

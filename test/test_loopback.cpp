@@ -57,55 +57,110 @@ std::set<int> tree(int root) {
   return pids;
 }
 
-}  // namespace
+// What the processes of a launch listen on: started by `cmd` (a shell command that writes its pid
+// to `pidfile` and execs roslaunch), polled until at least `nodes` of the package's node
+// executables (sim_node, reward_node, actor_node, ... , or any process when `only_nodes` is false)
+// listen, then interrupted.
+struct Listening {
+  std::set<int> pids;                       // the processes counted that listen
+  std::vector<std::string> exposed, lines;  // ss lines: beyond loopback, and all of them
+  std::string listing() const {
+    std::string out;
+    for (const auto& l : lines) out += l + "\n";
+    return out;
+  }
+};
 
-TEST(Loopback, ADefaultRunListensOnLoopbackOnly) {
-  const int port = uav_dqn::freePort();
-  const fs::path dir = fs::temp_directory_path() / ("uav_dqn_loopback_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const std::string pidfile = (dir / "pid").string();
-  const std::string cmd = "env -u ROS_HOSTNAME ROS_IP=127.0.0.1 LD_PRELOAD=" + std::string(UAV_DQN_LOOPBACK_SHIM) +
-                          " ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " sh -c 'echo $$ > " + pidfile +
-                          "; exec roslaunch -p " + std::to_string(port) + " uav_dqn train.launch algorithm:=" +
-                          UAV_DQN_SOURCE_DIR + "/test/config/tiny.yaml max_iterations:=0 run_dir:=" +
-                          (dir / "run").string() + "' > " + (dir / "launch.log").string() + " 2>&1 &";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+Listening listenOf(const std::string& cmd, const std::string& pidfile, size_t nodes, bool only_nodes) {
+  Listening seen;
+  if (std::system(cmd.c_str()) != 0) return seen;
   int launch_pid = 0;
   for (int i = 0; i < 100 && launch_pid == 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::ifstream(pidfile) >> launch_pid;
   }
-  ASSERT_GT(launch_pid, 0) << "roslaunch did not start";
-
-  // Wait until the master and the nodes (rosout, sim, reward, actor, learner, recorder) listen.
-  std::set<int> listening_pids;
-  std::vector<std::string> exposed, all;
+  if (launch_pid == 0) return seen;
+  const std::set<std::string> ours{"sim_node", "reward_node", "actor_node", "learner_node", "run_recorder",
+                                   "flight_report", "scripted_actor", "replay_node", "play"};
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
   while (std::chrono::steady_clock::now() < deadline) {
     const std::set<int> pids = tree(launch_pid);
-    listening_pids.clear(), exposed.clear(), all.clear();
+    seen = Listening{};
     std::istringstream ss(output("ss -ltnpH 2>/dev/null"));
     for (std::string line; std::getline(ss, line);) {
-      const size_t at = line.find("pid=");
-      if (at == std::string::npos || !pids.count(std::stoi(line.substr(at + 4)))) continue;
+      const size_t at = line.find("pid="), name = line.find("((\"");
+      if (at == std::string::npos || name == std::string::npos || !pids.count(std::stoi(line.substr(at + 4)))) continue;
+      const std::string exe = line.substr(name + 3, line.find('"', name + 3) - name - 3);
+      if (only_nodes && !ours.count(exe)) continue;  // roslaunch's own master and rosout are not the launch file's
       std::istringstream f(line);
       std::string state, recvq, sendq, local;
       f >> state >> recvq >> sendq >> local;
-      all.push_back(line);
-      listening_pids.insert(std::stoi(line.substr(at + 4)));
-      if (local.rfind("127.0.0.1:", 0) != 0 && local.rfind("[::1]:", 0) != 0) exposed.push_back(line);
+      seen.lines.push_back(line);
+      seen.pids.insert(std::stoi(line.substr(at + 4)));
+      if (local.rfind("127.0.0.1:", 0) != 0 && local.rfind("[::1]:", 0) != 0) seen.exposed.push_back(line);
     }
-    if (listening_pids.size() >= 7) break;
+    if (seen.pids.size() >= nodes) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   kill(launch_pid, SIGINT);
   for (int i = 0; i < 300 && kill(launch_pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   if (kill(launch_pid, 0) == 0) kill(launch_pid, SIGKILL);
+  return seen;
+}
 
-  std::string listing;
-  for (const auto& l : all) listing += l + "\n";
-  EXPECT_GE(listening_pids.size(), 7u) << "fewer processes listen than the launch starts:\n" << listing;
-  EXPECT_TRUE(exposed.empty()) << "listening beyond loopback:\n" << listing;
+std::string launchCommand(const std::string& env, const std::string& launch_args, const fs::path& dir) {
+  const int port = uav_dqn::freePort();
+  return env + " ROS_MASTER_URI=http://localhost:" + std::to_string(port) + " sh -c 'echo $$ > " + (dir / "pid").string() +
+         "; exec roslaunch -p " + std::to_string(port) + " uav_dqn " + launch_args + "' > " + (dir / "launch.log").string() +
+         " 2>&1 &";
+}
+
+}  // namespace
+
+TEST(Loopback, ADefaultRunListensOnLoopbackOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("uav_dqn_loopback_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  // The master and the nodes (rosout, sim, reward, actor, learner, recorder) all count here.
+  const Listening seen = listenOf(
+      launchCommand("env -u ROS_HOSTNAME ROS_IP=127.0.0.1 LD_PRELOAD=" + std::string(UAV_DQN_LOOPBACK_SHIM),
+                    "train.launch algorithm:=" + std::string(UAV_DQN_SOURCE_DIR) + "/test/config/tiny.yaml max_iterations:=0 run_dir:=" +
+                        (dir / "run").string(),
+                    dir),
+      (dir / "pid").string(), 7, false);
+  EXPECT_GE(seen.pids.size(), 7u) << "fewer processes listen than the launch starts:\n" << seen.listing();
+  EXPECT_TRUE(seen.exposed.empty()) << "listening beyond loopback:\n" << seen.listing();
+  fs::remove_all(dir);
+}
+
+// Every launch file started the plain way, as the README's "use the workspace yourself" does: a
+// roslaunch with ROS_IP=127.0.0.1 (or neither ROS_IP nor ROS_HOSTNAME set) and no shim in the
+// environment: the launch file's own nodes listen on loopback only (the launch files preload the
+// shim themselves). roslaunch's own master and rosout are not the launch file's to configure.
+TEST(Loopback, EveryLaunchFileStartedPlainlyListensOnLoopbackOnly) {
+  const fs::path dir = fs::temp_directory_path() / ("uav_dqn_loopback_plain_" + std::to_string(getpid()));
+  const std::string tiny = std::string(UAV_DQN_SOURCE_DIR) + "/test/config/tiny.yaml";
+  struct Case {
+    std::string env, args;
+    size_t nodes;
+  };
+  const std::vector<Case> cases{
+      {"ROS_IP=127.0.0.1", "sim.launch", 2},
+      {"", "sim.launch world:=random:3", 2},  // neither ROS_IP nor ROS_HOSTNAME
+      {"ROS_IP=127.0.0.1", "fly.launch steps:=100000", 3},
+      {"ROS_IP=127.0.0.1", "loop_bench.launch steps:=1000000", 3},
+      {"ROS_IP=127.0.0.1", "evaluate.launch policy:=reactive flights:=1000 run_dir:=" + (dir / "flights").string(), 5},
+      {"ROS_IP=127.0.0.1", "train.launch algorithm:=" + tiny + " max_iterations:=0 run_dir:=" + (dir / "run").string(), 5},
+  };
+  for (const Case& c : cases) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Listening seen = listenOf(launchCommand("env -u ROS_HOSTNAME -u ROS_IP -u LD_PRELOAD -u UAV_DQN_BIND_ADDR " + c.env,
+                                                  c.args, dir),
+                                    (dir / "pid").string(), c.nodes, true);
+    EXPECT_GE(seen.pids.size(), c.nodes) << c.args << ": fewer nodes listen than it starts:\n" << seen.listing()
+                                         << std::ifstream(dir / "launch.log").rdbuf();
+    EXPECT_TRUE(seen.exposed.empty()) << c.args << " (" << c.env << "): listening beyond loopback:\n" << seen.listing();
+  }
   fs::remove_all(dir);
 }
 
