@@ -11,6 +11,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "common/params.h"
+#include "sim/markers.h"
 #include "common/wall_throttle.h"
 #include "uav_dqn/EpisodeWorld.h"
 #include "uav_dqn/StepInfo.h"
@@ -113,6 +114,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   if (world_frame_.empty() || world_frame_.find_first_of(" \t") != std::string::npos)
     throw ParamError("parameter " + p.fullName("world_frame") + " must be a frame name, got '" + world_frame_ + "'");
   markers_ = p.text("markers", "faces");
+  // What world/markers may latch to every rviz; a larger world is drawn coarser (sim/markers.h).
+  markers_max_mb_ = p.number("markers_max_mb", 8.0, 0.1, 1000.0);
   if (markers_ != "faces" && markers_ != "voxels")
     throw ParamError("parameter " + p.fullName("markers") + " must be faces or voxels, got '" + markers_ + "'");
   const std::string clock = p.text("clock", "sim");
@@ -209,72 +212,12 @@ void SimRos::publishStatic() {
 
 void SimRos::publishMarkers() {
   visualization_msgs::MarkerArray array;
-  const sim::VoxelMesh& mesh = sim_->mesh();
-  visualization_msgs::Marker world;
+  std::string note;
+  visualization_msgs::Marker world =
+      sim::worldMarker(*sim_, markers_ == "faces", markers_max_z_m_, static_cast<size_t>(markers_max_mb_ * 1e6), &note);
   world.header.frame_id = world_frame_;
   world.header.stamp = stamp_;
-  world.ns = "world";
-  world.id = 0;
-  world.action = visualization_msgs::Marker::ADD;
-  world.pose.orientation.w = 1.0;
-  world.scale.x = world.scale.y = world.scale.z = 1.0;
-  world.color.a = 1.0;
-  const double res = mesh.grid.resolution;
-  if (markers_ == "faces") {
-    // The renderer's merged face rectangles, two triangles each, in the mean colour of their
-    // voxels shaded by the face's orientation (the fixed look's light): a few thousand points.
-    world.type = visualization_msgs::Marker::TRIANGLE_LIST;
-    const std::array<float, 6> light = sim::Appearance{}.faceLight();
-    for (const sim::FaceRect& r : mesh.rects) {
-      const int ua = (r.axis + 1) % 3, va = (r.axis + 2) % 3;
-      const double plane = mesh.grid.origin[r.axis] + (r.slice + (r.sign > 0 ? 1 : 0)) * res;
-      double lo[3], hi[3];
-      lo[r.axis] = hi[r.axis] = plane;
-      lo[ua] = mesh.grid.origin[ua] + r.u0 * res, hi[ua] = lo[ua] + r.w * res;
-      lo[va] = mesh.grid.origin[va] + r.v0 * res, hi[va] = lo[va] + r.h * res;
-      if (lo[2] >= markers_max_z_m_) continue;  // the ceiling, so that rviz sees inside
-      hi[2] = std::min(hi[2], markers_max_z_m_);
-      double sum[3] = {0, 0, 0};
-      const size_t cells = static_cast<size_t>(r.w) * r.h;
-      for (size_t c = 0; c < cells; ++c)
-        for (int k = 0; k < 3; ++k) sum[k] += mesh.colors[r.color_offset + c][k];
-      std_msgs::ColorRGBA col;
-      const float shade = light[r.axis * 2 + (r.sign > 0)] / (255.0f * cells);
-      col.r = std::min(1.0f, static_cast<float>(sum[0]) * shade), col.g = std::min(1.0f, static_cast<float>(sum[1]) * shade);
-      col.b = std::min(1.0f, static_cast<float>(sum[2]) * shade), col.a = 1.0f;
-      auto corner = [&](bool u_hi, bool v_hi) {
-        double p[3];
-        p[r.axis] = plane, p[ua] = u_hi ? hi[ua] : lo[ua], p[va] = v_hi ? hi[va] : lo[va];
-        geometry_msgs::Point pt;
-        pt.x = p[0], pt.y = p[1], pt.z = p[2];
-        return pt;
-      };
-      for (const auto& [u, v] : {std::pair{false, false}, {true, false}, {true, true}, {false, false}, {true, true},
-                                 {false, true}}) {
-        world.points.push_back(corner(u, v));
-        world.colors.push_back(col);
-      }
-    }
-  } else {
-    // Every surface voxel as a cube in its OctoMap colour (large: up to 2 million points).
-    world.type = visualization_msgs::Marker::CUBE_LIST;
-    world.scale.x = world.scale.y = world.scale.z = res;
-    const auto voxels = mesh.surfaceVoxels();
-    const size_t stride = std::max<size_t>(1, voxels.size() / 2'000'000 + 1);  // keep the message bounded
-    const octomap::ColorOcTree& tree = *sim_->world().tree;
-    for (size_t i = 0; i < voxels.size(); i += stride) {
-      const Eigen::Vector3d c = mesh.voxelCenter(voxels[i]);
-      if (c.z() > markers_max_z_m_) continue;
-      geometry_msgs::Point pt;
-      pt.x = c.x(), pt.y = c.y(), pt.z = c.z();
-      world.points.push_back(pt);
-      std_msgs::ColorRGBA col;
-      const octomap::ColorOcTreeNode* node = tree.search(mesh.grid.key(voxels[i]));
-      const auto rgb = node ? node->getColor() : octomap::ColorOcTreeNode::Color(200, 200, 200);
-      col.r = rgb.r / 255.f, col.g = rgb.g / 255.f, col.b = rgb.b / 255.f, col.a = 1.f;
-      world.colors.push_back(col);
-    }
-  }
+  if (!note.empty()) ROS_WARN("sim: world markers: %s", note.c_str());
   array.markers.push_back(world);
 
   visualization_msgs::Marker bounds = world;

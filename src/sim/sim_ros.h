@@ -41,6 +41,7 @@ class SimRos {
   bool wall_clock_ = false;  // stamps from the wall clock (several sims) instead of sim time
   ros::Time stamp_;          // the current observation's stamp
   ros::Time nextStamp();     // a new observation's: sim time, or wall time (strictly increasing)
+  double markers_max_mb_ = 8.0;   // world/markers' budget (MB)
   double markers_max_z_m_ = 0.0;  // surface voxels above this height are left out of the markers
   bool markers_max_z_set_ = false;  // by the parameter (else: per world, under its ceiling)
   uint64_t world_changes_ = 0;      // the simulator's count as of the latest markers
