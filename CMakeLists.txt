@@ -106,6 +106,12 @@ foreach(node sim_node reward_node actor_node learner_node scripted_actor run_rec
   add_dependencies(${node} ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 endforeach()
 target_link_libraries(world_tool uav_dqn_sim ${OpenCV_LIBRARIES})
+# policy_node: a trained policy flying from a live camera (deploy.launch).
+add_library(uav_dqn_deploy src/deploy/setpoint.cpp)
+target_link_libraries(uav_dqn_deploy uav_dqn_sim)
+add_executable(policy_node src/deploy/policy_node.cpp)
+target_link_libraries(policy_node uav_dqn_deploy uav_dqn_actor uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
+add_dependencies(policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 target_link_libraries(export_policy uav_dqn_learner)
 
 # ---- Benchmarks (print figures; not tests) ------------------------------------------------------
@@ -163,6 +169,7 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_learner_parts run_tests_${PROJECT_NAME}_gtest_test_learner_${part})
   endforeach()
   uav_dqn_core_test(test_actor uav_dqn_actor)
+  target_link_libraries(test_actor uav_dqn_deploy)
   # The training-data path: the actor's core and the nodes' message conversions, without a master.
   uav_dqn_core_test(test_data_path uav_dqn_actor_ros)
   target_link_libraries(test_data_path uav_dqn_learner_ros)
@@ -220,6 +227,13 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES test_evaluate_live)
   add_dependencies(test_evaluate_live tiny_checkpoint sim_node reward_node actor_node flight_report
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+  # policy_node in a rostest, with the same tiny checkpoint.
+  add_executable(test_deploy EXCLUDE_FROM_ALL test/test_deploy.cpp)
+  target_link_libraries(test_deploy ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
+  add_dependencies(tests test_deploy)
+  add_rostest(test/deploy.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
+  add_dependencies(test_deploy tiny_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})

@@ -9,6 +9,7 @@
 
 #include "actor/episode.h"
 #include "actor/reference_policy.h"
+#include "deploy/setpoint.h"
 
 using uav_dqn::actor::gapAction;
 using uav_dqn::actor::GapConfig;
@@ -140,4 +141,67 @@ TEST(Preprocess, TheCameraFrameIsSqueezedToTheInputByAreaAveraging) {
   std::printf("resize 320x180 -> 103x103 against area averaging: max |error| %.2f, mean %.3f\n", worst, mean);
   EXPECT_LE(worst, 2.0);   // OpenCV rounds and uses fixed-point weights
   EXPECT_LE(mean, 0.6);
+}
+
+// policy_node's two conversions. Camera images of every encoding it takes reach the network as
+// the same rgb8 input the actor gives it (one resize); another encoding is refused by name.
+TEST(Deploy, EveryEncodingGivesTheActorsInput) {
+  const int w = 32, h = 18;
+  std::vector<uint8_t> rgb(w * h * 3), bgr(w * h * 3), rgba(w * h * 4), bgra(w * h * 4), mono(w * h), grey_rgb(w * h * 3);
+  for (int i = 0; i < w * h; ++i) {
+    const uint8_t r = static_cast<uint8_t>(i * 7), g = static_cast<uint8_t>(i * 13 + 5), b = static_cast<uint8_t>(255 - i);
+    rgb[3 * i] = r, rgb[3 * i + 1] = g, rgb[3 * i + 2] = b;
+    bgr[3 * i] = b, bgr[3 * i + 1] = g, bgr[3 * i + 2] = r;
+    rgba[4 * i] = r, rgba[4 * i + 1] = g, rgba[4 * i + 2] = b, rgba[4 * i + 3] = 77;
+    bgra[4 * i] = b, bgra[4 * i + 1] = g, bgra[4 * i + 2] = r, bgra[4 * i + 3] = 77;
+    mono[i] = g, grey_rgb[3 * i] = grey_rgb[3 * i + 1] = grey_rgb[3 * i + 2] = g;
+  }
+  std::vector<uint8_t> expected, grey, out;
+  uav_dqn::actor::resizeRgb(rgb.data(), rgb.size(), w, h, w * 3, 10, expected);
+  uav_dqn::actor::resizeRgb(grey_rgb.data(), grey_rgb.size(), w, h, w * 3, 10, grey);
+  using uav_dqn::actor::toNetworkInput;
+  toNetworkInput("rgb8", rgb.data(), rgb.size(), w, h, w * 3, 10, out);
+  EXPECT_EQ(out, expected);
+  toNetworkInput("bgr8", bgr.data(), bgr.size(), w, h, w * 3, 10, out);
+  EXPECT_EQ(out, expected);
+  toNetworkInput("rgba8", rgba.data(), rgba.size(), w, h, w * 4, 10, out);
+  EXPECT_EQ(out, expected);
+  toNetworkInput("bgra8", bgra.data(), bgra.size(), w, h, w * 4, 10, out);
+  EXPECT_EQ(out, expected);
+  toNetworkInput("mono8", mono.data(), mono.size(), w, h, w, 10, out);
+  EXPECT_EQ(out, grey);
+  try {
+    toNetworkInput("16UC1", mono.data(), mono.size(), w, h, w * 2, 10, out);
+    ADD_FAILURE() << "16UC1 taken as a camera image";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("encoding '16UC1'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(toNetworkInput("bgr8", bgr.data(), bgr.size() - 1, w, h, w * 3, 10, out), std::invalid_argument);
+}
+
+// An action as a velocity setpoint: the path it describes flown at speed_mps (the same curvature
+// at any speed), each component within its limit.
+TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {
+  uav_dqn::sim::ActionModel grid;  // 5 x 5, 0.4 m steps
+  uav_dqn::deploy::SetpointLimits l;
+  l.speed_mps = 0.5, l.max_speed_mps = 1.0, l.max_climb_mps = 0.5, l.max_yaw_rate_rad = 1.0;
+  auto sp = uav_dqn::deploy::setpointFor(grid, 2 * 5 + 2, l);  // straight on
+  EXPECT_DOUBLE_EQ(sp.vx, 0.5);
+  EXPECT_DOUBLE_EQ(sp.vz, 0.0);
+  EXPECT_DOUBLE_EQ(sp.yaw_rate, 0.0);
+  sp = uav_dqn::deploy::setpointFor(grid, 4 * 5 + 4, l);  // climb 12 deg, yaw 21.3 deg to the left
+  EXPECT_NEAR(sp.vx, 0.5 * std::cos(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(sp.vz, 0.5 * std::sin(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(sp.yaw_rate, 21.3 * M_PI / 180 * 0.5 / 0.4, 1e-9);  // 21.3 deg per 0.4 m at 0.5 m/s
+  sp = uav_dqn::deploy::setpointFor(grid, 0, l);  // dive 12 deg, right 21.3 deg
+  EXPECT_LT(sp.vz, 0.0);
+  EXPECT_LT(sp.yaw_rate, 0.0);
+  l.speed_mps = 5.0;  // faster than every limit
+  sp = uav_dqn::deploy::setpointFor(grid, 4 * 5 + 4, l);
+  EXPECT_DOUBLE_EQ(sp.vx, 1.0);
+  EXPECT_DOUBLE_EQ(sp.vz, 0.5);
+  EXPECT_DOUBLE_EQ(sp.yaw_rate, 1.0);
+  EXPECT_THROW(uav_dqn::deploy::setpointFor(grid, 25, l), std::out_of_range);
+  l.max_speed_mps = 0.0;
+  EXPECT_THROW(l.validate(), std::invalid_argument);
 }

@@ -40,4 +40,24 @@ void resizeRgb(const uint8_t* data, size_t bytes, int width, int height, int ste
   else cv::resize(in, dst, dst.size(), 0, 0, width > size ? cv::INTER_AREA : cv::INTER_LINEAR);
 }
 
+void toNetworkInput(const std::string& encoding, const uint8_t* data, size_t bytes, int width, int height, int step,
+                    int size, std::vector<uint8_t>& out) {
+  int channels = 0, code = -1;
+  if (encoding == "rgb8") channels = 3;
+  else if (encoding == "bgr8") channels = 3, code = cv::COLOR_BGR2RGB;
+  else if (encoding == "rgba8") channels = 4, code = cv::COLOR_RGBA2RGB;
+  else if (encoding == "bgra8") channels = 4, code = cv::COLOR_BGRA2RGB;
+  else if (encoding == "mono8") channels = 1, code = cv::COLOR_GRAY2RGB;
+  else
+    throw std::invalid_argument("image encoding '" + encoding + "' is not one the policy takes (rgb8, bgr8, rgba8, bgra8, mono8)");
+  if (code < 0) return resizeRgb(data, bytes, width, height, step, size, out);
+  if (width <= 0 || height <= 0 || step < width * channels || bytes < static_cast<size_t>(step) * height)
+    throw std::invalid_argument("image buffer of " + std::to_string(bytes) + " bytes does not hold " + std::to_string(width) +
+                                "x" + std::to_string(height) + " " + encoding + " pixels with step " + std::to_string(step));
+  const cv::Mat in(height, width, CV_8UC(channels), const_cast<uint8_t*>(data), static_cast<size_t>(step));
+  cv::Mat rgb;
+  cv::cvtColor(in, rgb, code);
+  resizeRgb(rgb.data, rgb.total() * 3, width, height, width * 3, size, out);
+}
+
 }  // namespace uav_dqn::actor

@@ -46,5 +46,10 @@ class EpisodeTracker {
 // Resizes an rgb8 image (row stride `step` bytes) to size x size into out (size*size*3), by area
 // averaging when shrinking. Throws std::invalid_argument when the buffer does not hold the image.
 void resizeRgb(const uint8_t* data, size_t bytes, int width, int height, int step, int size, std::vector<uint8_t>& out);
+// A camera image of a common encoding (rgb8, bgr8, rgba8, bgra8, mono8: sensor_msgs' names) as the
+// network's input: converted to rgb8, then resizeRgb, as the actor does in training. Throws
+// std::invalid_argument naming an encoding it does not take or a buffer too small for the image.
+void toNetworkInput(const std::string& encoding, const uint8_t* data, size_t bytes, int width, int height, int step,
+                    int size, std::vector<uint8_t>& out);
 
 }  // namespace uav_dqn::actor

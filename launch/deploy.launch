@@ -1,0 +1,49 @@
+<!-- A trained policy flying from a live camera, toward a real drone: policy_node turns every camera
+     image into an action and streams velocity setpoints (geometry_msgs/TwistStamped, body frame) at
+     rate_hz, as PX4's offboard mode wants them through MAVROS (docs/ros.md, "Flying a real drone").
+     It starts disabled (zero twist); enable it once the setpoints stream and the vehicle is in
+     offboard mode:
+       rostopic pub -1 /policy_node/enable std_msgs/Bool true    (or: rosservice call /policy_node/set_enabled true)
+     roslaunch uav_dqn deploy.launch checkpoint:=results/policy/policy.pt image:=/camera/color/image_raw -->
+<launch>
+  <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
+       where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->
+  <env if="$(eval optenv('ROS_IP', '') == '' and optenv('ROS_HOSTNAME', '') == '')" name="ROS_IP" value="127.0.0.1"/>
+  <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
+       value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
+  <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
+  <arg name="checkpoint" doc="a training run's checkpoint.pt or an exported policy; a relative path is taken from the directory roslaunch was started in"/>
+  <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
+  <arg name="image" default="/camera/color/image_raw" doc="the camera's image topic (any size; rgb8, bgr8, rgba8, bgra8 or mono8)"/>
+  <arg name="image_transport" default="raw" doc="raw | compressed | theora: how the image arrives"/>
+  <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; empty: no depth stop"/>
+  <arg name="cmd_vel" default="/mavros/setpoint_velocity/cmd_vel" doc="where the velocity setpoints go (MAVROS' topic by default)"/>
+  <arg name="speed_mps" default="0.5" doc="speed along the action's path (m/s)"/>
+  <arg name="max_speed_mps" default="1.0" doc="forward speed at most (m/s)"/>
+  <arg name="max_climb_mps" default="0.5" doc="climb or descent rate at most (m/s)"/>
+  <arg name="max_yaw_rate_deg_s" default="60" doc="yaw rate at most (deg/s)"/>
+  <arg name="rate_hz" default="20" doc="setpoints per second, whatever the camera's rate (PX4 needs more than 2)"/>
+  <arg name="image_timeout_s" default="0.5" doc="zero twist (hover) while the newest image is older than this"/>
+  <arg name="frame_id" default="base_link" doc="the setpoints' frame (the body frame, REP 103)"/>
+  <arg name="enabled" default="false" doc="start enabled (only for simulation: a real vehicle should be enabled by hand)"/>
+  <arg name="checkpoint_path" default="$(eval arg('checkpoint') if arg('checkpoint').startswith('/') else optenv('PWD', '.') + '/' + arg('checkpoint'))" doc="derived: checkpoint as an absolute path (leave as is)"/>
+
+  <node pkg="uav_dqn" type="policy_node" name="policy_node" output="screen" required="true">
+    <rosparam command="load" file="$(find uav_dqn)/config/sim.yaml" subst_value="false"/>
+    <param name="checkpoint" value="$(arg checkpoint_path)"/>
+    <param name="algorithm" value="$(arg algorithm)"/>
+    <param name="depth_stop" value="$(eval arg('depth') != '')"/>
+    <param name="speed_mps" value="$(arg speed_mps)"/>
+    <param name="max_speed_mps" value="$(arg max_speed_mps)"/>
+    <param name="max_climb_mps" value="$(arg max_climb_mps)"/>
+    <param name="max_yaw_rate_deg_s" value="$(arg max_yaw_rate_deg_s)"/>
+    <param name="rate_hz" value="$(arg rate_hz)"/>
+    <param name="image_timeout_s" value="$(arg image_timeout_s)"/>
+    <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="enabled" value="$(arg enabled)"/>
+    <param name="image_transport" value="$(arg image_transport)"/>
+    <remap from="image" to="$(arg image)"/>
+    <remap from="depth" to="$(eval arg('depth') if arg('depth') != '' else 'depth')"/>
+    <remap from="cmd_vel" to="$(arg cmd_vel)"/>
+  </node>
+</launch>

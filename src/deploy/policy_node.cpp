@@ -1,0 +1,243 @@
+// policy_node: flies a trained policy from a live camera, outside the simulator's lock-step loop
+// (deploy.launch; docs/ros.md, "Flying a real drone"). Each camera image (image_transport, any
+// size; rgb8, bgr8, rgba8, bgra8 or mono8) is preprocessed as the actor does in training and runs
+// the policy, its LSTM state carried from frame to frame (reset when the node is enabled); a timer
+// streams geometry_msgs/TwistStamped velocity setpoints in the body frame at ~rate_hz whatever the
+// camera's rate, as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them.
+// Fails safe: zero twist (hover) while disabled (the start), while the newest image is older than
+// ~image_timeout_s or failed preprocessing, and (with ~depth_stop) while the depth image's central
+// window is closer than the reward's crash threshold; each change of that state is logged once.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/TwistStamped.h>
+#include <image_transport/image_transport.h>
+#include <ros/package.h>
+#include <ros/ros.h>
+#include <sensor_msgs/image_encodings.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float32MultiArray.h>
+#include <std_msgs/Int32.h>
+#include <std_srvs/SetBool.h>
+#include <visualization_msgs/Marker.h>
+
+#include "actor/episode.h"
+#include "common/params.h"
+#include "deploy/setpoint.h"
+#include "learner/config.h"
+#include "learner/dqn.h"
+#include "reward/reward.h"
+
+namespace fs = std::filesystem;
+using namespace uav_dqn;
+
+namespace {
+
+// Why the node streams what it streams; every change is logged once.
+enum class State { kDisabled, kNoImage, kStale, kBadImage, kDepthStop, kFlying };
+
+const char* describe(State s) {
+  switch (s) {
+    case State::kDisabled: return "disabled: streaming zero twist until enabled";
+    case State::kNoImage: return "enabled, waiting for a camera image: zero twist";
+    case State::kStale: return "the newest camera image is older than image_timeout_s: zero twist (hover)";
+    case State::kBadImage: return "the newest camera image failed preprocessing: zero twist (hover)";
+    case State::kDepthStop: return "depth stop: the depth ahead is under the crash threshold: zero twist (hover)";
+    case State::kFlying: return "flying the policy";
+  }
+  return "?";
+}
+
+class PolicyNode {
+ public:
+  PolicyNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
+    const Params p(pnh);
+    const std::string checkpoint = p.text("checkpoint", "");
+    if (checkpoint.empty())
+      throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (a run's checkpoint.pt or an exported policy.pt)");
+    if (!fs::exists(checkpoint))
+      throw ParamError("parameter " + p.fullName("checkpoint") + ": " + checkpoint + " does not exist");
+    std::string algorithm = p.text("algorithm", "");
+    if (algorithm.empty()) algorithm = (fs::path(checkpoint).parent_path() / "algorithm.yaml").string();
+    learner::LearnerConfig cfg = learner::loadLearnerConfig(algorithm);
+    learner::overridePrecision(cfg, p.text("precision", ""));
+    input_size_ = cfg.network.input_size;
+    actions_.climb_deg = p.numbers("actions/climb_angles_deg", actions_.climb_deg);
+    actions_.yaw_deg = p.numbers("actions/yaw_angles_deg", actions_.yaw_deg);
+    actions_.step_m = p.number("actions/step_length_m", actions_.step_m, 0.001, 10.0);
+    actions_.validate();
+    if (actions_.size() != cfg.network.num_actions)
+      throw ParamError("the action grid (" + std::to_string(actions_.size()) + " actions: " + p.fullName("actions") +
+                       ") does not match the policy's " + std::to_string(cfg.network.num_actions) + " outputs");
+    limits_.speed_mps = p.number("speed_mps", 0.5, 0.01, 20.0);
+    limits_.max_speed_mps = p.number("max_speed_mps", 1.0, 0.01, 20.0);
+    limits_.max_climb_mps = p.number("max_climb_mps", 0.5, 0.01, 10.0);
+    limits_.max_yaw_rate_rad = p.number("max_yaw_rate_deg_s", 60.0, 1.0, 720.0) * M_PI / 180.0;
+    limits_.validate();
+    const double rate = p.number("rate_hz", 20.0, 2.5, 1000.0);  // PX4's offboard mode needs more than 2 Hz
+    timeout_s_ = p.number("image_timeout_s", 0.5, 0.01, 60.0);
+    frame_id_ = p.text("frame_id", "base_link");
+    policy_ = std::make_unique<learner::Policy>(cfg.network, 0);
+    policy_->loadCheckpointWeights(checkpoint);  // throws CheckpointError naming the file
+
+    image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
+    if (p.flag("depth_stop", false)) {
+      reward_ = std::make_unique<reward::DepthReward>(reward::RewardConfig{});
+      depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
+    }
+    cmd_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("cmd_vel", 10);
+    action_pub_ = pnh.advertise<std_msgs::Int32>("action", 10);
+    q_pub_ = pnh.advertise<std_msgs::Float32MultiArray>("q_values", 10);
+    marker_pub_ = pnh.advertise<visualization_msgs::Marker>("direction", 10);
+    enable_sub_ = pnh.subscribe<std_msgs::Bool>("enable", 10, [this](const std_msgs::Bool::ConstPtr& m) { setEnabled(m->data); });
+    enable_srv_ = pnh.advertiseService("set_enabled", &PolicyNode::onSetEnabled, this);
+    timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) { stream(); });
+    setEnabled(p.flag("enabled", false));
+    ROS_INFO("policy_node: %s (%d actions, input %dx%d), %.2f m/s, setpoints at %.0f Hz on %s, image timeout %.2f s%s",
+             checkpoint.c_str(), actions_.size(), input_size_, input_size_, limits_.speed_mps, rate,
+             cmd_pub_.getTopic().c_str(), timeout_s_, reward_ ? ", depth stop on" : "");
+  }
+
+ private:
+  void setEnabled(bool on) {
+    if (on && !enabled_) {  // a new flight: the LSTM from zeros, and no action until a new image
+      state_h_ = learner::RecurrentState{};
+      image_ok_ = false;
+      bad_image_.clear();
+    }
+    enabled_ = on;
+    stream();
+  }
+
+  bool onSetEnabled(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+    setEnabled(req.data);
+    res.success = true;
+    res.message = req.data ? "enabled" : "disabled";
+    return true;
+  }
+
+  ros::Time stampOf(const std_msgs::Header& h) const { return h.stamp.isZero() ? ros::Time::now() : h.stamp; }
+
+  void onImage(const sensor_msgs::ImageConstPtr& img) {
+    last_image_ = stampOf(img->header);
+    have_image_ = true;
+    if (!enabled_) return;
+    try {
+      actor::toNetworkInput(img->encoding, img->data.data(), img->data.size(), static_cast<int>(img->width),
+                            static_cast<int>(img->height), static_cast<int>(img->step), input_size_, pixels_);
+      const learner::ActResult r = policy_->act(pixels_.data(), state_h_, 1.0, false);
+      action_ = r.action;
+      image_ok_ = true;
+      bad_image_.clear();
+      std_msgs::Int32 a;
+      a.data = r.action;
+      action_pub_.publish(a);
+      std_msgs::Float32MultiArray q;
+      q.data = r.q;
+      q_pub_.publish(q);
+    } catch (const std::exception& e) {
+      image_ok_ = false;
+      if (bad_image_ != e.what()) ROS_ERROR("policy_node: camera image refused: %s", e.what());
+      bad_image_ = e.what();
+    }
+  }
+
+  void onDepth(const sensor_msgs::ImageConstPtr& img) {
+    const int w = static_cast<int>(img->width), h = static_cast<int>(img->height);
+    std::vector<float> depth(static_cast<size_t>(w) * h);
+    bool ok = img->data.size() >= static_cast<size_t>(img->step) * h && w > 0 && h > 0;
+    if (ok && img->encoding == sensor_msgs::image_encodings::TYPE_32FC1 && img->step >= static_cast<uint32_t>(w) * 4) {
+      for (int v = 0; v < h; ++v) std::memcpy(&depth[v * w], &img->data[v * img->step], w * 4);
+    } else if (ok && img->encoding == sensor_msgs::image_encodings::TYPE_16UC1 && img->step >= static_cast<uint32_t>(w) * 2) {
+      for (int v = 0; v < h; ++v)  // millimetres, 0: no return (REP 118)
+        for (int u = 0; u < w; ++u) {
+          uint16_t mm;
+          std::memcpy(&mm, &img->data[v * img->step + u * 2], 2);
+          depth[v * w + u] = mm == 0 ? NAN : mm / 1000.0f;
+        }
+    } else {
+      ok = false;
+    }
+    if (!ok) {
+      ROS_ERROR_THROTTLE(5.0, "policy_node: depth image refused: encoding '%s' (32FC1 or 16UC1 taken), %dx%d, %zu bytes",
+                         img->encoding.c_str(), w, h, img->data.size());
+      depth_stop_ = true;  // no depth to trust: fail safe
+      return;
+    }
+    depth_stop_ = reward_->compute(depth.data(), w, h, w).crash;
+  }
+
+  void stream() {
+    State s = State::kFlying;
+    const ros::Time now = ros::Time::now();
+    const bool stale = (now - last_image_).toSec() > timeout_s_;
+    if (!enabled_) s = State::kDisabled;
+    else if (!have_image_ || stale) s = have_image_ ? State::kStale : State::kNoImage;
+    else if (!image_ok_) s = bad_image_.empty() ? State::kNoImage : State::kBadImage;  // none taken since enabled
+    else if (reward_ && depth_stop_) s = State::kDepthStop;
+    if (s != state_) {
+      if (s == State::kFlying || s == State::kDisabled) ROS_INFO("policy_node: %s", describe(s));
+      else ROS_WARN("policy_node: %s", describe(s));
+      state_ = s;
+    }
+    geometry_msgs::TwistStamped cmd;
+    cmd.header.stamp = now;
+    cmd.header.frame_id = frame_id_;
+    deploy::Setpoint sp;
+    if (s == State::kFlying) sp = deploy::setpointFor(actions_, action_, limits_);
+    cmd.twist.linear.x = sp.vx, cmd.twist.linear.z = sp.vz, cmd.twist.angular.z = sp.yaw_rate;
+    cmd_pub_.publish(cmd);
+    if (marker_pub_.getNumSubscribers() > 0) {  // the commanded direction, one second ahead
+      visualization_msgs::Marker m;
+      m.header = cmd.header;
+      m.ns = "policy", m.type = visualization_msgs::Marker::ARROW, m.action = visualization_msgs::Marker::ADD;
+      geometry_msgs::Point a, b;
+      b.x = sp.vx * std::cos(sp.yaw_rate), b.y = sp.vx * std::sin(sp.yaw_rate), b.z = sp.vz;
+      m.points = {a, b};
+      m.scale.x = 0.05, m.scale.y = 0.1, m.scale.z = 0.1;
+      m.color.g = s == State::kFlying ? 0.9f : 0.2f, m.color.r = s == State::kFlying ? 0.1f : 0.9f, m.color.a = 1.0f;
+      m.pose.orientation.w = 1.0;
+      marker_pub_.publish(m);
+    }
+  }
+
+  ros::NodeHandle nh_;
+  image_transport::ImageTransport it_;
+  image_transport::Subscriber image_sub_, depth_sub_;
+  ros::Publisher cmd_pub_, action_pub_, q_pub_, marker_pub_;
+  ros::Subscriber enable_sub_;
+  ros::ServiceServer enable_srv_;
+  ros::Timer timer_;
+  std::unique_ptr<learner::Policy> policy_;
+  std::unique_ptr<reward::DepthReward> reward_;
+  learner::RecurrentState state_h_;
+  sim::ActionModel actions_;
+  deploy::SetpointLimits limits_;
+  std::vector<uint8_t> pixels_;
+  std::string frame_id_, bad_image_;
+  int input_size_ = 0, action_ = -1;
+  double timeout_s_ = 0.5;
+  bool enabled_ = false, have_image_ = false, image_ok_ = false, depth_stop_ = false;
+  ros::Time last_image_;
+  State state_ = State::kNoImage;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "policy_node");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    PolicyNode node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("policy_node: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,28 @@
+// From a chosen action to a velocity setpoint, free of ROS (policy_node): the path the action
+// describes in the simulator (climb angle, yaw change over one step of step_length_m), flown at
+// speed_mps: the same curvature, whatever the speed. REP 103 body frame: x forward, z up, yaw rate
+// about z, positive to the left.
+#pragma once
+
+#include "sim/action_model.h"
+
+namespace uav_dqn::deploy {
+
+struct SetpointLimits {
+  double speed_mps = 0.5;        // along the path
+  double max_speed_mps = 1.0;    // the forward component at most
+  double max_climb_mps = 0.5;    // |vz| at most
+  double max_yaw_rate_rad = 1.0; // |yaw rate| at most (rad/s)
+  void validate() const;         // throws std::invalid_argument naming the bad one
+};
+
+struct Setpoint {
+  double vx = 0, vz = 0, yaw_rate = 0;  // m/s, m/s, rad/s in the body frame
+};
+
+// vx = v cos(climb), vz = v sin(climb), yaw rate = yaw change x v / step length, each clipped to
+// its limit (the forward speed first, then vz and the yaw rate). Throws std::out_of_range for an
+// action outside the grid.
+Setpoint setpointFor(const sim::ActionModel& actions, int action, const SetpointLimits& limits);
+
+}  // namespace uav_dqn::deploy

@@ -1,0 +1,126 @@
+// rostest: policy_node fails safe. It streams zero twist at its rate before it is enabled (images
+// or not); enabled, it flies the policy's setpoints within the limits; without new images it
+// hovers within image_timeout_s; an image it cannot take makes it hover; disabled, it hovers again.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#include <geometry_msgs/TwistStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_msgs/Bool.h>
+#include <std_srvs/SetBool.h>
+
+#include "wait_for.h"
+
+namespace {
+
+struct Received {
+  ros::WallTime at;
+  geometry_msgs::Twist twist;
+};
+
+bool zero(const geometry_msgs::Twist& t) {
+  return t.linear.x == 0 && t.linear.y == 0 && t.linear.z == 0 && t.angular.x == 0 && t.angular.y == 0 && t.angular.z == 0;
+}
+
+sensor_msgs::Image image(const std::string& encoding, int seq) {
+  sensor_msgs::Image img;
+  img.header.stamp = ros::Time::now();
+  img.header.seq = seq;
+  img.encoding = encoding;
+  img.width = 320, img.height = 180;
+  const int channels = encoding == "16UC1" ? 2 : 3;
+  img.step = img.width * channels;
+  img.data.resize(img.step * img.height);
+  for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<uint8_t>((i * 31 + seq * 7) % 251);
+  return img;
+}
+
+}  // namespace
+
+TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
+  ros::NodeHandle nh;
+  std::vector<Received> got;
+  ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto& m) {
+    got.push_back({ros::WallTime::now(), m->twist});
+    EXPECT_EQ(m->header.frame_id, "base_link");
+  });
+  ros::Publisher images = nh.advertise<sensor_msgs::Image>("/test/image", 2);
+  ros::Publisher enable = nh.advertise<std_msgs::Bool>("/policy_node/enable", 1, true);
+  ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
+  ASSERT_TRUE(set_enabled.waitForExistence(ros::Duration(60.0))) << "policy_node did not start";
+  ASSERT_TRUE(waitSpinning([&] { return images.getNumSubscribers() > 0 && !got.empty(); }, 30.0));
+  int seq = 0;
+  auto feed = [&](double seconds, const std::string& encoding) {  // images at 10 Hz
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+    while (ros::WallTime::now() < end) {
+      images.publish(image(encoding, seq++));
+      waitSpinning([] { return false; }, 0.1);
+    }
+  };
+
+  // Disabled: zero twist at its rate, images or not.
+  got.clear();
+  feed(1.0, "bgr8");
+  EXPECT_GE(got.size(), 15u) << "setpoints must stream at rate_hz (20) while disabled";
+  for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint before enable: " << r.twist;
+
+  // Enabled (the topic): the policy's setpoints, forward and within the limits (speed_mps 5 is
+  // over every limit: max_speed 1 m/s, climb 0.5 m/s, yaw 60 deg/s).
+  std_msgs::Bool on;
+  on.data = true;
+  enable.publish(on);
+  got.clear();
+  feed(1.5, "bgr8");
+  size_t flying = 0;
+  for (const auto& r : got) {
+    if (zero(r.twist)) continue;
+    ++flying;
+    EXPECT_GT(r.twist.linear.x, 0.0);
+    EXPECT_LE(r.twist.linear.x, 1.0 + 1e-9);
+    EXPECT_LE(std::abs(r.twist.linear.z), 0.5 + 1e-9);
+    EXPECT_LE(std::abs(r.twist.angular.z), 60.0 * M_PI / 180.0 + 1e-9);
+  }
+  EXPECT_GE(flying, 15u) << "enabled and fed, it should fly";
+
+  // The camera stops: hover within image_timeout_s (0.5 s) and one setpoint period.
+  got.clear();
+  const ros::WallTime stopped = ros::WallTime::now();
+  waitSpinning([] { return false; }, 1.5);
+  double first_zero = -1;
+  for (const auto& r : got)
+    if (zero(r.twist)) {
+      first_zero = (r.at - stopped).toSec();
+      break;
+    }
+  EXPECT_GE(first_zero, 0.0) << "no zero twist after the camera stopped";
+  EXPECT_LE(first_zero, 0.5 + 0.1 + 0.1);
+  ASSERT_FALSE(got.empty());
+  EXPECT_TRUE(zero(got.back().twist));
+
+  // Images it cannot take (a depth encoding on the camera topic): hover.
+  got.clear();
+  feed(1.0, "16UC1");
+  ASSERT_GE(got.size(), 10u);
+  for (size_t i = 3; i < got.size(); ++i) EXPECT_TRUE(zero(got[i].twist)) << "flying on an image it refused";
+
+  // Good images again, then disabled by the service: zero twist from then on.
+  feed(1.0, "rgb8");
+  EXPECT_FALSE(zero(got.back().twist)) << "rgb8 images should fly again";
+  std_srvs::SetBool off;
+  off.request.data = false;
+  ASSERT_TRUE(set_enabled.call(off) && off.response.success);
+  got.clear();
+  feed(1.0, "rgb8");
+  ASSERT_GE(got.size(), 15u);
+  for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint after disable: " << r.twist;
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_deploy");
+  return RUN_ALL_TESTS();
+}
