@@ -21,6 +21,7 @@
 #include "learner/dqn.h"
 #include "roslaunch.h"
 #include "uav_dqn/EpisodeStats.h"
+#include "uav_dqn/EpisodeWorld.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/StepInfo.h"
 
@@ -346,4 +347,53 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
   EXPECT_NE(better_row.find("| beats |"), std::string::npos) << better_row;
   EXPECT_EQ(same_row.find("beats"), std::string::npos) << same_row;
   EXPECT_NE(log.find("benchmark: better 1.02x"), std::string::npos) << log;
+}
+
+// scripts/generalize.sh end to end on a tiny budget: a training over a set of worlds (which the
+// bag says episode by episode), its metrics, the benchmark of the trained policy beside the
+// references, the results copied; run again, it keeps all of it.
+TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
+  auto digest = [](const std::string& set) {
+    std::string d = runCommand("rosrun uav_dqn world_tool digest " + set).second;
+    return d.substr(0, d.find('\n'));
+  };
+  std::ofstream(dir_ / "suite.yaml") << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\n"
+                                        "camera: pedra\nappearance: fixed\ntraining_range: 0-3\n"
+                                        "ranges: {selection: 900000-900001, test: 950000-950001}\nfamilies: [corridor]\n"
+                                        "worlds: []\ndigests:\n  selection: {corridor: \""
+                                     << digest("corridor:900000-900001") << "\"}\n  test: {corridor: x}\n";
+  const fs::path out = dir_ / "gen", results = dir_ / "gen_results";
+  const std::string cmd = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/generalize.sh --out " + out.string() +
+                          " --algorithms " + kTiny.string() + " --iterations 300 --worlds 'corridor:0-3 long_corridor'"
+                          " --suite " + (dir_ / "suite.yaml").string() + " --results " + results.string();
+  const auto [status, log] = runCommand(cmd);
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("== train tiny seed 0 on the set (from zero)"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(out / "tiny/seed0/done"));
+  const std::string report = readText(results / "benchmark_selection.md");
+  EXPECT_NE(report.find("| tiny_seed0 | 2 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| gap | 2 |"), std::string::npos) << report;
+  EXPECT_TRUE(fs::exists(results / "benchmark/selection/corridor/tiny_seed0/flights.csv"));
+  EXPECT_TRUE(fs::exists(results / "commands.txt"));
+  EXPECT_NE(readText(results / "timings.csv").find("train,tiny,0,"), std::string::npos);
+  bool metrics = false;
+  for (const auto& e : fs::recursive_directory_iterator(results / "tiny/seed0/metrics")) metrics |= e.path().extension() == ".csv";
+  EXPECT_TRUE(metrics) << "no metrics CSV copied";
+  // The bag says which world every episode flew in: worlds of the set only.
+  size_t episodes = 0;
+  for (const auto& e : fs::directory_iterator(out / "tiny/seed0")) {
+    if (e.path().extension() != ".bag") continue;
+    rosbag::Bag bag(e.path().string(), rosbag::bagmode::Read);
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/uav0/episode_world"))) {
+      auto w = m.instantiate<uav_dqn::EpisodeWorld>();
+      ASSERT_TRUE(w);
+      EXPECT_TRUE(w->world == "long_corridor" || w->world.rfind("corridor:", 0) == 0) << w->world;
+      ++episodes;
+    }
+  }
+  EXPECT_GT(episodes, 0u);
+  const auto [again_status, again] = runCommand(cmd);
+  EXPECT_EQ(again_status, 0) << again;
+  EXPECT_EQ(again.find("== train"), std::string::npos) << again;
+  EXPECT_EQ(again.find("evaluate: "), std::string::npos) << again;
 }
