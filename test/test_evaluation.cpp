@@ -230,30 +230,6 @@ TEST_F(Evaluation, BadInputsAreClearErrors) {
   EXPECT_FALSE(fs::exists(dir_ / "cut_replay.csv"));
 }
 
-// scripts/evaluate.sh: an exit status that says whether the flights ran, a last line that says
-// where the results are, and no line that calls the report node's normal end a death.
-TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
-  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/evaluate.sh ";
-  auto run = [](const std::string& cmd) {
-    std::string out;
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    char buf[4096];
-    while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-    const int status = p ? pclose(p) : -1;
-    return std::make_pair(status, out);
-  };
-  const fs::path good = dir_ / "wrapped";
-  const auto [ok_status, ok] = run(script + "policy:=reactive flights:=2 distance_cap_m:=4 record:=false run_dir:=" + good.string());
-  EXPECT_EQ(ok_status, 0) << ok;
-  EXPECT_NE(ok.find("evaluate: 2 flights; results in " + good.string() + " (flights.csv, flights.md)\n"), std::string::npos) << ok;
-  EXPECT_EQ(ok.find("REQUIRED process [uav0/flight_report"), std::string::npos) << ok;
-  const auto [bad_status, bad] = run(script + "checkpoint:=" + (dir_ / "run/missing.pt").string() + " algorithm:=" +
-                                     kTiny.string() + " record:=false run_dir:=" + (dir_ / "wrapped_bad").string());
-  EXPECT_NE(bad_status, 0) << bad;
-  EXPECT_NE(bad.find("missing.pt does not exist"), std::string::npos) << bad;
-  EXPECT_NE(bad.find("evaluate: failed: "), std::string::npos) << bad;
-}
-
 namespace {
 
 std::pair<int, std::string> runCommand(const std::string& cmd) {
@@ -273,6 +249,24 @@ std::string readText(const fs::path& path) {
 }
 
 }  // namespace
+
+// scripts/evaluate.sh: an exit status that says whether the flights ran, a last line that says
+// where the results are, and no line that calls the report node's normal end a death.
+TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
+  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/evaluate.sh ";
+  const auto run = runCommand;
+  const fs::path good = dir_ / "wrapped";
+  const auto [ok_status, ok] = run(script + "policy:=reactive flights:=2 distance_cap_m:=4 record:=false run_dir:=" + good.string());
+  EXPECT_EQ(ok_status, 0) << ok;
+  EXPECT_NE(ok.find("evaluate: 2 flights; results in " + good.string() + " (flights.csv, flights.md)\n"), std::string::npos) << ok;
+  EXPECT_EQ(ok.find("REQUIRED process [uav0/flight_report"), std::string::npos) << ok;
+  const auto [bad_status, bad] = run(script + "checkpoint:=" + (dir_ / "run/missing.pt").string() + " algorithm:=" +
+                                     kTiny.string() + " record:=false run_dir:=" + (dir_ / "wrapped_bad").string());
+  EXPECT_NE(bad_status, 0) << bad;
+  EXPECT_NE(bad.find("missing.pt does not exist"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("evaluate: failed: "), std::string::npos) << bad;
+}
+
 
 // scripts/benchmark.sh on a suite of two flights: every policy flies every world of the suite (a
 // generated family's flight i in its world FIRST + i), the report pairs them, finished flights
