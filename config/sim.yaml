@@ -10,7 +10,7 @@ start_min_view_m: 2.0       # a start must see this far ahead (the reward's cent
 # A set of worlds (world:="corridor:0-999 long_corridor ..."): episodes fly in blocks of this many
 # draws per world, the next block's world built in the background meanwhile (docs/simulator.md).
 world_block_episodes: 20
-world_cache: 4              # built worlds kept (about 20-70 MB each)
+world_cache: 4              # built worlds kept (24-74 MB each, docs/simulator.md)
 markers_max_mb: 8.0         # world/markers' latched size at most; a larger world is drawn as coarser cubes
 # How the room is lit and how the camera exposes it (src/sim/appearance.h). No term depends on the
 # distance to the camera or the viewing angle: "dark = far" is not something a real room teaches.
