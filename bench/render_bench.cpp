@@ -1,7 +1,9 @@
 // Render benchmark: frames per second of the project's renderer and of OctoMap's castRay over the
 // same poses in each embedded world, at 103x103 and 320x180 (and 320x180 with 2x2 supersampled RGB),
 // on one core; and of the simulator's whole camera at 320x180 (render, then the camera's blur and
-// noise at the top of config/appearance/randomized.yaml's ranges: the training's worst case).
+// noise at the top of config/appearance/randomized.yaml's ranges: the training's worst case); and
+// what the realism costs: depth alone (castRay's like for like) and RGB with the voxel-centre
+// colours instead of textures at the hit point.
 // Usage: rosrun uav_dqn render_bench [worlds_dir]
 #include <chrono>
 #include <cmath>
@@ -34,13 +36,15 @@ std::vector<Eigen::Isometry3d> poses(Simulator& sim, int n) {
   return out;
 }
 
-double rendererFps(const Renderer& r, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam, double min_s) {
+// Frames/s of depth and RGB (rgb false: depth alone, what castRay gives too).
+double rendererFps(const Renderer& r, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam, double min_s,
+                   bool rgb_too = true) {
   std::vector<float> depth(cam.width * cam.height);
   std::vector<uint8_t> rgb(cam.width * cam.height * 3);
   size_t frames = 0;
   const auto t0 = std::chrono::steady_clock::now();
   do {
-    for (const auto& p : ps) r.render(p, cam, depth.data(), rgb.data());
+    for (const auto& p : ps) r.render(p, cam, depth.data(), rgb_too ? rgb.data() : nullptr);
     frames += ps.size();
   } while (seconds(t0) < min_s);
   return frames / seconds(t0);
@@ -90,17 +94,21 @@ double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Iso
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
-  double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0, camera_sum = 0;
+  double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0, camera_sum = 0, depth_sum = 0, flat_sum = 0;
   int worlds = 0;
   for (const std::string name : {"long_corridor", "compact_living_room"}) {
     SimConfig cfg;
     Simulator sim(loadWorld(name, dir), cfg);
     const auto ps = poses(sim, 200);
-    const Renderer renderer(std::make_shared<VoxelMesh>(sim.mesh()));
+    Renderer renderer(std::make_shared<VoxelMesh>(sim.mesh()));
     CameraModel small = cfg.camera;  // 103 x 103, 80 deg
     CameraModel pedra = small;
     pedra.width = 320, pedra.height = 180;
     const double f103 = rendererFps(renderer, ps, small, 2.0);
+    const double depth103 = rendererFps(renderer, ps, small, 2.0, false);  // the realism costs nothing here
+    renderer.setTextureAtHitPoint(false);
+    const double flat103 = rendererFps(renderer, ps, small, 2.0);
+    renderer.setTextureAtHitPoint(true);
     const double f320 = rendererFps(renderer, ps, pedra, 2.0);
     CameraModel pedra_ss = pedra;
     pedra_ss.supersample = 2;
@@ -114,12 +122,18 @@ int main(int argc, char** argv) {
     std::printf("%-20s rects=%zu renderer: %8.0f fps at 103x103, %7.0f fps at 320x180, %7.0f with 2x2 supersampling; "
                 "castRay: %6.1f fps at 103x103; ratio %.0fx; camera with blur and noise %7.0f fps at 320x180\n",
                 name.c_str(), sim.mesh().rects.size(), f103, f320, f320ss, c103, f103 / c103, fcam);
+    std::printf("%-20s depth alone %8.0f fps at 103x103 (ratio %.0fx); RGB with voxel-centre colours %8.0f fps\n", "",
+                depth103, depth103 / c103, flat103);
     fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103, camera_sum += fcam;
+    depth_sum += depth103, flat_sum += flat103;
     ++worlds;
   }
+  // ratio: depth and RGB against castRay's depth; ratio_depth: like for like (depth alone);
+  // texture_cost: RGB with voxel-centre colours over RGB with textures at the hit point.
   std::printf("render_bench: fps_103=%.0f fps_320=%.0f fps_320_ss2=%.0f supersample_cost=%.2fx castray_fps_103=%.1f "
-              "ratio=%.1f camera_fps_320=%.0f effects_cost=%.2fx\n",
+              "ratio=%.1f ratio_depth=%.1f texture_cost=%.2fx camera_fps_320=%.0f effects_cost=%.2fx\n",
               fps103_sum / worlds, fps320_sum / worlds, fps320ss_sum / worlds, fps320_sum / fps320ss_sum,
-              cast_sum / worlds, fps103_sum / cast_sum, camera_sum / worlds, fps320_sum / camera_sum);
+              cast_sum / worlds, fps103_sum / cast_sum, depth_sum / cast_sum, flat_sum / fps103_sum, camera_sum / worlds,
+              fps320_sum / camera_sum);
   return 0;
 }

@@ -31,6 +31,7 @@ struct Renderer::Impl {
   std::vector<std::array<float, 3>> material_gain;
   std::array<float, 3> tint{1, 1, 1};
   float exposure = 1.0f;
+  bool texture_at_hit = true;
   static constexpr int kCurve = 4096;
   std::vector<uint8_t> curve;        // kCurve + 1 entries over linear [0, 1]
   std::vector<float> linear;         // scratch: width*height*3 accumulated linear RGB
@@ -78,6 +79,8 @@ void Renderer::setAppearance(const Appearance& look) {
     impl_->curve[i] = static_cast<uint8_t>(std::lround(255.0 * std::pow(i / double(Impl::kCurve), 1.0 / look.gamma)));
 }
 
+void Renderer::setTextureAtHitPoint(bool on) { impl_->texture_at_hit = on; }
+
 void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float* depth, uint8_t* rgb,
                       PixelHit* hits) const {
   const int W = cam.width, H = cam.height;
@@ -109,7 +112,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
     const uint16_t m = mesh.material.empty() ? VoxelMesh::kNoMaterial : mesh.material[cell];
     Rgb c;
     const float* gain = im.tint.data();
-    if (m != VoxelMesh::kNoMaterial) {
+    if (m != VoxelMesh::kNoMaterial && im.texture_at_hit) {
       // The texture at the hit point, moved half a voxel into the solid so that patterns aligned
       // with voxel boundaries do not flicker between the two voxels of the face.
       // (Written per component: storing p[r.axis] and then reading p whole stalled the CPU's
@@ -120,6 +123,7 @@ void Renderer::render(const Eigen::Isometry3d& T, const CameraModel& cam, float*
       if (m < im.material_gain.size()) gain = im.material_gain[m].data();
     } else {
       c = mesh.colors[cell];
+      if (m != VoxelMesh::kNoMaterial && m < im.material_gain.size()) gain = im.material_gain[m].data();
     }
     const float light = im.face_light[r.axis * 2 + (r.sign > 0)] * mesh.brightness[cell];
     for (int k = 0; k < 3; ++k) out[k] += c[k] * (1.0f / 255.0f) * gain[k] * light;

@@ -55,6 +55,9 @@ class Renderer {
   // The look of the following frames (lights, material gains, exposure, gamma). Noise and blur are
   // image effects the caller applies (Simulator::render).
   void setAppearance(const Appearance& look);
+  // Textures evaluated at each ray's hit point (true, what the sim renders) or the voxel-centre
+  // colours of the mesh (false: blocky at close range; render_bench measures what it costs).
+  void setTextureAtHitPoint(bool on);
 
   const VoxelMesh& mesh() const { return *mesh_; }
 
