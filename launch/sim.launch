@@ -20,6 +20,10 @@
   <arg name="start_jitter_m" default="0.0" doc="drawn starts: a world start moved by up to this much (m)"/>
   <arg name="start_jitter_yaw_deg" default="0.0" doc="drawn starts: ... and turned by up to this much"/>
   <arg name="world_order" default="random" doc="a set of worlds: random (each block of episodes in a world drawn from the seed) or cycle (block b in the set's world b, as the benchmark flies)"/>
+  <arg name="mode" default="lockstep" doc="lockstep (an Action moves the drone one step: training, evaluation) or continuous (it follows velocity setpoints on cmd_vel, the camera at camera_rate_hz: deploy.launch's closed loop)"/>
+  <arg name="camera_rate_hz" default="15" doc="continuous mode: camera frames per second of sim time"/>
+  <arg name="real_time_factor" default="1.0" doc="continuous mode: sim seconds per wall second"/>
+  <arg name="start_draw" default="0" doc="continuous mode: the flight starts at the start of this draw (as evaluate.launch's flight START_DRAW)"/>
   <arg name="world_block_episodes" default="20" doc="a set of worlds: episodes (draws) flown in one world before the next is drawn"/>
 
   <param name="/use_sim_time" value="$(eval arg('clock') == 'sim')"/>
@@ -37,6 +41,10 @@
       <param name="start_jitter_m" value="$(arg start_jitter_m)"/>
       <param name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
       <param name="world_order" value="$(arg world_order)"/>
+      <param name="mode" value="$(arg mode)"/>
+      <param name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="start_draw" value="$(arg start_draw)"/>
       <param name="world_block_episodes" value="$(arg world_block_episodes)"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">

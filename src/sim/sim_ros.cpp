@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include <geometry_msgs/TwistStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/package.h>
 #include <rosgraph_msgs/Clock.h>
@@ -180,7 +181,40 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("world/markers", 1, true);
   episode_world_pub_ = nh_.advertise<EpisodeWorld>("episode_world", 1, true);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
+  // lockstep (training, evaluation): an Action moves the drone one step; continuous: it follows
+  // velocity setpoints (cmd_vel, geometry_msgs/TwistStamped in the body frame) with a first-order
+  // response, the camera at camera_rate_hz of sim time (deploy.launch's closed loop).
+  const std::string mode = p.text("mode", "lockstep");
+  if (mode != "lockstep" && mode != "continuous")
+    throw ParamError("parameter " + p.fullName("mode") + " must be lockstep or continuous, got '" + mode + "'");
+  continuous_ = mode == "continuous";
+  if (continuous_) {
+    if (wall_clock_) throw ParamError("parameter " + p.fullName("mode") + " continuous runs on sim time: clock must be sim");
+    physics_dt_s_ = 1.0 / p.number("physics_rate_hz", 100.0, 10.0, 10000.0);
+    frame_period_s_ = 1.0 / p.number("camera_rate_hz", 15.0, 0.5, 1000.0);
+    const double factor = p.number("real_time_factor", 1.0, 0.01, 1000.0);
+    tau_s_ = p.number("velocity_time_constant_s", 0.3, 0.001, 10.0);
+    max_accel_ = p.number("max_acceleration_mps2", 2.0, 0.01, 100.0);
+    setpoint_timeout_s_ = p.number("setpoint_timeout_s", 0.5, 0.01, 60.0);
+    cmd_sub_ = nh_.subscribe<geometry_msgs::TwistStamped>("cmd_vel", 10, [this](const geometry_msgs::TwistStamped::ConstPtr& c) {
+      cmd_ = {c->twist.linear.x, c->twist.linear.y, c->twist.linear.z, c->twist.angular.z};
+      if (!cmd_.allFinite()) {
+        ROS_ERROR_WALL_THROTTLE(1.0, "sim: a setpoint that is not finite: hovering instead");
+        cmd_.setZero();
+      }
+      cmd_time_s_ = sim_->simTime();
+      have_cmd_ = true;
+    });
+    physics_timer_ = nh_.createWallTimer(ros::WallDuration(physics_dt_s_ / factor), [this](const ros::WallTimerEvent&) {
+      physicsTick();
+    });
+    start_draw_ = p.integer("start_draw", 0, 0, std::numeric_limits<int>::max());
+    ROS_INFO("sim: continuous mode: physics at %.0f Hz, camera at %.1f Hz of sim time, %.2fx real time, time constant "
+             "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint",
+             1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_);
+  } else {
+    action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
+  }
   reset_srv_ = nh_.advertiseService("reset", &SimRos::onReset, this);
 
   // The world's markers leave out the top layer (the ceiling) so that rviz sees the drone inside.
@@ -196,6 +230,14 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
       clock.clock = ros::Time(sim_->simTime());
       clock_pub_.publish(clock);
     });
+  if (continuous_) {  // a flight starts at once, at the start of draw start_draw (as a drawn reset)
+    ResetEpisode::Request req;
+    ResetEpisode::Response res;
+    req.start_index = ResetEpisode::Request::DRAWN_START;
+    req.draw = static_cast<uint32_t>(start_draw_);
+    onReset(req, res);
+    if (!res.success) throw std::invalid_argument("continuous mode: the first reset failed: " + res.message);
+  }
 }
 
 void SimRos::publishStatic() {
@@ -338,6 +380,10 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
     return true;
   }
   afterWorldChange();
+  velocity_.setZero();
+  frame_ = 0;
+  next_frame_s_ = sim_->simTime() + frame_period_s_;
+  collided_since_frame_ = out_of_bounds_since_frame_ = false;
   last_displacement_.setZero();
   last_yaw_change_ = 0.0;
   res.success = true;
@@ -357,6 +403,38 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   episode_world_pub_.publish(where);
   res.message = "episode " + std::to_string(res.episode) + " started";
   return true;
+}
+
+// Continuous mode: one physics step of sim time. The body-frame velocity and yaw rate follow the
+// newest setpoint (zero when it is older than setpoint_timeout_s: a flight controller's hover)
+// with a first-order response and an acceleration limit; the motion is swept as a lock-step is; a
+// collision stops the drone. The camera's frames go out every frame_period_s_ of sim time.
+void SimRos::physicsTick() {
+  const double now = sim_->simTime();
+  if (sim_->state().episode == 0) return;  // nothing moves before the first reset
+  const bool fresh = have_cmd_ && now - cmd_time_s_ <= setpoint_timeout_s_;
+  const Eigen::Vector4d target = fresh ? cmd_ : Eigen::Vector4d::Zero();
+  const double gain = std::min(1.0, physics_dt_s_ / tau_s_);
+  Eigen::Vector4d change = (target - velocity_) * gain;
+  const double limit = max_accel_ * physics_dt_s_;
+  if (change.head<3>().norm() > limit) change.head<3>() *= limit / change.head<3>().norm();
+  velocity_ += change;
+  const double yaw = sim_->state().yaw_rad;
+  const Eigen::Vector3d world_v = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * velocity_.head<3>();
+  const Eigen::Vector3d before = sim_->state().position;
+  sim_->move(world_v * physics_dt_s_, yaw + velocity_[3] * physics_dt_s_, physics_dt_s_);
+  if (sim_->state().collision) velocity_.setZero(), collided_since_frame_ = true;
+  out_of_bounds_since_frame_ |= sim_->state().out_of_bounds;
+  last_displacement_ = sim_->state().position - before;
+  if (sim_->simTime() + 1e-9 >= next_frame_s_) {
+    ++frame_;
+    next_frame_s_ += frame_period_s_;
+    publishObservation();
+  } else if (publish_clock_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(sim_->simTime());
+    clock_pub_.publish(clock);
+  }
 }
 
 // A set of worlds: a reset may have moved the drone into another world. rviz gets its markers,
@@ -388,10 +466,11 @@ void SimRos::publishObservation() {
   info.header.stamp = stamp;
   info.header.frame_id = world_frame_;
   info.episode = s.episode;
-  info.step = s.step;
-  info.action = s.step == 0 ? -1 : s.last_action;
-  info.collision = s.collision;
-  info.out_of_bounds = s.out_of_bounds;
+  info.step = continuous_ ? frame_ : s.step;
+  info.action = s.step == 0 || continuous_ ? -1 : s.last_action;
+  info.collision = continuous_ ? collided_since_frame_ : s.collision;
+  info.out_of_bounds = continuous_ ? out_of_bounds_since_frame_ : s.out_of_bounds;
+  collided_since_frame_ = out_of_bounds_since_frame_ = false;
   info.distance_m = s.distance_m;
   info.pose = toPose(base);
   step_pub_.publish(info);
@@ -416,11 +495,11 @@ void SimRos::publishObservation() {
     // The depth image first: the reward node answers it while the RGB image travels.
     camera_info_.header.stamp = stamp;
     if (depth) {
-      depth->header.stamp = stamp, depth->header.frame_id = optical_frame_, depth->header.seq = s.step;
+      depth->header.stamp = stamp, depth->header.frame_id = optical_frame_, depth->header.seq = info.step;
       depth_pub_.publish(*depth, camera_info_);
     }
     if (rgb) {
-      rgb->header.stamp = stamp, rgb->header.frame_id = optical_frame_, rgb->header.seq = s.step;
+      rgb->header.stamp = stamp, rgb->header.frame_id = optical_frame_, rgb->header.seq = info.step;
       rgb_pub_.publish(*rgb, camera_info_);
     }
   }
@@ -433,9 +512,10 @@ void SimRos::publishObservation() {
   // Exact in simulation, but zeros would read as "unknown": a tiny variance on the diagonal
   // (1 mm, 0.06 degrees standard deviation).
   for (int i = 0; i < 6; ++i) odom.pose.covariance[i * 7] = odom.twist.covariance[i * 7] = 1e-6;
-  const Eigen::Vector3d v = base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
+  const Eigen::Vector3d v = continuous_ ? Eigen::Vector3d(velocity_.head<3>())
+                                        : base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
   odom.twist.twist.linear.x = v.x(), odom.twist.twist.linear.y = v.y(), odom.twist.twist.linear.z = v.z();
-  odom.twist.twist.angular.z = last_yaw_change_ / sim_->config().step_duration_s;
+  odom.twist.twist.angular.z = continuous_ ? velocity_[3] : last_yaw_change_ / sim_->config().step_duration_s;
   odom_pub_.publish(odom);
 }
 

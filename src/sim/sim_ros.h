@@ -32,6 +32,7 @@ class SimRos {
   void publishStatic();
   void publishMarkers();
   void afterWorldChange();
+  void physicsTick();  // continuous mode
 
   ros::NodeHandle nh_;
   std::unique_ptr<sim::Simulator> sim_;
@@ -57,6 +58,17 @@ class SimRos {
   tf2_ros::StaticTransformBroadcaster static_tf_;
   sensor_msgs::CameraInfo camera_info_;  // both images: one ray per pixel, one optical frame
   Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();  // of the last step, world frame
+  // Continuous mode (mode: continuous): velocity setpoints in, camera frames at a rate of sim time.
+  bool continuous_ = false;
+  double physics_dt_s_ = 0.01, frame_period_s_ = 1.0 / 15, tau_s_ = 0.3, max_accel_ = 2.0, setpoint_timeout_s_ = 0.5;
+  Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();       // body frame vx, vy, vz, yaw rate
+  Eigen::Vector4d velocity_ = Eigen::Vector4d::Zero();  // the drone's, same order
+  double cmd_time_s_ = 0.0, next_frame_s_ = 0.0;
+  bool have_cmd_ = false, collided_since_frame_ = false, out_of_bounds_since_frame_ = false;
+  uint32_t frame_ = 0;
+  int start_draw_ = 0;  // the draw the continuous mode starts its flight at
+  ros::Subscriber cmd_sub_;
+  ros::WallTimer physics_timer_;
   double last_yaw_change_ = 0.0;                                  // of the last step, radians
 };
 

@@ -317,14 +317,31 @@ const DroneState& Simulator::resetTo(const StartPose& pose) {
 const DroneState& Simulator::step(int action) {
   if (state_.episode == 0) throw std::logic_error("no episode: call reset before the first action");
   const ActionModel::Motion m = config_.actions.apply(action, state_.yaw_rad);  // throws out_of_range
+  advance(m.displacement, m.yaw_rad);
+  state_.step += 1;
+  state_.last_action = action;
+  state_.tick += 1;
+  return state_;
+}
+
+const DroneState& Simulator::move(const Eigen::Vector3d& displacement, double yaw_rad, double dt_s) {
+  if (state_.episode == 0) throw std::logic_error("no episode: call reset before moving");
+  if (!displacement.allFinite() || !std::isfinite(yaw_rad) || !(dt_s > 0.0 && dt_s <= 10.0))
+    throw std::invalid_argument("move: a displacement, yaw and dt that are finite (dt in (0, 10] s)");
+  advance(displacement, std::remainder(yaw_rad, 2.0 * M_PI));
+  continuous_time_s_ += dt_s;
+  return state_;
+}
+
+void Simulator::advance(const Eigen::Vector3d& displacement, double yaw_rad) {
   const Eigen::Vector3d from = state_.position;
-  Eigen::Vector3d to = from + m.displacement;
+  Eigen::Vector3d to = from + displacement;
   bool collided = false, outside = false;
   // Leaving the bounds: stop where the motion crosses them.
   double fraction = 1.0;
   const Eigen::AlignedBox3d& b = world().bounds;
   for (int a = 0; a < 3; ++a) {
-    const double d = m.displacement[a];
+    const double d = displacement[a];
     if (to[a] > b.max()[a]) fraction = std::min(fraction, (b.max()[a] - from[a]) / d);
     if (to[a] < b.min()[a]) fraction = std::min(fraction, (b.min()[a] - from[a]) / d);
   }
@@ -332,26 +349,22 @@ const DroneState& Simulator::step(int action) {
     outside = true;
     fraction = std::max(0.0, fraction);
   }
-  const CollisionWorld::Sweep sweep = collision().sweep(from, from + fraction * m.displacement);
+  const CollisionWorld::Sweep sweep = collision().sweep(from, from + fraction * displacement);
   if (sweep.hit) {
     collided = true;
     fraction *= sweep.fraction;
   }
-  if (collided || outside) {
-    // Stop just short of the contact.
-    const double back = std::min(fraction, 0.01 / config_.actions.step_m);
+  if ((collided || outside) && displacement.norm() > 0) {
+    // Stop just short of the contact (1 cm back along the motion).
+    const double back = std::min(fraction, 0.01 / displacement.norm());
     fraction -= back;
-    to = from + fraction * m.displacement;
+    to = from + fraction * displacement;
   }
   state_.position = to;
-  state_.yaw_rad = m.yaw_rad;
-  state_.step += 1;
-  state_.last_action = action;
+  state_.yaw_rad = yaw_rad;
   state_.collision = collided || outside;
   state_.out_of_bounds = outside;
   state_.distance_m += (to - from).norm();
-  state_.tick += 1;
-  return state_;
 }
 
 Simulator::View Simulator::viewFrom(const StartPose& pose) const { return viewIn(*scene_, config_, pose); }

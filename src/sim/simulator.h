@@ -111,13 +111,21 @@ class Simulator {
   // One action. Throws std::out_of_range (state unchanged) for an index out of range, and
   // std::logic_error before the first reset. After a collision the drone stays at the contact.
   const DroneState& step(int action);
+  // The continuous mode (sim_ros: mode continuous): the drone moves by `displacement` (world frame,
+  // metres) and turns to yaw_rad over dt_s of sim time, swept as a step is (a collision or the
+  // bounds stop it 1 cm short of the contact and set collision). The step counter stays (the
+  // caller counts its camera frames). Throws std::logic_error before the first reset and
+  // std::invalid_argument for a non-finite motion or a dt outside (0, 10] s.
+  const DroneState& move(const Eigen::Vector3d& displacement, double yaw_rad, double dt_s);
 
   // Depth, RGB (with the episode's camera blur and noise) and per-pixel hits; each may be null.
   void render(float* depth, uint8_t* rgb, PixelHit* hits = nullptr) const;
   const Appearance& appearance() const { return look_; }  // the current episode's
 
   const DroneState& state() const { return state_; }
-  double simTime() const { return (1.0 + static_cast<double>(state_.tick)) * config_.step_duration_s; }
+  double simTime() const {
+    return (1.0 + static_cast<double>(state_.tick)) * config_.step_duration_s + continuous_time_s_;
+  }
   Eigen::Isometry3d basePose() const;     // base_link in the world
   Eigen::Isometry3d opticalPose() const;  // camera_optical_frame in the world
   static Eigen::Isometry3d opticalInCameraLink();
@@ -148,12 +156,14 @@ class Simulator {
   std::future<std::shared_ptr<Scene>> pending_;
   std::vector<std::pair<std::string, std::string>> skipped_;
   uint64_t world_changes_ = 0;
+  double continuous_time_s_ = 0.0;  // sim time of the moves (continuous mode), beside the ticks
   DroneState state_;
   double reach_m_ = 0.0;
   Appearance look_;
   uint64_t look_draw_ = 0;
 
   void drawLook(uint64_t draw);
+  void advance(const Eigen::Vector3d& displacement, double yaw_rad);  // the sweep of step() and move()
   void enter(std::shared_ptr<Scene> scene, const std::string& arg);
   std::shared_ptr<Scene> sceneFor(const std::string& arg);  // cached, the one being built, or built now
   std::shared_ptr<Scene> sceneFromCache(const std::string& arg);
