@@ -235,6 +235,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/deploy.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_dependencies(test_deploy tiny_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  add_rostest_gtest(test_closed_loop test/closed_loop.test test/test_closed_loop.cpp)
+  target_link_libraries(test_closed_loop ${catkin_LIBRARIES})
+  add_dependencies(test_closed_loop sim_node reward_node policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})
   add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
