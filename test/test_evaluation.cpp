@@ -341,6 +341,13 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
   EXPECT_NE(better_row.find("| beats |"), std::string::npos) << better_row;
   EXPECT_EQ(same_row.find("beats"), std::string::npos) << same_row;
   EXPECT_NE(log.find("benchmark: better 1.02x"), std::string::npos) << log;
+  // compare_flights.py: the same pairing for any two flight sets.
+  const auto [cmp_status, cmp] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) +
+                                            "/scripts/compare_flights.py " + (out / "selection/corridor/reactive/flights.csv").string() +
+                                            " " + (out / "selection/corridor/better/flights.csv").string() + " --labels reactive,better");
+  EXPECT_EQ(cmp_status, 0) << cmp;
+  EXPECT_NE(cmp.find("better - reactive, paired over 50 flights: +0.50 ± 0.00 m, 1.02x"), std::string::npos) << cmp;
+  EXPECT_NE(cmp.find(": beats"), std::string::npos) << cmp;
 }
 
 // scripts/generalize.sh end to end on a tiny budget: a training over a set of worlds (which the
