@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -157,11 +158,17 @@ TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
     const std::string& policy = policies[p];
     const fs::path flights = dir_ / ("flights_" + policy);
     ASSERT_EQ(ev[p].status, 0) << ev[p].log;
-    EXPECT_EQ(readCsv(flights / "flights.csv").size(), 3u) << policy;
+    const auto rows = readCsv(flights / "flights.csv");
+    EXPECT_EQ(rows.size(), 3u) << policy;
+    // The start of each flown episode (a watchdog's reset under load starts an episode no flight
+    // flies: the sim's counter moves on, the flight's draw does not).
+    std::set<uint32_t> flown;
+    for (const auto& r : rows) flown.insert(static_cast<uint32_t>(std::stoul(r.at(2))));  // flight,agent,episode,...
     rosbag::Bag bag((flights / "flights_0.bag").string(), rosbag::bagmode::Read);
     for (const rosbag::MessageInstance& m : rosbag::View(bag))
       if (auto i = m.instantiate<uav_dqn::StepInfo>())
-        if (i->step == 0 && i->status == uav_dqn::StepInfo::STEPPED) starts[policy].push_back(i->pose);
+        if (i->step == 0 && i->status == uav_dqn::StepInfo::STEPPED && flown.count(i->episode))
+          starts[policy].push_back(i->pose);
   }
   ASSERT_EQ(starts["reactive"].size(), 3u);
   ASSERT_EQ(starts["random"].size(), 3u);
