@@ -125,15 +125,15 @@ add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
 install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
-  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback
+  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback uav_dqn_deploy
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report flight_steps
-  replay_node render_bench
+  replay_node policy_node render_bench
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------
