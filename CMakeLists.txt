@@ -133,7 +133,7 @@ install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py scripts/compare_flights.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------

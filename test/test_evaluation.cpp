@@ -248,6 +248,12 @@ std::pair<int, std::string> runCommand(const std::string& cmd) {
   return {status, out};
 }
 
+// world_tool digest SET: what a benchmark suite pins.
+std::string digest(const std::string& set) {
+  std::string d = runCommand("rosrun uav_dqn world_tool digest " + set).second;
+  return d.substr(0, d.find('\n'));
+}
+
 std::string readText(const fs::path& path) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -279,10 +285,6 @@ TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
 // generated family's flight i in its world FIRST + i), the report pairs them, finished flights
 // are kept, and a suite whose worlds the generator no longer makes is refused.
 TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
-  auto digest = [](const std::string& set) {
-    std::string d = runCommand("rosrun uav_dqn world_tool digest " + set).second;
-    return d.substr(0, d.find('\n'));
-  };
   auto suite = [&](const fs::path& path, const std::string& hall_digest) {
     std::ofstream(path) << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\ncamera: pedra\n"
                            "appearance: fixed\ntraining_range: 0-899999\nranges: {selection: 900000-900001, test: 950000-950001}\n"
@@ -361,10 +363,6 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
 // bag says episode by episode), its metrics, the benchmark of the trained policy beside the
 // references, the results copied; run again, it keeps all of it.
 TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
-  auto digest = [](const std::string& set) {
-    std::string d = runCommand("rosrun uav_dqn world_tool digest " + set).second;
-    return d.substr(0, d.find('\n'));
-  };
   std::ofstream(dir_ / "suite.yaml") << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\n"
                                         "camera: pedra\nappearance: fixed\ntraining_range: 0-3\n"
                                         "ranges: {selection: 900000-900001, test: 950000-950001}\nfamilies: [corridor]\n"
