@@ -18,6 +18,8 @@
   <arg name="image_transport" default="raw" doc="raw | compressed | theora: how the image arrives"/>
   <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; empty: no depth stop"/>
   <arg name="cmd_vel" default="/mavros/setpoint_velocity/cmd_vel" doc="where the velocity setpoints go (MAVROS' topic by default)"/>
+  <arg name="odom" default="" doc="an odometry topic (nav_msgs/Odometry, e.g. /mavros/local_position/odom): also stream position setpoints, the next step's pose in its frame; empty: velocity setpoints only"/>
+  <arg name="setpoint_position" default="/mavros/setpoint_position/local" doc="where the position setpoints go (with odom; MAVROS' topic by default)"/>
   <arg name="speed_mps" default="0.5" doc="speed along the action's path (m/s)"/>
   <arg name="max_speed_mps" default="1.0" doc="forward speed at most (m/s)"/>
   <arg name="max_climb_mps" default="0.5" doc="climb or descent rate at most (m/s)"/>
@@ -33,6 +35,7 @@
     <param name="checkpoint" value="$(arg checkpoint_path)"/>
     <param name="algorithm" value="$(arg algorithm)"/>
     <param name="depth_stop" value="$(eval arg('depth') != '')"/>
+    <param name="position_setpoint" value="$(eval arg('odom') != '')"/>
     <param name="speed_mps" value="$(arg speed_mps)"/>
     <param name="max_speed_mps" value="$(arg max_speed_mps)"/>
     <param name="max_climb_mps" value="$(arg max_climb_mps)"/>
@@ -45,5 +48,7 @@
     <remap from="image" to="$(arg image)"/>
     <remap from="depth" to="$(eval arg('depth') if arg('depth') != '' else 'depth')"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
+    <remap from="odom" to="$(eval arg('odom') if arg('odom') != '' else 'odom')"/>
+    <remap from="setpoint_position" to="$(arg setpoint_position)"/>
   </node>
 </launch>

@@ -205,3 +205,23 @@ TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {
   l.max_speed_mps = 0.0;
   EXPECT_THROW(l.validate(), std::invalid_argument);
 }
+
+// An action as a position setpoint: the next step's pose from the odometry pose, in the odometry
+// frame (heading 90 deg: forward is +y), and the heading read back from a quaternion.
+TEST(Deploy, PositionSetpointIsTheNextStepsPose) {
+  uav_dqn::sim::ActionModel grid;  // 5 x 5, 0.4 m steps
+  const Eigen::Vector3d p(1.0, 2.0, 1.5);
+  auto t = uav_dqn::deploy::poseTargetFor(grid, 2 * 5 + 2, p, M_PI / 2);  // straight on, facing +y
+  EXPECT_NEAR(t.position.x(), 1.0, 1e-9);
+  EXPECT_NEAR(t.position.y(), 2.4, 1e-9);
+  EXPECT_NEAR(t.position.z(), 1.5, 1e-9);
+  EXPECT_NEAR(t.yaw_rad, M_PI / 2, 1e-9);
+  t = uav_dqn::deploy::poseTargetFor(grid, 4 * 5 + 4, p, 0.0);  // climb 12 deg, 21.3 deg to the left
+  EXPECT_NEAR((t.position - p).norm(), 0.4, 1e-9);
+  EXPECT_NEAR(t.position.z() - p.z(), 0.4 * std::sin(12 * M_PI / 180), 1e-9);
+  EXPECT_GT(t.position.y(), p.y());  // left of +x is +y
+  EXPECT_NEAR(t.yaw_rad, 21.3 * M_PI / 180, 1e-9);
+  EXPECT_THROW(uav_dqn::deploy::poseTargetFor(grid, -1, p, 0.0), std::out_of_range);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(-2.0, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
+  EXPECT_NEAR(uav_dqn::deploy::yawOf(q), -2.0, 1e-9);  // a pitched body keeps its heading
+}

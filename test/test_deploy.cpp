@@ -1,13 +1,17 @@
 // rostest: policy_node fails safe. It streams zero twist at its rate before it is enabled (images
 // or not); enabled, it flies the policy's setpoints within the limits; without new images it
 // hovers within image_timeout_s; an image it cannot take makes it hover; disabled, it hovers again.
+// Its position setpoints (odometry given): none before the first odometry, the held pose whenever
+// it does not fly (and when the odometry stops), the next step's pose (0.4 m on) while it flies.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <mutex>
 #include <vector>
 
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/Bool.h>
@@ -39,6 +43,26 @@ sensor_msgs::Image image(const std::string& encoding, int seq) {
   return img;
 }
 
+// The odometry the test publishes: at (1, 2, 1.5) in "odom", heading +y (yaw 90 deg).
+nav_msgs::Odometry odometry() {
+  nav_msgs::Odometry o;
+  o.header.stamp = ros::Time::now();
+  o.header.frame_id = "odom";
+  o.child_frame_id = "base_link";
+  o.pose.pose.position.x = 1.0, o.pose.pose.position.y = 2.0, o.pose.pose.position.z = 1.5;
+  o.pose.pose.orientation.z = std::sin(M_PI / 4), o.pose.pose.orientation.w = std::cos(M_PI / 4);
+  return o;
+}
+
+double fromOdometry(const geometry_msgs::Pose& p) {  // distance from the odometry's position
+  return std::hypot(p.position.x - 1.0, p.position.y - 2.0, p.position.z - 1.5);
+}
+
+bool held(const geometry_msgs::Pose& p) {  // the odometry's pose, exactly
+  return fromOdometry(p) < 1e-9 && std::abs(p.orientation.z - std::sin(M_PI / 4)) < 1e-9 &&
+         std::abs(p.orientation.w - std::cos(M_PI / 4)) < 1e-9;
+}
+
 }  // namespace
 
 TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
@@ -48,16 +72,27 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
     got.push_back({ros::WallTime::now(), m->twist});
     EXPECT_EQ(m->header.frame_id, "base_link");
   });
+  std::vector<geometry_msgs::Pose> poses;
+  ros::Subscriber pose_sub = nh.subscribe<geometry_msgs::PoseStamped>("/test/setpoint_position", 100, [&](const auto& m) {
+    poses.push_back(m->pose);
+    EXPECT_EQ(m->header.frame_id, "odom");
+  });
   ros::Publisher images = nh.advertise<sensor_msgs::Image>("/test/image", 2);
+  ros::Publisher odom = nh.advertise<nav_msgs::Odometry>("/test/odom", 2);
   ros::Publisher enable = nh.advertise<std_msgs::Bool>("/policy_node/enable", 1, true);
   ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
   ASSERT_TRUE(set_enabled.waitForExistence(ros::Duration(60.0))) << "policy_node did not start";
   ASSERT_TRUE(waitSpinning([&] { return images.getNumSubscribers() > 0 && !got.empty(); }, 30.0));
+  ASSERT_TRUE(waitSpinning([&] { return odom.getNumSubscribers() > 0 && pose_sub.getNumPublishers() > 0; }, 30.0));
+  waitSpinning([] { return false; }, 0.5);
+  EXPECT_TRUE(poses.empty()) << "a position setpoint before any odometry";
   int seq = 0;
-  auto feed = [&](double seconds, const std::string& encoding) {  // images at 10 Hz
+  bool send_odometry = true;
+  auto feed = [&](double seconds, const std::string& encoding) {  // images and odometry at 10 Hz
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
     while (ros::WallTime::now() < end) {
       images.publish(image(encoding, seq++));
+      if (send_odometry) odom.publish(odometry());
       waitSpinning([] { return false; }, 0.1);
     }
   };
@@ -67,6 +102,10 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   feed(1.0, "bgr8");
   EXPECT_GE(got.size(), 15u) << "setpoints must stream at rate_hz (20) while disabled";
   for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint before enable: " << r.twist;
+  poses.clear();
+  feed(0.5, "bgr8");
+  ASSERT_GE(poses.size(), 5u) << "position setpoints must stream at rate_hz once odometry arrives";
+  for (const auto& p : poses) EXPECT_TRUE(held(p)) << "disabled, the position setpoint must hold the pose: " << p;
 
   // Enabled (the topic): the policy's setpoints, forward and within the limits (speed_mps 5 is
   // over every limit: max_speed 1 m/s, climb 0.5 m/s, yaw 60 deg/s).
@@ -74,7 +113,16 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   on.data = true;
   enable.publish(on);
   got.clear();
+  poses.clear();
   feed(1.5, "bgr8");
+  size_t stepping = 0;
+  for (const auto& p : poses)
+    if (!held(p)) {
+      ++stepping;
+      EXPECT_NEAR(fromOdometry(p), 0.4, 1e-6) << "flying, the position setpoint is the next step's pose (0.4 m on)";
+      EXPECT_GT(p.position.y, 2.0 + 0.3) << "heading +y, every action's step goes mostly +y";
+    }
+  EXPECT_GE(stepping, 15u) << "enabled and fed, the position setpoints should step";
   size_t flying = 0;
   for (const auto& r : got) {
     if (zero(r.twist)) continue;
@@ -100,6 +148,8 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   EXPECT_LE(first_zero, 0.5 + 0.1 + 0.1);
   ASSERT_FALSE(got.empty());
   EXPECT_TRUE(zero(got.back().twist));
+  ASSERT_FALSE(poses.empty());
+  EXPECT_TRUE(held(poses.back())) << "hovering, the position setpoint must hold the pose";
 
   // Images it cannot take (a depth encoding on the camera topic): hover.
   got.clear();
@@ -110,6 +160,12 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   // Good images again, then disabled by the service: zero twist from then on.
   feed(1.0, "rgb8");
   EXPECT_FALSE(zero(got.back().twist)) << "rgb8 images should fly again";
+  EXPECT_FALSE(held(poses.back())) << "rgb8 images should step again";
+  send_odometry = false;  // the odometry stops: the twist flies on, the position setpoint holds
+  feed(1.0, "rgb8");
+  send_odometry = true;
+  EXPECT_FALSE(zero(got.back().twist));
+  EXPECT_TRUE(held(poses.back())) << "without fresh odometry the position setpoint must hold the pose";
   std_srvs::SetBool off;
   off.request.data = false;
   ASSERT_TRUE(set_enabled.call(off) && off.response.success);

@@ -7,6 +7,9 @@
 // Fails safe: zero twist (hover) while disabled (the start), while the newest image is older than
 // ~image_timeout_s or failed preprocessing, and (with ~depth_stop) while the depth image's central
 // window is closer than the reward's crash threshold; each change of that state is logged once.
+// With ~position_setpoint it also streams geometry_msgs/PoseStamped position setpoints in the
+// odometry frame (MAVROS setpoint_position/local): the next step's pose from the newest odometry
+// while flying, and the pose where it stopped flying (hold) otherwise.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,8 +18,10 @@
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <image_transport/image_transport.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/package.h>
 #include <ros/ros.h>
 #include <sensor_msgs/image_encodings.h>
@@ -91,6 +96,10 @@ class PolicyNode {
       depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
     }
     cmd_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("cmd_vel", 10);
+    if (p.flag("position_setpoint", false)) {
+      odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, &PolicyNode::onOdom, this);
+      pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("setpoint_position", 10);
+    }
     action_pub_ = pnh.advertise<std_msgs::Int32>("action", 10);
     q_pub_ = pnh.advertise<std_msgs::Float32MultiArray>("q_values", 10);
     marker_pub_ = pnh.advertise<visualization_msgs::Marker>("direction", 10);
@@ -98,9 +107,10 @@ class PolicyNode {
     enable_srv_ = pnh.advertiseService("set_enabled", &PolicyNode::onSetEnabled, this);
     timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) { stream(); });
     setEnabled(p.flag("enabled", false));
-    ROS_INFO("policy_node: %s (%d actions, input %dx%d), %.2f m/s, setpoints at %.0f Hz on %s, image timeout %.2f s%s",
+    ROS_INFO("policy_node: %s (%d actions, input %dx%d), %.2f m/s, setpoints at %.0f Hz on %s%s%s, image timeout %.2f s%s",
              checkpoint.c_str(), actions_.size(), input_size_, input_size_, limits_.speed_mps, rate,
-             cmd_pub_.getTopic().c_str(), timeout_s_, reward_ ? ", depth stop on" : "");
+             cmd_pub_.getTopic().c_str(), pose_pub_ ? " and " : "", pose_pub_ ? pose_pub_.getTopic().c_str() : "",
+             timeout_s_, reward_ ? ", depth stop on" : "");
   }
 
  private:
@@ -108,6 +118,7 @@ class PolicyNode {
     if (on && !enabled_) {  // a new flight: the LSTM from zeros, and no action until a new image
       state_h_ = learner::RecurrentState{};
       image_ok_ = false;
+      have_target_ = false;
       bad_image_.clear();
     }
     enabled_ = on;
@@ -133,6 +144,10 @@ class PolicyNode {
       const learner::ActResult r = policy_->act(pixels_.data(), state_h_, 1.0, false);
       action_ = r.action;
       image_ok_ = true;
+      if (pose_pub_ && odomFresh()) {  // the next step's pose from where the drone is now
+        target_ = deploy::poseTargetFor(actions_, r.action, odom_position_, odom_yaw_);
+        have_target_ = true;
+      }
       bad_image_.clear();
       std_msgs::Int32 a;
       a.data = r.action;
@@ -172,6 +187,44 @@ class PolicyNode {
     depth_stop_ = reward_->compute(depth.data(), w, h, w).crash;
   }
 
+  void onOdom(const nav_msgs::Odometry::ConstPtr& m) {
+    const auto& p = m->pose.pose;
+    const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+    if (!std::isfinite(p.position.x + p.position.y + p.position.z) || !(q.norm() > 0.5)) {
+      ROS_ERROR_THROTTLE(5.0, "policy_node: odometry refused: a position that is not finite or an orientation that is not a unit quaternion");
+      return;
+    }
+    odom_position_ = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+    odom_yaw_ = deploy::yawOf(q);
+    odom_frame_ = m->header.frame_id;
+    last_odom_ = stampOf(m->header);
+    have_odom_ = true;
+  }
+
+  bool odomFresh() const { return have_odom_ && (ros::Time::now() - last_odom_).toSec() <= timeout_s_; }
+
+  // The position setpoint: the next step's pose while flying on fresh odometry, else the pose it
+  // held when it stopped flying (a hover in place). Nothing before the first odometry.
+  void streamPosition(State s, const ros::Time& now) {
+    const bool fresh = odomFresh();
+    if (fresh != odom_fresh_logged_) {
+      if (fresh) ROS_INFO("policy_node: odometry received: position setpoints in '%s'", odom_frame_.c_str());
+      else ROS_WARN("policy_node: %s: position setpoints hold the last pose", have_odom_ ? "odometry older than image_timeout_s" : "no odometry yet");
+      odom_fresh_logged_ = fresh;
+    }
+    if (!have_odom_) return;
+    const bool fly = s == State::kFlying && have_target_ && fresh;
+    if (!fly && !holding_) hold_ = {odom_position_, odom_yaw_};
+    holding_ = !fly;
+    const deploy::PoseTarget& t = fly ? target_ : hold_;
+    geometry_msgs::PoseStamped ps;
+    ps.header.stamp = now;
+    ps.header.frame_id = odom_frame_;
+    ps.pose.position.x = t.position.x(), ps.pose.position.y = t.position.y(), ps.pose.position.z = t.position.z();
+    ps.pose.orientation.z = std::sin(t.yaw_rad / 2), ps.pose.orientation.w = std::cos(t.yaw_rad / 2);
+    pose_pub_.publish(ps);
+  }
+
   void stream() {
     State s = State::kFlying;
     const ros::Time now = ros::Time::now();
@@ -192,6 +245,7 @@ class PolicyNode {
     if (s == State::kFlying) sp = deploy::setpointFor(actions_, action_, limits_);
     cmd.twist.linear.x = sp.vx, cmd.twist.linear.z = sp.vz, cmd.twist.angular.z = sp.yaw_rate;
     cmd_pub_.publish(cmd);
+    if (pose_pub_) streamPosition(s, now);
     if (marker_pub_.getNumSubscribers() > 0) {  // the commanded direction, one second ahead
       visualization_msgs::Marker m;
       m.header = cmd.header;
@@ -209,8 +263,8 @@ class PolicyNode {
   ros::NodeHandle nh_;
   image_transport::ImageTransport it_;
   image_transport::Subscriber image_sub_, depth_sub_;
-  ros::Publisher cmd_pub_, action_pub_, q_pub_, marker_pub_;
-  ros::Subscriber enable_sub_;
+  ros::Publisher cmd_pub_, pose_pub_, action_pub_, q_pub_, marker_pub_;
+  ros::Subscriber enable_sub_, odom_sub_;
   ros::ServiceServer enable_srv_;
   ros::Timer timer_;
   std::unique_ptr<learner::Policy> policy_;
@@ -223,7 +277,12 @@ class PolicyNode {
   int input_size_ = 0, action_ = -1;
   double timeout_s_ = 0.5;
   bool enabled_ = false, have_image_ = false, image_ok_ = false, depth_stop_ = false;
-  ros::Time last_image_;
+  ros::Time last_image_, last_odom_;
+  Eigen::Vector3d odom_position_ = Eigen::Vector3d::Zero();
+  double odom_yaw_ = 0;
+  std::string odom_frame_;
+  deploy::PoseTarget target_, hold_;
+  bool have_odom_ = false, have_target_ = false, holding_ = false, odom_fresh_logged_ = true;
   State state_ = State::kNoImage;
 };
 

@@ -28,4 +28,14 @@ Setpoint setpointFor(const sim::ActionModel& actions, int action, const Setpoint
   return s;
 }
 
+PoseTarget poseTargetFor(const sim::ActionModel& actions, int action, const Eigen::Vector3d& position, double yaw_rad) {
+  const sim::ActionModel::Motion m = actions.apply(action, yaw_rad);  // throws out_of_range
+  return {position + m.displacement, m.yaw_rad};
+}
+
+double yawOf(const Eigen::Quaterniond& orientation) {
+  const Eigen::Vector3d x = orientation.normalized() * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
 }  // namespace uav_dqn::deploy

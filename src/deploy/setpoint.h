@@ -4,6 +4,9 @@
 // about z, positive to the left.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
 #include "sim/action_model.h"
 
 namespace uav_dqn::deploy {
@@ -24,5 +27,18 @@ struct Setpoint {
 // its limit (the forward speed first, then vz and the yaw rate). Throws std::out_of_range for an
 // action outside the grid.
 Setpoint setpointFor(const sim::ActionModel& actions, int action, const SetpointLimits& limits);
+
+// The position setpoint of an action: the next step's pose, where the action takes the drone from
+// `position` (odometry frame, z up) heading `yaw_rad`: step_length_m along its climb and new heading,
+// level (only the yaw changes). Throws std::out_of_range for an action outside the grid.
+struct PoseTarget {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double yaw_rad = 0;
+};
+PoseTarget poseTargetFor(const sim::ActionModel& actions, int action, const Eigen::Vector3d& position, double yaw_rad);
+
+// The heading of an orientation: its rotation about z (REP 103 yaw, positive to the left), from the
+// direction its x axis points to (well defined while the body is not pointing straight up or down).
+double yawOf(const Eigen::Quaterniond& orientation);
 
 }  // namespace uav_dqn::deploy
