@@ -133,7 +133,8 @@ install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_
   learner_bench pipeline_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py scripts/compare_flights.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py scripts/compare_flights.py
+  scripts/flight_ends.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------
@@ -225,7 +226,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_evaluate_live)
   add_rostest(test/evaluate.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt run_dir:=${TINY_RUN}/flights_rostest
     DEPENDENCIES test_evaluate_live)
-  add_dependencies(test_evaluate_live tiny_checkpoint sim_node reward_node actor_node flight_report
+  add_dependencies(test_evaluate_live tiny_checkpoint tiny_depth_checkpoint sim_node reward_node actor_node flight_report
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   # policy_node in a rostest, with the same tiny checkpoint.
@@ -233,7 +234,16 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_deploy ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
   add_dependencies(tests test_deploy)
   add_rostest(test/deploy.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
-  add_dependencies(test_deploy tiny_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # ... and a tiny policy that sees depth (network.input depth), flying on depth images alone.
+  set(TINY_DEPTH_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_run)
+  add_custom_command(OUTPUT ${TINY_DEPTH_RUN}/checkpoint.pt
+    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth.yaml ${TINY_DEPTH_RUN}
+    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth.yaml)
+  add_custom_target(tiny_depth_checkpoint DEPENDS ${TINY_DEPTH_RUN}/checkpoint.pt)
+  add_rostest(test/deploy_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
+  add_rostest(test/evaluate_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt
+    run_dir:=${TINY_DEPTH_RUN}/flights_rostest DEPENDENCIES test_evaluate_live)
+  add_dependencies(test_deploy tiny_checkpoint tiny_depth_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   add_rostest_gtest(test_closed_loop test/closed_loop.test test/test_closed_loop.cpp)
   target_link_libraries(test_closed_loop ${catkin_LIBRARIES})

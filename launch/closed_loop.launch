@@ -17,6 +17,7 @@
   <arg name="camera" default="pedra" doc="the camera preset the policy was trained with"/>
   <arg name="camera_rate_hz" default="15" doc="camera frames per second of sim time"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames)"/>
+  <arg name="depth" default="" doc="the sim's depth topic for policy_node (e.g. /uav0/camera/depth/image_raw): needed by a policy that sees depth, and turns on the depth stop; empty: none"/>
   <arg name="speed_mps" default="1.0" doc="policy_node's speed along the action's path (m/s)"/>
   <arg name="flights" default="5" doc="flights to fly (flight i from the sim's draw i)"/>
   <arg name="seed" default="1000" doc="seeds the starts (evaluate.launch's default: the same starts)"/>
@@ -40,6 +41,7 @@
     <arg name="checkpoint" value="$(arg checkpoint_path)"/>
     <arg name="image" value="/uav0/camera/rgb/image_raw"/>
     <arg name="cmd_vel" value="/uav0/cmd_vel"/>
+    <arg name="depth" value="$(arg depth)"/>
     <arg name="speed_mps" value="$(arg speed_mps)"/>
     <arg name="max_speed_mps" value="$(arg speed_mps)"/>
     <arg name="max_yaw_rate_deg_s" value="90"/>

@@ -16,7 +16,7 @@
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML; empty: algorithm.yaml beside the checkpoint"/>
   <arg name="image" default="/camera/color/image_raw" doc="the camera's image topic (any size; rgb8, bgr8, rgba8, bgra8 or mono8)"/>
   <arg name="image_transport" default="raw" doc="raw | compressed | theora: how the image arrives"/>
-  <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; empty: no depth stop"/>
+  <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; required for a policy that sees depth (network.input depth or rgbd); empty: no depth stop"/>
   <arg name="cmd_vel" default="/mavros/setpoint_velocity/cmd_vel" doc="where the velocity setpoints go (MAVROS' topic by default)"/>
   <arg name="odom" default="" doc="an odometry topic (nav_msgs/Odometry, e.g. /mavros/local_position/odom): also stream position setpoints, the next step's pose in its frame; empty: velocity setpoints only"/>
   <arg name="setpoint_position" default="/mavros/setpoint_position/local" doc="where the position setpoints go (with odom; MAVROS' topic by default)"/>

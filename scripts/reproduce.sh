@@ -98,7 +98,7 @@ source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only
 algorithm_file() {
   case "$1" in
     traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
-    plus_*) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
+    plus_*|improved_depth) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
     *) echo "$1" ;;
   esac
 }

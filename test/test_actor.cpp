@@ -179,6 +179,51 @@ TEST(Deploy, EveryEncodingGivesTheActorsInput) {
   EXPECT_THROW(toNetworkInput("bgr8", bgr.data(), bgr.size() - 1, w, h, w * 3, 10, out), std::invalid_argument);
 }
 
+// The depth a network sees (network.input depth, rgbd): min(d, max) / max in 8 bits, as the reward
+// reads the depth (NaN and beyond the range: max; below zero: 0), area-averaged to the input size;
+// rgbd interleaves r, g, b and the depth per pixel. Missing or short images are refused.
+TEST(DepthInput, TheRewardsReadingOfTheDepthInEightBits) {
+  // 8 x 8 in 2 x 2 blocks of one value each, shrunk to 4 x 4: each output pixel is its block's.
+  const float block[4][4] = {{4.0f, 15.0f, NAN, 25.0f}, {-3.0f, 0.0f, 20.0f, 4.0f},
+                             {INFINITY, 4.0f, 4.0f, 4.0f}, {15.0f, 15.0f, 15.0f, 15.0f}};
+  const uint8_t want[4][4] = {{51, 191, 255, 255}, {0, 0, 255, 51}, {255, 51, 51, 51}, {191, 191, 191, 191}};
+  std::vector<float> depth(64);
+  for (int v = 0; v < 8; ++v)
+    for (int u = 0; u < 8; ++u) depth[v * 8 + u] = block[v / 2][u / 2];
+  const uav_dqn::actor::ImageView view{reinterpret_cast<const uint8_t*>(depth.data()), depth.size() * 4, 8, 8, 32};
+  std::vector<uint8_t> out;
+  uav_dqn::actor::depthToNetwork(view, 4, 20.0, out);
+  ASSERT_EQ(out.size(), 16u);
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(out[i], want[i / 4][i % 4]) << "pixel " << i;
+
+  uav_dqn::learner::NetworkConfig net;
+  net.input_size = 4, net.depth_max_m = 20.0;
+  std::vector<uint8_t> rgb(8 * 8 * 3);
+  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<uint8_t>(10 + i % 3);  // r 10, g 11, b 12
+  const uav_dqn::actor::ImageView colour{rgb.data(), rgb.size(), 8, 8, 24};
+  net.input = "rgbd";
+  uav_dqn::actor::networkInput(net, colour, view, out);
+  ASSERT_EQ(out.size(), 64u);
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_EQ(out[4 * i], 10);
+    EXPECT_EQ(out[4 * i + 1], 11);
+    EXPECT_EQ(out[4 * i + 2], 12);
+    EXPECT_EQ(out[4 * i + 3], want[i / 4][i % 4]) << "pixel " << i;
+  }
+  net.input = "depth";
+  uav_dqn::actor::networkInput(net, {}, view, out);
+  EXPECT_EQ(out.size(), 16u);
+  net.input = "rgb";
+  uav_dqn::actor::networkInput(net, colour, {}, out);
+  EXPECT_EQ(out.size(), 48u);
+  // A network that sees depth without a depth image, or a buffer short of its rows: refused.
+  net.input = "rgbd";
+  EXPECT_THROW(uav_dqn::actor::networkInput(net, colour, {}, out), std::invalid_argument);
+  uav_dqn::actor::ImageView shortened = view;
+  shortened.bytes -= 4;
+  EXPECT_THROW(uav_dqn::actor::depthToNetwork(shortened, 4, 20.0, out), std::invalid_argument);
+}
+
 // An action as a velocity setpoint: the path it describes flown at speed_mps (the same curvature
 // at any speed), each component within its limit.
 TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {

@@ -305,6 +305,16 @@ TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
             "1,uav0,2,1,5.4,0,2,45,0.4,0.5,0.5,0,0,-1,-1,nan,distance cap\n");
   const cv::Mat top = cv::imread((d / "trajectories.png").string());
   EXPECT_FALSE(top.empty());
+  // flight_ends.py on those steps: the ends, the altitude, what the central window saw at the end.
+  const std::string ends = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/flight_ends.py";
+  const auto [ends_status, summary] = run("tuned=" + (d / "steps.csv").string() + " --high-m 1.5", ends);
+  ASSERT_EQ(ends_status, 0) << summary;
+  EXPECT_NE(summary.find("- 2 flights: 1 crash, 1 distance cap"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("altitude: mean 2.00 m over 5 observations, 100.0 % above 1.5 m"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("1 early ends: 1 with the obstacle ahead in view"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| (1.0, 0.0) | 1 | 2.00 m | 1 / 0 | 0.050 |"), std::string::npos) << summary;
+  EXPECT_NE(run((d / "steps.csv").string(), ends).first, 0) << "a steps file without NAME= was taken";
+  EXPECT_NE(run("x=" + (d / "none.csv").string(), ends).second.find("none.csv"), std::string::npos);
   // Over a world: its walls under the flights; a world that is none is a clear error, nothing written.
   const auto [map_status, map_out] = run(d.string() + " --out " + (d / "map").string() + " --world long_corridor", kFlightSteps);
   EXPECT_EQ(map_status, 0) << map_out;

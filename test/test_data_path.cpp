@@ -133,7 +133,7 @@ TEST(DataPath, ActorCoreToReplayKeepsRewardsFlagsAndStates) {
         StepReward r;
         r.episode = episode, r.step = t;
         sensor_msgs::Image image;
-        const Experience msg = ActorRos::experienceOf(d, r, image, "uav" + std::to_string(agent), kInput, 0);
+        const Experience msg = ActorRos::experienceOf(d, r, image, "uav" + std::to_string(agent), cfg.network, 0);
         EXPECT_EQ(msg.action == Experience::NO_ACTION, last);
         EXPECT_FLOAT_EQ(msg.reward, t == 0 ? 0.0f : episodes[e][t].reward) << "episode " << episode << " step " << t;
         EXPECT_EQ(msg.recurrent_h, now.h) << "h sent with a frame is not the state before it (episode " << episode
@@ -184,4 +184,47 @@ TEST(DataPath, ActorCoreToReplayKeepsRewardsFlagsAndStates) {
   EXPECT_EQ(agents, (std::set<int>{0, 1}));
   // And they train: an update runs on them.
   EXPECT_TRUE(std::isfinite(learner.update().loss));
+}
+
+// A network that sees depth (network.input depth): the actor's core turns the depth image into the
+// frame (as the reward reads the depth), the Experience carries it as mono8 at the input size, the
+// learner's intake takes it and refuses it for an RGB network, and the replay holds its bytes.
+TEST(DataPath, DepthObservationsReachTheReplayAsTheNetworkSeesThem) {
+  learner::LearnerConfig cfg = config();
+  cfg.network.input = "depth";
+  actor::ActorConfig ac;
+  ac.seed = 1;
+  actor::ActorCore core(cfg, ac);
+  learner::DqnLearner learner(cfg);
+  const std::vector<uint8_t> rgb(static_cast<size_t>(kCamera) * kCamera * 3, 90);
+  for (uint32_t t = 0; t < 3; ++t) {
+    const std::vector<float> depth(static_cast<size_t>(kCamera) * kCamera, 4.0f * (t + 1));  // 4, 8, 12 m
+    actor::Observation o;
+    o.episode = 1, o.step = t, o.rgb = rgb.data(), o.rgb_bytes = rgb.size();
+    o.width = o.height = kCamera, o.row_bytes = kCamera * 3;
+    o.depth = actor::ImageView{reinterpret_cast<const uint8_t*>(depth.data()), depth.size() * 4, kCamera, kCamera, kCamera * 4};
+    o.reward = 0.5f, o.position = Eigen::Vector3d(0.4 * t, 0, 1);
+    const actor::Decision d = core.step(o);
+    ASSERT_TRUE(d.has_experience);
+    ASSERT_EQ(d.frame->size(), static_cast<size_t>(kInput) * kInput);
+    const uint8_t want = static_cast<uint8_t>(std::lround(255.0 * 4.0 * (t + 1) / cfg.network.depth_max_m));
+    for (const uint8_t v : *d.frame) ASSERT_EQ(v, want) << "step " << t;
+    StepReward r;
+    r.episode = 1, r.step = t;
+    const Experience msg = ActorRos::experienceOf(d, r, sensor_msgs::Image(), "uav0", cfg.network, 0);
+    EXPECT_EQ(msg.observation.encoding, "mono8");
+    EXPECT_EQ(msg.observation.step, static_cast<uint32_t>(kInput));
+    EXPECT_TRUE(LearnerRos::checkExperience(msg, cfg.network).empty()) << LearnerRos::checkExperience(msg, cfg.network);
+    EXPECT_FALSE(LearnerRos::checkExperience(msg, config().network).empty()) << "an RGB network took a depth frame";
+    learner.observe(LearnerRos::recordOf(0, msg));
+  }
+  std::mt19937_64 rng(1);
+  const learner::SequenceBatch b = learner.replay().sample(4, 1.0, rng);
+  ASSERT_EQ(b.frames.size() % (static_cast<size_t>(kInput) * kInput), 0u);
+  EXPECT_TRUE(b.frames[0] == 51 || b.frames[0] == 102) << int(b.frames[0]);  // a start: 4 m or 8 m
+  // Without the depth image the core refuses the observation instead of guessing.
+  actor::ActorCore blind(cfg, ac);
+  actor::Observation o;
+  o.episode = 1, o.step = 0, o.rgb = rgb.data(), o.rgb_bytes = rgb.size(), o.width = o.height = kCamera, o.row_bytes = kCamera * 3;
+  EXPECT_THROW(blind.step(o), std::invalid_argument);
 }

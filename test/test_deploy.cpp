@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <vector>
 
@@ -173,6 +174,61 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   feed(1.0, "rgb8");
   ASSERT_GE(got.size(), 15u);
   for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint after disable: " << r.twist;
+}
+
+// A policy that sees depth (deploy_depth.test: network.input depth, depth:=/test/depth): it acts
+// on each depth image alone (no camera image is sent), flies once enabled, hovers on a depth image
+// it cannot read, and when the depth images stop.
+TEST(DeployDepth, FliesOnDepthImagesAloneAndFailsSafe) {
+  ros::NodeHandle nh;
+  std::vector<Received> got;
+  ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto& m) {
+    got.push_back({ros::WallTime::now(), m->twist});
+  });
+  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("/test/depth", 2);
+  ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
+  ASSERT_TRUE(set_enabled.waitForExistence(ros::Duration(60.0))) << "policy_node did not start";
+  ASSERT_TRUE(waitSpinning([&] { return depth.getNumSubscribers() > 0 && !got.empty(); }, 30.0));
+  int seq = 0;
+  auto feed = [&](double seconds, bool readable) {  // depth images at 10 Hz: 32FC1, 5 m to 8 m ahead
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+    while (ros::WallTime::now() < end) {
+      sensor_msgs::Image img;
+      img.header.stamp = ros::Time::now();
+      img.header.seq = seq++;
+      img.width = 160, img.height = 90;
+      img.encoding = readable ? "32FC1" : "rgb8";
+      img.step = img.width * (readable ? 4 : 3);
+      img.data.resize(img.step * img.height);
+      if (readable)
+        for (size_t i = 0; i < img.width * img.height; ++i) {
+          const float d = 5.0f + static_cast<float>((i * 7 + seq) % 30) / 10.0f;
+          std::memcpy(&img.data[i * 4], &d, 4);
+        }
+      depth.publish(img);
+      waitSpinning([] { return false; }, 0.1);
+    }
+  };
+  feed(1.0, true);
+  for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint before enable: " << r.twist;
+  std_srvs::SetBool on;
+  on.request.data = true;
+  ASSERT_TRUE(set_enabled.call(on) && on.response.success);
+  got.clear();
+  feed(1.5, true);
+  size_t flying = 0;
+  for (const auto& r : got) flying += !zero(r.twist);
+  EXPECT_GE(flying, 15u) << "enabled and fed depth images, a depth policy should fly";
+  got.clear();
+  feed(1.0, false);  // a depth topic sending rgb8: refused, hover
+  ASSERT_GE(got.size(), 10u);
+  for (size_t i = 3; i < got.size(); ++i) EXPECT_TRUE(zero(got[i].twist)) << "flying on a depth image it refused";
+  feed(1.0, true);
+  EXPECT_FALSE(zero(got.back().twist)) << "readable depth images should fly again";
+  got.clear();
+  waitSpinning([] { return false; }, 1.5);  // the depth images stop: hover within image_timeout_s
+  ASSERT_FALSE(got.empty());
+  EXPECT_TRUE(zero(got.back().twist));
 }
 
 int main(int argc, char** argv) {

@@ -251,6 +251,49 @@ TEST(Network, PreprocessMatchesLibTorchStandardisation) {
   EXPECT_THROW(preprocess(frames, torch::kFloat16), std::invalid_argument);
 }
 
+// Depth input (network.input depth, rgbd): the depth channel reaches the convolutions as x / 255
+// (its scale is the distance), the colour channels of rgbd standardised over the colour alone; the
+// first convolution takes the input's channels, and frames of another channel count are refused.
+TEST(DepthInput, DepthChannelsAreScaledNotStandardised) {
+  torch::manual_seed(1);
+  const torch::Tensor rgbd = torch::randint(0, 256, {2, 6, 6, 4}, torch::kUInt8);
+  const torch::Tensor x = preprocess(rgbd, torch::kFloat32, 3);
+  ASSERT_EQ(x.sizes(), (std::vector<int64_t>{2, 4, 6, 6}));
+  EXPECT_LT((x.select(1, 3) - rgbd.select(3, 3).to(torch::kFloat32) / 255.0f).abs().max().item<float>(), 1e-6f);
+  for (int f = 0; f < 2; ++f) {
+    const torch::Tensor colour = x[f].slice(0, 0, 3);
+    EXPECT_NEAR(colour.mean().item<float>(), 0.0f, 1e-4f);
+    EXPECT_NEAR(colour.pow(2).mean().item<float>(), 1.0f, 1e-3f);  // the std over the colour alone
+  }
+  const torch::Tensor depth = preprocess(rgbd.slice(3, 3, 4), torch::kFloat32, 0);
+  EXPECT_LT((depth.squeeze(1) - rgbd.select(3, 3).to(torch::kFloat32) / 255.0f).abs().max().item<float>(), 1e-6f);
+  for (const char* input : {"rgb", "depth", "rgbd"}) {
+    LearnerConfig c = small(true);
+    c.network.input = input;
+    QNetwork net(c.network);
+    EXPECT_EQ(net->named_parameters()["conv1.weight"].size(1), c.network.channels()) << input;
+    const torch::Tensor frames = torch::randint(0, 256, {1, 1, kSize, kSize, c.network.channels()}, torch::kUInt8);
+    RecurrentState s;
+    EXPECT_EQ(net->forward(net->input(frames), s, false).sizes(), (std::vector<int64_t>{1, 1, 3})) << input;
+    const torch::Tensor other = torch::randint(0, 256, {1, 1, kSize, kSize, c.network.channels() == 3 ? 1 : 3}, torch::kUInt8);
+    EXPECT_THROW(net->input(other), std::invalid_argument) << input;
+  }
+  // The signature names the input (rgb's stays what it was: older checkpoints load), and a wrong
+  // input is a clear error.
+  LearnerConfig c = small(true);
+  const std::string rgb = c.network.signature();
+  EXPECT_EQ(rgb.find("rgb"), std::string::npos);
+  c.network.input = "depth";
+  EXPECT_EQ(c.network.signature(), rgb + "-depth");
+  c.network.input = "lidar";
+  try {
+    c.validate();
+    ADD_FAILURE() << "network.input lidar was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("network.input"), std::string::npos) << e.what();
+  }
+}
+
 namespace {
 
 // Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.
@@ -364,6 +407,50 @@ TEST_P(Learning, BothVariantsLearnAContextualBandit) {
               traditional, improved);
   EXPECT_GE(traditional, 0.9);
   EXPECT_GE(improved, 0.9);
+}
+
+// A network that sees depth (network.input depth or rgbd) learns from the distance itself: each
+// frame is one distance (plus noise) and the distance alone names the best action, while the
+// colour of the rgbd frames is the same grey for every k. Depth standardised per image like RGB
+// (or a training path that reads the frames otherwise than acting does) leaves only the noise.
+TEST(DepthInput, LearnsWhatOnlyTheDistanceTells) {
+  for (const char* input : {"depth", "rgbd"}) {
+    LearnerConfig c = small(false);
+    c.network.input = input;
+    const int channels = c.network.channels();
+    DqnLearner learner(c);
+    std::mt19937_64 rng(11);
+    auto frame = [&](int k) {  // k: near, middle, far
+      static const int distance[3] = {30, 120, 220};
+      std::vector<uint8_t> px(static_cast<size_t>(kSize) * kSize * channels);
+      for (size_t i = 0; i < px.size(); i += channels) {
+        for (int ch = 0; ch + 1 < channels; ++ch) px[i + ch] = static_cast<uint8_t>(128 + rng() % 31 - 15);
+        px[i + channels - 1] = static_cast<uint8_t>(distance[k] + static_cast<int>(rng() % 7) - 3);
+      }
+      return px;
+    };
+    uint32_t episode = 0;
+    for (int i = 0; i < 600; ++i) {
+      const int k = static_cast<int>(rng() % 3), action = static_cast<int>(rng() % 3);
+      const auto px0 = frame(k), px1 = frame(1);
+      ObservationRecord o;
+      o.episode = ++episode, o.step = 0, o.pixels = px0.data(), o.action = action;
+      learner.observe(o);
+      o.step = 1, o.pixels = px1.data(), o.action = -1, o.reward = action == k ? 1.0f : 0.0f, o.terminal = true;
+      learner.observe(o);
+    }
+    for (int u = 0; u < 200; ++u) learner.update();
+    Policy policy(learner.config().network, 1);
+    policy.loadWeights(learner.exportPolicy());
+    int right = 0;
+    for (int i = 0; i < 300; ++i) {
+      const int k = static_cast<int>(rng() % 3);
+      RecurrentState s;
+      right += policy.act(frame(k).data(), s, 1.0, false).action == k;
+    }
+    std::printf("%s input: distance bandit accuracy after 200 updates %.3f\n", input, right / 300.0);
+    EXPECT_GE(right / 300.0, 0.9) << input;
+  }
 }
 
 TEST_P(Learning, OnlyTheRecurrentVariantSolvesTheMemoryTask) {

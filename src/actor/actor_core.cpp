@@ -49,7 +49,7 @@ Decision ActorCore::step(const Observation& o) {
   if (o.step > 0) d.end = tracker_.observe(o.reward, o.crash, o.collision, o.position, config_.limits);
 
   if (policy_ || config_.experience)  // the network's input; a reference policy alone needs none
-    resizeRgb(o.rgb, o.rgb_bytes, o.width, o.height, o.row_bytes, algorithm_.network.input_size, pixels_);
+    networkInput(algorithm_.network, ImageView{o.rgb, o.rgb_bytes, o.width, o.height, o.row_bytes}, o.depth, pixels_);
   d.greedy_probability = greedyProbability();
   if (config_.experience) {
     d.has_experience = true;

@@ -35,6 +35,7 @@ struct Observation {
   const uint8_t* rgb = nullptr;  // rgb8, row stride row_bytes
   size_t rgb_bytes = 0;
   int width = 0, height = 0, row_bytes = 0;
+  ImageView depth;   // 32FC1 metres: what a network with depth input (network.input depth, rgbd) also sees
   float reward = 0;  // earned by the previous action (ignored at step 0)
   bool crash = false, collision = false;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();

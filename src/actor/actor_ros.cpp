@@ -117,7 +117,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   reward_sub_.subscribe(nh_, "reward", 5, hints);
   odom_sub_.subscribe(nh_, "odom", 5, hints);
   step_info_sub_ = nh_.subscribe("step_info", 10, &ActorRos::onStepInfo, this, hints);
-  if (kind_ == PolicyKind::kReference) {
+  // The depth image joins each step for a reference rule (it steers by it) and for a network
+  // that sees depth (network.input depth or rgbd).
+  needs_depth_ = kind_ == PolicyKind::kReference || algorithm_.network.input != "rgb";
+  if (needs_depth_) {
     depth_sub_.subscribe(nh_, "camera/depth/image_raw", 5, hints);
     sync_depth_ = std::make_unique<SyncDepth>(valid_images_, reward_sub_, odom_sub_, depth_sub_, 10);
     sync_depth_->registerCallback(&ActorRos::onStep, this);
@@ -148,16 +151,16 @@ std::string ActorRos::checkImage(const sensor_msgs::Image& img, int expected_wid
 }
 
 Experience ActorRos::experienceOf(const actor::Decision& d, const StepReward& r, const sensor_msgs::Image& image,
-                                  const std::string& agent, int input_size, uint32_t policy_version) {
+                                  const std::string& agent, const learner::NetworkConfig& net, uint32_t policy_version) {
   Experience exp;
   exp.header = r.header;
   exp.agent = agent;
   exp.episode = r.episode;
   exp.step = r.step;
   exp.observation.header = image.header;
-  exp.observation.encoding = sensor_msgs::image_encodings::RGB8;
-  exp.observation.width = exp.observation.height = input_size;
-  exp.observation.step = input_size * 3;
+  exp.observation.encoding = net.encoding();
+  exp.observation.width = exp.observation.height = net.input_size;
+  exp.observation.step = net.input_size * net.channels();
   exp.observation.data = *d.frame;
   exp.reward = d.reward;
   exp.terminal = d.terminal;
@@ -212,7 +215,7 @@ bool ActorRos::start() {
   };
   std::vector<std::string> inputs = {image_sub_.getSubscriber().getTopic(), reward_sub_.getSubscriber().getTopic(),
                                      odom_sub_.getSubscriber().getTopic(), step_info_sub_.getTopic()};
-  if (kind_ == PolicyKind::kReference) inputs.push_back(depth_sub_.getSubscriber().getTopic());
+  if (needs_depth_) inputs.push_back(depth_sub_.getSubscriber().getTopic());
   const std::string me = ros::this_node::getName();
   if (!waitUntil(subscribers(action_pub_, 1)) || !waitUntil([&] { return missingConnection(me, inputs); }))
     return false;
@@ -397,6 +400,12 @@ void ActorRos::process() {
   o.wall_time_s = ros::WallTime::now().toSec();
   actor::Decision d;
   try {
+    if (depth && algorithm_.network.input != "rgb") {
+      if (depth->encoding != sensor_msgs::image_encodings::TYPE_32FC1)
+        throw std::invalid_argument("the depth image's encoding '" + depth->encoding + "' is not 32FC1");
+      o.depth = actor::ImageView{depth->data.data(), depth->data.size(), static_cast<int>(depth->width),
+                                 static_cast<int>(depth->height), static_cast<int>(depth->step)};
+    }
     if (kind_ == PolicyKind::kReference) o.reference_action = referenceAction(*depth);
     d = core_->step(o);
   } catch (const std::exception& e) {
@@ -407,7 +416,7 @@ void ActorRos::process() {
   if (d.kind == actor::Decision::Kind::kIgnore) return;
 
   Experience exp;
-  if (d.has_experience) exp = experienceOf(d, *r, *image, agent_, algorithm_.network.input_size, policy_version_);
+  if (d.has_experience) exp = experienceOf(d, *r, *image, agent_, algorithm_.network, policy_version_);
 
   if (d.kind == actor::Decision::Kind::kEnd) {
     if (d.has_experience) experience_pub_.publish(exp);

@@ -39,7 +39,7 @@ class ActorRos {
 
   // The Experience message of a decision (kAct or kEnd with has_experience) for this step.
   static Experience experienceOf(const actor::Decision& d, const StepReward& r, const sensor_msgs::Image& image,
-                                 const std::string& agent, int input_size, uint32_t policy_version);
+                                 const std::string& agent, const learner::NetworkConfig& net, uint32_t policy_version);
 
   // What is wrong with an image for the policy, or an empty string.
   static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
@@ -73,6 +73,7 @@ class ActorRos {
   std::vector<double> climb_deg_, yaw_deg_;  // the sim's action grid (kReactive)
   float reactive_max_depth_m_ = 10.0f;
   bool gap_rule_ = false;  // policy:=gap (else reactive) for kReference
+  bool needs_depth_ = false;  // the depth image joins each step (a reference rule, a network seeing depth)
   actor::GapConfig gap_;
   actor::EpisodeLimits limits_;
   bool greedy_ = false, publish_experience_ = true, sync_with_learner_ = true;

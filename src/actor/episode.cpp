@@ -1,5 +1,8 @@
 #include "actor/episode.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -58,6 +61,42 @@ void toNetworkInput(const std::string& encoding, const uint8_t* data, size_t byt
   cv::Mat rgb;
   cv::cvtColor(in, rgb, code);
   resizeRgb(rgb.data, rgb.total() * 3, width, height, width * 3, size, out);
+}
+
+void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out) {
+  const int w = depth.width, h = depth.height;
+  if (!depth.data || w <= 0 || h <= 0 || depth.step < w * 4 || depth.bytes < static_cast<size_t>(depth.step) * h)
+    throw std::invalid_argument("depth buffer of " + std::to_string(depth.bytes) + " bytes does not hold " +
+                                std::to_string(w) + "x" + std::to_string(h) + " 32FC1 pixels with step " +
+                                std::to_string(depth.step));
+  cv::Mat normalised(h, w, CV_32FC1);
+  const float max = static_cast<float>(max_m);
+  for (int v = 0; v < h; ++v) {
+    float* row = normalised.ptr<float>(v);
+    std::memcpy(row, depth.data + static_cast<size_t>(v) * depth.step, static_cast<size_t>(w) * 4);
+    for (int u = 0; u < w; ++u) row[u] = std::isnan(row[u]) ? 1.0f : std::clamp(row[u], 0.0f, max) / max;
+  }
+  cv::Mat small;
+  if (w == size && h == size) small = normalised;
+  else cv::resize(normalised, small, cv::Size(size, size), 0, 0, w > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  out.resize(static_cast<size_t>(size) * size);
+  cv::Mat dst(size, size, CV_8UC1, out.data());
+  small.convertTo(dst, CV_8UC1, 255.0);  // rounds and saturates
+}
+
+void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const ImageView& depth,
+                  std::vector<uint8_t>& out) {
+  const int size = net.input_size;
+  if (net.input == "rgb") return resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, out);
+  if (net.input == "depth") return depthToNetwork(depth, size, net.depth_max_m, out);
+  thread_local std::vector<uint8_t> colour, distance;
+  resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, colour);
+  depthToNetwork(depth, size, net.depth_max_m, distance);
+  out.resize(static_cast<size_t>(size) * size * 4);
+  for (size_t i = 0, n = distance.size(); i < n; ++i) {
+    out[4 * i] = colour[3 * i], out[4 * i + 1] = colour[3 * i + 1], out[4 * i + 2] = colour[3 * i + 2];
+    out[4 * i + 3] = distance[i];
+  }
 }
 
 }  // namespace uav_dqn::actor

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "learner/config.h"
+
 namespace uav_dqn::actor {
 
 enum class EndReason { kNone, kCrash, kCollision, kTimeout, kDistance };
@@ -51,5 +53,22 @@ void resizeRgb(const uint8_t* data, size_t bytes, int width, int height, int ste
 // std::invalid_argument naming an encoding it does not take or a buffer too small for the image.
 void toNetworkInput(const std::string& encoding, const uint8_t* data, size_t bytes, int width, int height, int step,
                     int size, std::vector<uint8_t>& out);
+
+// An image in memory: `step` bytes per row, `bytes` in all.
+struct ImageView {
+  const uint8_t* data = nullptr;
+  size_t bytes = 0;
+  int width = 0, height = 0, step = 0;
+};
+// A 32FC1 depth image (metres) as the network's depth channel, read as the reward reads it:
+// min(depth, max_m) / max_m (NaN, +inf: max_m; below 0: 0), resized to size x size by area
+// averaging, in 8 bits (out: size*size). Throws std::invalid_argument when the buffer does not
+// hold the image.
+void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out);
+// The network's input (net.input): rgb, the rgb8 image by resizeRgb (3 channels); depth, the depth
+// image by depthToNetwork (1); rgbd, both interleaved per pixel (4: r, g, b, depth). The image
+// a network does not take may be empty. Throws std::invalid_argument for a missing or unusable one.
+void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const ImageView& depth,
+                  std::vector<uint8_t>& out);
 
 }  // namespace uav_dqn::actor

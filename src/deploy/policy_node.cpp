@@ -1,7 +1,8 @@
 // policy_node: flies a trained policy from a live camera, outside the simulator's lock-step loop
 // (deploy.launch; docs/ros.md, "Flying a real drone"). Each camera image (image_transport, any
 // size; rgb8, bgr8, rgba8, bgra8 or mono8) is preprocessed as the actor does in training and runs
-// the policy, its LSTM state carried from frame to frame (reset when the node is enabled); a timer
+// the policy (a policy that sees depth, network.input depth, acts on each depth image instead,
+// and one that sees rgbd on each camera image with the newest depth image), its LSTM state carried from frame to frame (reset when the node is enabled); a timer
 // streams geometry_msgs/TwistStamped velocity setpoints in the body frame at ~rate_hz whatever the
 // camera's rate, as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them.
 // Fails safe: zero twist (hover) while disabled (the start), while the newest image is older than
@@ -71,7 +72,8 @@ class PolicyNode {
     if (algorithm.empty()) algorithm = (fs::path(checkpoint).parent_path() / "algorithm.yaml").string();
     learner::LearnerConfig cfg = learner::loadLearnerConfig(algorithm);
     learner::overridePrecision(cfg, p.text("precision", ""));
-    input_size_ = cfg.network.input_size;
+    net_ = cfg.network;
+    input_size_ = net_.input_size;
     actions_.climb_deg = p.numbers("actions/climb_angles_deg", actions_.climb_deg);
     actions_.yaw_deg = p.numbers("actions/yaw_angles_deg", actions_.yaw_deg);
     actions_.step_m = p.number("actions/step_length_m", actions_.step_m, 0.001, 10.0);
@@ -90,7 +92,10 @@ class PolicyNode {
     policy_ = std::make_unique<learner::Policy>(cfg.network, 0);
     policy_->loadCheckpointWeights(checkpoint);  // throws CheckpointError naming the file
 
-    image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
+    const bool sees_depth = net_.input != "rgb";
+    if (sees_depth && !p.flag("depth_stop", false))
+      throw ParamError("the policy sees depth (network.input " + net_.input + "): give its depth image topic (deploy.launch depth:=TOPIC)");
+    if (net_.input != "depth") image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
     if (p.flag("depth_stop", false)) {
       reward_ = std::make_unique<reward::DepthReward>(reward::RewardConfig{});
       depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
@@ -134,32 +139,49 @@ class PolicyNode {
 
   ros::Time stampOf(const std_msgs::Header& h) const { return h.stamp.isZero() ? ros::Time::now() : h.stamp; }
 
+  // A camera image: the policy's step for rgb (and, with the newest depth image, for rgbd).
   void onImage(const sensor_msgs::ImageConstPtr& img) {
     last_image_ = stampOf(img->header);
     have_image_ = true;
     if (!enabled_) return;
     try {
       actor::toNetworkInput(img->encoding, img->data.data(), img->data.size(), static_cast<int>(img->width),
-                            static_cast<int>(img->height), static_cast<int>(img->step), input_size_, pixels_);
-      const learner::ActResult r = policy_->act(pixels_.data(), state_h_, 1.0, false);
-      action_ = r.action;
-      image_ok_ = true;
-      if (pose_pub_ && odomFresh()) {  // the next step's pose from where the drone is now
-        target_ = deploy::poseTargetFor(actions_, r.action, odom_position_, odom_yaw_);
-        have_target_ = true;
-      }
-      bad_image_.clear();
-      std_msgs::Int32 a;
-      a.data = r.action;
-      action_pub_.publish(a);
-      std_msgs::Float32MultiArray q;
-      q.data = r.q;
-      q_pub_.publish(q);
+                            static_cast<int>(img->height), static_cast<int>(img->step), input_size_, rgb_);
+      if (net_.input == "rgbd" && (depth_.empty() || std::abs((last_image_ - last_depth_).toSec()) > timeout_s_))
+        throw std::invalid_argument("no depth image within image_timeout_s of it (the policy sees rgbd)");
+      actor::networkInput(net_, {rgb_.data(), rgb_.size(), input_size_, input_size_, input_size_ * 3}, depthView(), pixels_);
+      act();
     } catch (const std::exception& e) {
-      image_ok_ = false;
-      if (bad_image_ != e.what()) ROS_ERROR("policy_node: camera image refused: %s", e.what());
-      bad_image_ = e.what();
+      refuse(e.what());
     }
+  }
+
+  void refuse(const std::string& why) {
+    image_ok_ = false;
+    if (bad_image_ != why) ROS_ERROR("policy_node: camera image refused: %s", why.c_str());
+    bad_image_ = why;
+  }
+
+  actor::ImageView depthView() const {
+    return {reinterpret_cast<const uint8_t*>(depth_.data()), depth_.size() * 4, depth_width_, depth_height_, depth_width_ * 4};
+  }
+
+  // The policy's step on pixels_ (the network's input): its action, and what it published.
+  void act() {
+    const learner::ActResult r = policy_->act(pixels_.data(), state_h_, 1.0, false);
+    action_ = r.action;
+    image_ok_ = true;
+    if (pose_pub_ && odomFresh()) {  // the next step's pose from where the drone is now
+      target_ = deploy::poseTargetFor(actions_, r.action, odom_position_, odom_yaw_);
+      have_target_ = true;
+    }
+    bad_image_.clear();
+    std_msgs::Int32 a;
+    a.data = r.action;
+    action_pub_.publish(a);
+    std_msgs::Float32MultiArray q;
+    q.data = r.q;
+    q_pub_.publish(q);
   }
 
   void onDepth(const sensor_msgs::ImageConstPtr& img) {
@@ -182,9 +204,28 @@ class PolicyNode {
       ROS_ERROR_THROTTLE(5.0, "policy_node: depth image refused: encoding '%s' (32FC1 or 16UC1 taken), %dx%d, %zu bytes",
                          img->encoding.c_str(), w, h, img->data.size());
       depth_stop_ = true;  // no depth to trust: fail safe
+      depth_.clear();
+      if (net_.input == "depth") {
+        last_image_ = stampOf(img->header);
+        have_image_ = true;
+        if (enabled_) refuse("a depth image of encoding '" + img->encoding + "' (32FC1 or 16UC1 taken)");
+      }
       return;
     }
     depth_stop_ = reward_->compute(depth.data(), w, h, w).crash;
+    depth_.swap(depth);
+    depth_width_ = w, depth_height_ = h;
+    last_depth_ = stampOf(img->header);
+    if (net_.input != "depth") return;
+    last_image_ = last_depth_;  // the depth image is the policy's camera
+    have_image_ = true;
+    if (!enabled_) return;
+    try {
+      actor::networkInput(net_, {}, depthView(), pixels_);
+      act();
+    } catch (const std::exception& e) {
+      refuse(e.what());
+    }
   }
 
   void onOdom(const nav_msgs::Odometry::ConstPtr& m) {
@@ -272,12 +313,15 @@ class PolicyNode {
   learner::RecurrentState state_h_;
   sim::ActionModel actions_;
   deploy::SetpointLimits limits_;
-  std::vector<uint8_t> pixels_;
+  learner::NetworkConfig net_;
+  std::vector<uint8_t> rgb_, pixels_;  // the camera image at the input size; the network's input
+  std::vector<float> depth_;  // the newest depth image (metres), depth_width_ x depth_height_
+  int depth_width_ = 0, depth_height_ = 0;
   std::string frame_id_, bad_image_;
   int input_size_ = 0, action_ = -1;
   double timeout_s_ = 0.5;
   bool enabled_ = false, have_image_ = false, image_ok_ = false, depth_stop_ = false;
-  ros::Time last_image_, last_odom_;
+  ros::Time last_image_, last_odom_, last_depth_;
   Eigen::Vector3d odom_position_ = Eigen::Vector3d::Zero();
   double odom_yaw_ = 0;
   std::string odom_frame_;

@@ -15,7 +15,6 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <sensor_msgs/image_encodings.h>
 #include <std_srvs/SetBool.h>
 
 #include "common/atomic_file.h"
@@ -113,13 +112,15 @@ class ReplayNode {
     if (done_) return;
     last_message_ = ros::WallTime::now();
     ++received_;
-    const int size = config_.network.input_size;
+    const auto& net = config_.network;
+    const int size = net.input_size;
     const auto& img = e->observation;
-    if (img.encoding != sensor_msgs::image_encodings::RGB8 || static_cast<int>(img.width) != size ||
-        static_cast<int>(img.height) != size || img.step != img.width * 3 || img.data.size() != img.step * img.height) {
+    if (img.encoding != net.encoding() || static_cast<int>(img.width) != size || static_cast<int>(img.height) != size ||
+        img.step != img.width * static_cast<uint32_t>(net.channels()) || img.data.size() != img.step * img.height) {
       ROS_FATAL("replay: the recorded observation of %s episode %u step %u is a %ux%u %s image; the checkpoint's "
-                "network takes %dx%d rgb8 (was the run recorded with another algorithm?)",
-                e->agent.c_str(), e->episode, e->step, img.width, img.height, img.encoding.c_str(), size, size);
+                "network takes %dx%d %s (was the run recorded with another algorithm?)",
+                e->agent.c_str(), e->episode, e->step, img.width, img.height, img.encoding.c_str(), size, size,
+                net.encoding());
       end(1);
       return;
     }

@@ -16,7 +16,17 @@ class ConfigError : public std::runtime_error {
 };
 
 struct NetworkConfig {
-  int input_size = 103;   // square RGB input, pixels (at least 55 for the C3F2 backbone)
+  int input_size = 103;   // square input, pixels (at least 55 for the C3F2 backbone)
+  // What the network sees: "rgb" (the camera image, the paper's), "depth" (the depth image as the
+  // reward reads it: min(depth, depth_max_m) / depth_max_m, no return counting as depth_max_m, in
+  // 8 bits) or "rgbd" (both: 4 channels). RGB is standardised per image, depth is not (its scale is
+  // the distance).
+  std::string input = "rgb";
+  double depth_max_m = 20.0;  // the reward's thresh_m
+  int channels() const { return input == "depth" ? 1 : input == "rgbd" ? 4 : 3; }
+  int colourChannels() const { return input == "depth" ? 0 : 3; }  // the first ones, standardised
+  // The Experience observation's encoding (sensor_msgs names): rgb8, mono8 (depth) or 8UC4 (rgbd).
+  const char* encoding() const { return input == "depth" ? "mono8" : input == "rgbd" ? "8UC4" : "rgb8"; }
   int num_actions = 25;
   bool recurrent = true;  // improved: LSTM after the backbone; traditional: none
   int lstm_units = 512;

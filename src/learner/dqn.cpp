@@ -171,7 +171,7 @@ DqnLearner::DqnLearner(const LearnerConfig& config)
   nets_->target->eval();
   nets_->optimizer = std::make_unique<torch::optim::Adam>(
       nets_->online->parameters(), torch::optim::AdamOptions(config_.update.learning_rate));
-  const int frame_bytes = config_.network.input_size * config_.network.input_size * 3;
+  const int frame_bytes = config_.network.input_size * config_.network.input_size * config_.network.channels();
   const int state_size = config_.network.recurrent && config_.replay.stored_state ? config_.network.lstm_units : 0;
   replay_ = std::make_unique<ReplayBuffer>(replayLayout(config_), frame_bytes, state_size);
 }
@@ -202,7 +202,7 @@ UpdateStats DqnLearner::update() {
   const int64_t T = b.time, N = b.n, L = b.length, B = b.burn_in, S = net.input_size;
   const double gamma = config_.update.gamma;
 
-  const torch::Tensor frames = torch::from_blob(b.frames.data(), {T, N, S, S, 3}, torch::kUInt8);
+  const torch::Tensor frames = torch::from_blob(b.frames.data(), {T, N, S, S, net.channels()}, torch::kUInt8);
   const torch::Tensor actions = torch::from_blob(b.actions.data(), {L, N}, torch::kInt64);
   const torch::Tensor rewards = torch::from_blob(b.rewards.data(), {L, N}, torch::kFloat32);
   const torch::Tensor terminals = torch::from_blob(b.terminals.data(), {L, N}, torch::kFloat32);
@@ -217,8 +217,7 @@ UpdateStats DqnLearner::update() {
   if (!net.recurrent) {
     // One transition per sample with an n-step return (n = L; n = 1 is Eq. 5): from frame 0 to
     // the chain's last frame, which the replay pads into frame L.
-    const torch::Tensor x = preprocess(frames.index_select(0, torch::tensor({int64_t{0}, L})),
-                                       nets_->online->inputType());                    // [2, N, ...]
+    const torch::Tensor x = nets_->online->input(frames.index_select(0, torch::tensor({int64_t{0}, L})));  // [2, N, ...]
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, {}, {}, 0, 1);  // grad: frame 0
     q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);           // [1, N]
     torch::NoGradGuard no_grad;
@@ -231,7 +230,7 @@ UpdateStats DqnLearner::update() {
     targets = doubleDqnTargets(q[1].detach(), qt, returns, terminal, discount).unsqueeze(0);
     valid = torch::ones({1, N});
   } else {
-    const torch::Tensor x = preprocess(frames, nets_->online->inputType());
+    const torch::Tensor x = nets_->online->input(frames);
     const torch::Tensor reset = torch::from_blob(b.reset.data(), {T, N}, torch::kUInt8).to(torch::kBool);
     RecurrentState initial;
     if (b.state_size > 0) {
@@ -468,7 +467,7 @@ ActResult Policy::act(const uint8_t* pixels, RecurrentState& state, double greed
   torch::NoGradGuard no_grad;
   const int64_t S = config_.input_size;
   const torch::Tensor x =
-      preprocess(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, 3}, torch::kUInt8), (*net_)->inputType());
+      (*net_)->input(torch::from_blob(const_cast<uint8_t*>(pixels), {1, 1, S, S, config_.channels()}, torch::kUInt8));
   const torch::Tensor q = (*net_)->forward(x, state, noise).reshape({-1}).contiguous();
   r.q.assign(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
   r.action = r.greedy ? static_cast<int>(std::max_element(r.q.begin(), r.q.end()) - r.q.begin())

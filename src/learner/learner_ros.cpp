@@ -37,11 +37,12 @@ std::string newestRunWithCheckpoint(const std::string& root) {
 
 std::string LearnerRos::checkExperience(const Experience& e, const learner::NetworkConfig& net) {
   const auto& img = e.observation;
-  if (img.encoding != sensor_msgs::image_encodings::RGB8) return "observation encoding '" + img.encoding + "' is not rgb8";
+  if (img.encoding != net.encoding())
+    return "observation encoding '" + img.encoding + "' is not " + net.encoding() + " (network.input " + net.input + ")";
   if (static_cast<int>(img.width) != net.input_size || static_cast<int>(img.height) != net.input_size)
     return "observation is " + std::to_string(img.width) + "x" + std::to_string(img.height) + ", the network takes " +
            std::to_string(net.input_size) + "x" + std::to_string(net.input_size);
-  if (img.step != img.width * 3 || img.data.size() != static_cast<size_t>(img.step) * img.height)
+  if (img.step != img.width * static_cast<uint32_t>(net.channels()) || img.data.size() != static_cast<size_t>(img.step) * img.height)
     return "observation data size does not match its width, height and step";
   if (e.action != Experience::NO_ACTION && e.action >= net.num_actions)
     return "action " + std::to_string(e.action) + " is out of range [0, " + std::to_string(net.num_actions) + ")";

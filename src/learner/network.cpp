@@ -75,32 +75,54 @@ const char* precisionName(Precision p) { return p == Precision::kBFloat16 ? "bfl
 
 namespace {
 
-// One frame: mean and std from exact integer sums of the bytes, then (x - mean) / std written as T.
+// One frame of n bytes, `channels` interleaved: its first `colour` channels standardised together
+// (mean and std from exact integer sums of their bytes, then (x - mean) / std), the others scaled
+// to [0, 1] (x / 255), written as T.
 template <typename T>
-void standardise(const uint8_t* in, int64_t n, T* out) {
+void standardise(const uint8_t* in, int64_t n, int64_t channels, int64_t colour, T* out) {
   uint64_t sum = 0, squares = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    const uint32_t v = in[i];
-    sum += v, squares += v * v;
+  int64_t count = 0;
+  if (colour == channels) {  // the common case (rgb) in one plain pass
+    for (int64_t i = 0; i < n; ++i) {
+      const uint32_t v = in[i];
+      sum += v, squares += v * v;
+    }
+    count = n;
+  } else {
+    for (int64_t i = 0; i < n; i += channels)
+      for (int64_t c = 0; c < colour; ++c) {
+        const uint32_t v = in[i + c];
+        sum += v, squares += v * v;
+      }
+    count = n / channels * colour;
   }
-  const double mean = static_cast<double>(sum) / n;
-  const double var = std::max(0.0, (static_cast<double>(squares) - static_cast<double>(sum) * mean) / n);
-  const double sd = std::max(std::sqrt(var), 1.0 / std::sqrt(static_cast<double>(n)));
+  double mean = 0, sd = 1;
+  if (count > 0) {
+    mean = static_cast<double>(sum) / count;
+    const double var = std::max(0.0, (static_cast<double>(squares) - static_cast<double>(sum) * mean) / count);
+    sd = std::max(std::sqrt(var), 1.0 / std::sqrt(static_cast<double>(count)));
+  }
   const float scale = static_cast<float>(1.0 / sd), offset = static_cast<float>(-mean / sd);
-  for (int64_t i = 0; i < n; ++i) out[i] = static_cast<T>(in[i] * scale + offset);
+  if (colour == channels) {
+    for (int64_t i = 0; i < n; ++i) out[i] = static_cast<T>(in[i] * scale + offset);
+    return;
+  }
+  for (int64_t i = 0; i < n; i += channels)
+    for (int64_t c = 0; c < channels; ++c)
+      out[i + c] = static_cast<T>(c < colour ? in[i + c] * scale + offset : in[i + c] * (1.0f / 255.0f));
 }
 
 template <typename T>
-void standardiseFrames(const uint8_t* in, int64_t frames, int64_t numel, T* out) {
+void standardiseFrames(const uint8_t* in, int64_t frames, int64_t numel, int64_t channels, int64_t colour, T* out) {
   at::parallel_for(0, frames, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t f = begin; f < end; ++f) standardise(in + f * numel, numel, out + f * numel);
+    for (int64_t f = begin; f < end; ++f) standardise(in + f * numel, numel, channels, colour, out + f * numel);
   });
 }
 
 }  // namespace
 
-torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype) {
-  // Standardise in the frames' own HWC layout, then view them as [..., 3, S, S]: that view is the
+torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype, int colour_channels) {
+  // Standardise in the frames' own HWC layout, then view them as [..., C, S, S]: that view is the
   // channels-last memory format the convolutions want, so no copy is made on the way. One pass
   // per frame over its bytes (LibTorch's std_mean and casts took ~8x longer, measured), written
   // straight in the dtype the convolutions compute in.
@@ -108,13 +130,16 @@ torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype
   if (dtype != torch::kFloat32 && dtype != torch::kBFloat16)
     throw std::invalid_argument("preprocess: the output is float32 or bfloat16");
   const int64_t d = frames_u8.dim();
-  const int64_t numel = frames_u8.size(d - 1) * frames_u8.size(d - 2) * frames_u8.size(d - 3);
+  if (d < 3) throw std::invalid_argument("preprocess: frames must be [..., S, S, C]");
+  const int64_t channels = frames_u8.size(d - 1);
+  const int64_t colour = colour_channels < 0 ? channels : std::min<int64_t>(colour_channels, channels);
+  const int64_t numel = channels * frames_u8.size(d - 2) * frames_u8.size(d - 3);
   const torch::Tensor in = frames_u8.contiguous();
   torch::Tensor out = torch::empty(in.sizes(), in.options().dtype(dtype));
   const int64_t frames = numel > 0 ? in.numel() / numel : 0;
   const uint8_t* src = in.data_ptr<uint8_t>();
-  if (dtype == torch::kFloat32) standardiseFrames(src, frames, numel, out.data_ptr<float>());
-  else standardiseFrames(src, frames, numel, out.data_ptr<c10::BFloat16>());
+  if (dtype == torch::kFloat32) standardiseFrames(src, frames, numel, channels, colour, out.data_ptr<float>());
+  else standardiseFrames(src, frames, numel, channels, colour, out.data_ptr<c10::BFloat16>());
   std::vector<int64_t> perm;
   for (int64_t i = 0; i < d - 3; ++i) perm.push_back(i);
   perm.insert(perm.end(), {d - 1, d - 3, d - 2});
@@ -126,7 +151,7 @@ QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c), precision_(reso
   // PEDRA's C3F2 pads only the 3x3 conv; `same5` (the old backbone, kept for the benchmark's
   // baseline) pads the 5x5 conv too: 2304 features at 103x103 instead of 1024.
   const int pad5 = c.backbone == "same5" ? 2 : 0;
-  conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 96, 7).stride(4)));
+  conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(c.channels(), 96, 7).stride(4)));
   conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(96, 64, 5).padding(pad5)));
   conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 64, 3).padding(1)));
   // Channels-last convolutions run oneDNN's fast kernels: about twice the forward speed (measured).
@@ -134,7 +159,7 @@ QNetworkImpl::QNetworkImpl(const NetworkConfig& c) : config_(c), precision_(reso
     (*conv)->weight.set_data((*conv)->weight.contiguous(at::MemoryFormat::ChannelsLast));
   {
     torch::NoGradGuard no_grad;
-    feature_size_ = features(torch::zeros({1, 3, c.input_size, c.input_size})).size(1);
+    feature_size_ = features(torch::zeros({1, c.channels(), c.input_size, c.input_size})).size(1);
   }
   int64_t head_in = feature_size_;
   if (c.recurrent) {

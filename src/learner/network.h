@@ -15,15 +15,17 @@
 
 namespace uav_dqn::learner {
 
-// uint8 HWC rgb frames [..., S, S, 3] -> [..., 3, S, S] (a channels-last view) in `dtype` (float32
-// or bfloat16), each image standardised (x - mean) / max(std, 1/sqrt(numel)).
-torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype = torch::kFloat32);
+// uint8 HWC frames [..., S, S, C] -> [..., C, S, S] (a channels-last view) in `dtype` (float32 or
+// bfloat16): per image, its first colour_channels channels (-1: all; NetworkConfig::colourChannels)
+// standardised together, (x - mean) / max(std, 1/sqrt(count)), and the others (depth) x / 255.
+torch::Tensor preprocess(const torch::Tensor& frames_u8, torch::ScalarType dtype = torch::kFloat32,
+                         int colour_channels = -1);
 
 class QNetworkImpl : public torch::nn::Module {
  public:
   explicit QNetworkImpl(const NetworkConfig& config);
 
-  // x: [T, N, 3, S, S] preprocessed; returns Q [T, N, A] (float32). For the recurrent network the
+  // x: [T, N, C, S, S] preprocessed (C = config.channels()); returns Q [T, N, A] (float32). For the recurrent network the
   // state is carried over time from `state`, and where reset[t][i] (a [T, N] bool tensor,
   // optional) is set it restarts from (h0, c0) before frame t. Only frames in [grad_from,
   // grad_until) are computed with gradient (the burn-in before, the last next-state frames after;
@@ -42,13 +44,21 @@ class QNetworkImpl : public torch::nn::Module {
                                         const RecurrentState& initial = {});
   int64_t frameOutputSize() const { return config_.recurrent ? 4 * config_.lstm_units : config_.num_actions; }
 
-  torch::Tensor features(const torch::Tensor& x);  // [M, 3, S, S] -> [M, F]
+  torch::Tensor features(const torch::Tensor& x);  // [M, C, S, S] -> [M, F]
   int64_t featureSize() const { return feature_size_; }
   const NetworkConfig& config() const { return config_; }
   Precision precision() const { return precision_; }
   // The dtype its convolutions compute in: what preprocess() should give it.
   torch::ScalarType inputType() const {
     return precision_ == Precision::kBFloat16 ? torch::kBFloat16 : torch::kFloat32;
+  }
+  // uint8 frames [..., S, S, C] as this network takes them: preprocess() in its dtype, with its
+  // input's colour channels standardised. Acting and learning both go through here.
+  torch::Tensor input(const torch::Tensor& frames_u8) const {
+    if (frames_u8.dim() < 3 || frames_u8.size(-1) != config_.channels())
+      throw std::invalid_argument("the network (input " + config_.input + ") takes frames of " +
+                                  std::to_string(config_.channels()) + " channels");
+    return preprocess(frames_u8, inputType(), config_.colourChannels());
   }
   // After loading weights: every parameter float32, the convolutions' weights channels-last.
   void restoreLayout();
