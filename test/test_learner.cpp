@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <set>
@@ -296,15 +297,15 @@ TEST(DepthInput, DepthChannelsAreScaledNotStandardised) {
 
 namespace {
 
-// Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.
-double trainBandit(bool improved, int updates, const std::string& precision = "float32") {
-  LearnerConfig c = small(improved);
-  c.network.precision = precision;
+// A one-step bandit: frame(k) for k in {0, 1, 2} names the best action k (reward 1, else 0), frame(3)
+// is the terminal frame. 600 random plays, `updates` updates, then the share of 300 fresh frames
+// on which the learned policy's greedy action is right.
+double banditAccuracy(const LearnerConfig& c, int updates, std::mt19937_64& rng,
+                      const std::function<std::vector<uint8_t>(int)>& frame) {
   DqnLearner learner(c);
-  std::mt19937_64 rng(7);
   uint32_t episode = 0;
   auto play = [&](int k, int action) {
-    const auto px0 = image(k, kSize, rng), px1 = image(3, kSize, rng);
+    const auto px0 = frame(k), px1 = frame(3);
     ObservationRecord o;
     o.episode = ++episode, o.step = 0, o.pixels = px0.data(), o.action = action;
     learner.observe(o);
@@ -319,9 +320,17 @@ double trainBandit(bool improved, int updates, const std::string& precision = "f
   for (int i = 0; i < 300; ++i) {
     const int k = static_cast<int>(rng() % 3);
     RecurrentState s;
-    right += policy.act(image(k, kSize, rng).data(), s, 1.0, false).action == k;
+    right += policy.act(frame(k).data(), s, 1.0, false).action == k;
   }
   return right / 300.0;
+}
+
+// Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.
+double trainBandit(bool improved, int updates, const std::string& precision = "float32") {
+  LearnerConfig c = small(improved);
+  c.network.precision = precision;
+  std::mt19937_64 rng(7);
+  return banditAccuracy(c, updates, rng, [&](int k) { return image(k, kSize, rng); });
 }
 
 // Memory task: step 0 shows cue k in {0, 1}, then grey images; at the last step action k earns 1.
@@ -418,7 +427,6 @@ TEST(DepthInput, LearnsWhatOnlyTheDistanceTells) {
     LearnerConfig c = small(false);
     c.network.input = input;
     const int channels = c.network.channels();
-    DqnLearner learner(c);
     std::mt19937_64 rng(11);
     auto frame = [&](int k) {  // k: near, middle, far
       static const int distance[3] = {30, 120, 220};
@@ -429,27 +437,9 @@ TEST(DepthInput, LearnsWhatOnlyTheDistanceTells) {
       }
       return px;
     };
-    uint32_t episode = 0;
-    for (int i = 0; i < 600; ++i) {
-      const int k = static_cast<int>(rng() % 3), action = static_cast<int>(rng() % 3);
-      const auto px0 = frame(k), px1 = frame(1);
-      ObservationRecord o;
-      o.episode = ++episode, o.step = 0, o.pixels = px0.data(), o.action = action;
-      learner.observe(o);
-      o.step = 1, o.pixels = px1.data(), o.action = -1, o.reward = action == k ? 1.0f : 0.0f, o.terminal = true;
-      learner.observe(o);
-    }
-    for (int u = 0; u < 200; ++u) learner.update();
-    Policy policy(learner.config().network, 1);
-    policy.loadWeights(learner.exportPolicy());
-    int right = 0;
-    for (int i = 0; i < 300; ++i) {
-      const int k = static_cast<int>(rng() % 3);
-      RecurrentState s;
-      right += policy.act(frame(k).data(), s, 1.0, false).action == k;
-    }
-    std::printf("%s input: distance bandit accuracy after 200 updates %.3f\n", input, right / 300.0);
-    EXPECT_GE(right / 300.0, 0.9) << input;
+    const double accuracy = banditAccuracy(c, 200, rng, [&](int k) { return frame(k == 3 ? 1 : k); });
+    std::printf("%s input: distance bandit accuracy after 200 updates %.3f\n", input, accuracy);
+    EXPECT_GE(accuracy, 0.9) << input;
   }
 }
 
