@@ -17,8 +17,8 @@
   <arg name="image" default="/camera/color/image_raw" doc="the camera's image topic (any size; rgb8, bgr8, rgba8, bgra8 or mono8)"/>
   <arg name="image_transport" default="raw" doc="raw | compressed | theora: how the image arrives"/>
   <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; required for a policy that sees depth (network.input depth or rgbd); empty: no depth stop"/>
-  <arg name="cmd_vel" default="/mavros/setpoint_velocity/cmd_vel" doc="where the velocity setpoints go (MAVROS' topic by default)"/>
-  <arg name="odom" default="" doc="an odometry topic (nav_msgs/Odometry, e.g. /mavros/local_position/odom): also stream position setpoints, the next step's pose in its frame; empty: velocity setpoints only"/>
+  <arg name="odom" default="" doc="an odometry topic (nav_msgs/Odometry, e.g. /mavros/local_position/odom): stream position setpoints to the vehicle instead, the next step's pose in its frame; empty: velocity setpoints"/>
+  <arg name="cmd_vel" default="$(eval '/mavros/setpoint_velocity/cmd_vel' if arg('odom') == '' else '/policy_node/cmd_vel')" doc="where the velocity setpoints go: MAVROS' topic, or with odom /policy_node/cmd_vel (for monitoring: one kind of setpoint reaches the vehicle)"/>
   <arg name="setpoint_position" default="/mavros/setpoint_position/local" doc="where the position setpoints go (with odom; MAVROS' topic by default)"/>
   <arg name="speed_mps" default="0.5" doc="speed along the action's path (m/s)"/>
   <arg name="max_speed_mps" default="1.0" doc="forward speed at most (m/s)"/>
