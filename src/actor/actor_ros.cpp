@@ -400,13 +400,8 @@ void ActorRos::process() {
   o.wall_time_s = ros::WallTime::now().toSec();
   actor::Decision d;
   try {
-    if (depth && algorithm_.network.input != "rgb") {
-      if (depth->encoding != sensor_msgs::image_encodings::TYPE_32FC1)
-        throw std::invalid_argument("the depth image's encoding '" + depth->encoding + "' is not 32FC1");
-      o.depth = actor::ImageView{depth->data.data(), depth->data.size(), static_cast<int>(depth->width),
-                                 static_cast<int>(depth->height), static_cast<int>(depth->step)};
-    }
-    if (kind_ == PolicyKind::kReference) o.reference_action = referenceAction(*depth);
+    if (depth) o.depth = depthView(*depth);  // needs_depth_: the reference rule's or the network's
+    if (kind_ == PolicyKind::kReference) o.reference_action = referenceAction(o.depth);
     d = core_->step(o);
   } catch (const std::exception& e) {
     ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
@@ -464,12 +459,17 @@ void ActorRos::process() {
   }
 }
 
-int ActorRos::referenceAction(const sensor_msgs::Image& depth) const {
+actor::ImageView ActorRos::depthView(const sensor_msgs::Image& depth) {
   if (depth.encoding != sensor_msgs::image_encodings::TYPE_32FC1)
     throw std::invalid_argument("the depth image's encoding '" + depth.encoding + "' is not 32FC1");
   if (depth.step < depth.width * 4 || depth.data.size() < static_cast<size_t>(depth.step) * depth.height)
     throw std::invalid_argument("the depth image holds fewer bytes than step x height");
-  const float* d = reinterpret_cast<const float*>(depth.data.data());
+  return {depth.data.data(), depth.data.size(), static_cast<int>(depth.width), static_cast<int>(depth.height),
+          static_cast<int>(depth.step)};
+}
+
+int ActorRos::referenceAction(const actor::ImageView& depth) const {
+  const float* d = reinterpret_cast<const float*>(depth.data);
   if (gap_rule_) return actor::gapAction(d, depth.width, depth.height, depth.step, climb_deg_, yaw_deg_, gap_);
   return actor::reactiveAction(d, depth.width, depth.height, depth.step, climb_deg_, yaw_deg_, reactive_max_depth_m_);
 }

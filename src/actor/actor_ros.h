@@ -55,7 +55,9 @@ class ActorRos {
   void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
                           const nav_msgs::Odometry::ConstPtr& odom);
   // The reference rule's (reactive or gap) action for this step's depth image; throws std::invalid_argument.
-  int referenceAction(const sensor_msgs::Image& depth) const;
+  // A 32FC1 depth image as a view, checked (encoding, bytes); throws std::invalid_argument.
+  static actor::ImageView depthView(const sensor_msgs::Image& depth);
+  int referenceAction(const actor::ImageView& depth) const;
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
   void onTrainStats(const TrainStats::ConstPtr& msg);
