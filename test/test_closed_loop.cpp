@@ -1,7 +1,7 @@
-// rostest: the closed loop toward a real drone. The shipped policy flies through deploy.launch
-// (policy_node) against the sim's continuous mode in the long corridor: nothing moves before it
-// is enabled; enabled, it makes progress without a collision for 20 s of sim time; disabled, the
-// setpoints are zero and the drone comes to a hover. (A stopped camera: deploy.test.)
+// rostest: the closed loop toward a real drone. The corridor-only policy (results/corridor_policy)
+// flies through deploy.launch (policy_node) against the sim's continuous mode in the long
+// corridor: nothing moves before it is enabled; enabled, it makes progress without a collision
+// for 20 s of sim time; disabled, the setpoints are zero and the drone comes to a hover. (A stopped camera: deploy.test.)
 #include <gtest/gtest.h>
 
 #include <geometry_msgs/TwistStamped.h>
@@ -12,7 +12,7 @@
 #include "uav_dqn/StepInfo.h"
 #include "wait_for.h"
 
-TEST(ClosedLoop, TheShippedPolicyFliesTheCorridorFromALiveCamera) {
+TEST(ClosedLoop, TheCorridorPolicyFliesTheCorridorFromALiveCamera) {
   ros::NodeHandle nh;
   uav_dqn::StepInfo last;
   bool collided = false;
