@@ -1,7 +1,8 @@
 // rostest: the closed loop toward a real drone. The corridor-only policy (results/corridor_policy)
 // flies through deploy.launch (policy_node) against the sim's continuous mode in the long
 // corridor: nothing moves before it is enabled; enabled, it makes progress without a collision
-// for 20 s of sim time; disabled, the setpoints are zero and the drone comes to a hover. (A stopped camera: deploy.test.)
+// for 20 s of sim time; disabled, the setpoints are zero and the drone comes to a hover. (A
+// stopped camera: deploy.test.)
 #include <gtest/gtest.h>
 
 #include <geometry_msgs/TwistStamped.h>
