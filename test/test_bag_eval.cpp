@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <tuple>
 
 #include <rosbag/bag.h>
@@ -63,6 +64,26 @@ double meanRowOf(const cv::Mat& img, const cv::Scalar& c) {
 }
 
 }  // namespace
+
+TEST(Plot, ALongLegendMakesTheImageTallerInsteadOfCoveringThePlot) {
+  // 50 labelled flights (as flight_steps draws them) against the same flights unlabelled: the
+  // plotting area must come out the same pixels, the legend above it.
+  auto draw = [](bool labelled) {
+    auto plot = std::make_unique<LinePlot>("flights", "x", "y");
+    for (int i = 0; i < 50; ++i)
+      plot->add({labelled ? std::to_string(i) + ": 12.3 m, collision" : "", {0.0, 10.0}, {i * 0.2, i * 0.2 + 1.0},
+                 paletteColour(i), 2});
+    const cv::Mat img = plot->render();
+    return std::make_pair(std::move(plot), img);
+  };
+  const auto [labelled, with_legend] = draw(true);
+  const auto [unlabelled, without] = draw(false);
+  EXPECT_EQ(without.rows, 540);
+  EXPECT_GT(with_legend.rows, 540);
+  ASSERT_EQ(labelled->area().size(), unlabelled->area().size());
+  const cv::Mat a = with_legend(labelled->area()), b = without(unlabelled->area());
+  EXPECT_EQ(cv::countNonZero(cv::Mat(a != b).reshape(1)), 0) << "the legend covers the plot";
+}
 
 TEST(Plot, CurvesPassThroughTheirPoints) {
   LinePlot plot("t", "x", "y", 640, 400);

@@ -75,9 +75,22 @@ cv::Mat LinePlot::render() {
   if (ymax - ymin < 1e-12) ymin -= 0.5, ymax += 0.5;
   const double px = 0.02 * (xmax - xmin), py = 0.05 * (ymax - ymin);
   x0_ = xmin - px, x1_ = xmax + px, y0_ = ymin - py, y1_ = ymax + py;
-  area_ = cv::Rect(90, 96, width_ - 120, height_ - 166);
+  // The legend's rows go between the title and the plotting area; more than two rows make the
+  // image taller rather than covering the plot (a flight_steps plot names 50 flights).
+  const int plot_right = width_ - 30;
+  std::vector<std::pair<const Series*, cv::Point>> legend;
+  int lx = 90, ly = 54, base = 0;
+  for (const Series& s : series) {
+    if (s.label.empty()) continue;
+    const cv::Size sz = cv::getTextSize(s.label, kFont, 0.45, 1, &base);
+    if (lx > 90 && lx + 28 + sz.width > plot_right) lx = 90, ly += 18;
+    legend.push_back({&s, {lx, ly}});
+    lx += 28 + sz.width + 24;
+  }
+  const int extra = std::max(0, ly - 54 - 18);
+  area_ = cv::Rect(90, 96 + extra, width_ - 120, height_ - 166);
 
-  cv::Mat img(height_, width_, CV_8UC3, kWhite);
+  cv::Mat img(height_ + extra, width_, CV_8UC3, kWhite);
   for (double t : ticks(x0_, x1_)) {
     const int u = toPixel(t, y0_).x;
     cv::line(img, {u, area_.y}, {u, area_.br().y}, kGrid, 1);
@@ -114,27 +127,21 @@ cv::Mat LinePlot::render() {
     }
     flush();
   }
-  int base = 0;
   const cv::Size title = cv::getTextSize(title_, kFont, 0.7, 2, &base);
   cv::putText(img, title_, {(width_ - title.width) / 2, 32}, kFont, 0.7, kBlack, 2, cv::LINE_AA);
   const cv::Size xl = cv::getTextSize(x_label_, kFont, 0.55, 1, &base);
-  cv::putText(img, x_label_, {area_.x + (area_.width - xl.width) / 2, height_ - 25}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
+  cv::putText(img, x_label_, {area_.x + (area_.width - xl.width) / 2, img.rows - 25}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
   // The y label, written horizontally then turned a quarter to the left of the axis.
   const cv::Size yl = cv::getTextSize(y_label_, kFont, 0.55, 1, &base);
   cv::Mat label(yl.height + base + 4, yl.width + 4, CV_8UC3, kWhite);
   cv::putText(label, y_label_, {2, yl.height + 2}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
   cv::rotate(label, label, cv::ROTATE_90_COUNTERCLOCKWISE);
   const int top = std::max(0, area_.y + (area_.height - label.rows) / 2);
-  if (label.rows <= height_ - top && label.cols < area_.x - 50) label.copyTo(img(cv::Rect(8, top, label.cols, label.rows)));
-  // Legend: rows between the title and the plotting area.
-  int x = area_.x, y = 54;
-  for (const Series& s : series) {
-    if (s.label.empty()) continue;
-    const cv::Size sz = cv::getTextSize(s.label, kFont, 0.45, 1, &base);
-    if (x > area_.x && x + 28 + sz.width > area_.br().x) x = area_.x, y += 18;
-    cv::line(img, {x, y}, {x + 22, y}, s.colour, 3, cv::LINE_AA);
-    cv::putText(img, s.label, {x + 28, y + sz.height / 2}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
-    x += 28 + sz.width + 24;
+  if (label.rows <= img.rows - top && label.cols < area_.x - 50) label.copyTo(img(cv::Rect(8, top, label.cols, label.rows)));
+  for (const auto& [s, at] : legend) {
+    const cv::Size sz = cv::getTextSize(s->label, kFont, 0.45, 1, &base);
+    cv::line(img, at, {at.x + 22, at.y}, s->colour, 3, cv::LINE_AA);
+    cv::putText(img, s->label, {at.x + 28, at.y + sz.height / 2}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
   return img;
 }

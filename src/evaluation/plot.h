@@ -36,10 +36,13 @@ class LinePlot {
   void setBackdrop(Backdrop b);
 
   // Draws every series. The axis ranges span all finite points and the backdrop (padded by 5 %);
-  // non-finite points are skipped. Throws std::invalid_argument when no series has a finite point.
+  // non-finite points are skipped. The image is width x height, taller by what a legend of more
+  // than two rows needs (the plotting area keeps its size). Throws std::invalid_argument when no
+  // series has a finite point.
   cv::Mat render();
-  // The pixel of data point (x, y) in the last render (column, row).
+  // The pixel of data point (x, y) in the last render (column, row), and the plotting area.
   cv::Point toPixel(double x, double y) const;
+  cv::Rect area() const { return area_; }
 
  private:
   std::string title_, x_label_, y_label_;
