@@ -5,7 +5,8 @@ OUT/RANGE/FAMILY/POLICY and OUT/worlds/WORLD/POLICY.
 Per world and overall (the generated families pooled, a flight keyed by (family, index)): each
 policy's mean flight with its 95 % interval, its successes and what the starts allow, and its
 paired difference to the reactive and to the gap rule on the same starts, with the verdict read
-from the interval only (scripts/stats.py, as report.py). The last line is
+from the interval only (scripts/stats.py, as report.py); then every two trained policies against
+each other, paired the same way, overall and in each of the paper's worlds. The last line is
 `benchmark: POLICY RATIO x the reactive rule overall [LO, HI], ...` for the scripts that call it.
 
     benchmark_report.py --suite config/benchmark/suite.yaml --range selection --out DIR
@@ -72,6 +73,27 @@ def table(lines, flights, cap, min_flights):
                      f"reach from each start); {len(allowed) // n} starts per policy).")
 
 
+def pairs_table(lines, columns, min_flights):
+    """Every two trained policies paired on the same starts (the first minus the second), one column
+    per world: columns is [(title, {policy: {key: (distance, success, reach)}})]."""
+    trained = sorted({p for _, flights in columns for p in flights if p not in REFERENCES})
+    if len(trained) < 2:
+        return
+    lines += ["", "## Between the trained policies (paired on the same starts: the first minus the second)", "",
+              "| policy | against | " + " | ".join(f"{t} (paired, m) | verdict" for t, _ in columns) + " |",
+              "|---|---|" + "---|---|" * len(columns)]
+    for i, a in enumerate(trained):
+        for b in trained[i + 1:]:
+            row = [a, b]
+            for _, flights in columns:
+                if a in flights and b in flights:
+                    c = Comparison([{k: v[0] for k, v in flights[a].items()}], {k: v[0] for k, v in flights[b].items()})
+                    row += [fmt(c.overall), verdict(c.overall, c.flights, min_flights)]
+                else:
+                    row += ["-", "-"]
+            lines.append("| " + " | ".join(row) + " |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--suite", required=True)
@@ -115,6 +137,7 @@ def main():
         if world in found:
             lines += ["", f"## {world}" + (" (generated)" if world in suite["families"] else " (the paper's world)"), ""]
             table(lines, found[world], cap, n)
+    pairs_table(lines, [("overall", pooled)] + [(w, found[w]) for w in suite["worlds"] if w in found], n)
     os.makedirs(a.out, exist_ok=True)
     path = os.path.join(a.out, f"benchmark_{a.range}.md")
     with open(path + ".tmp", "w") as f:

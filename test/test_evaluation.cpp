@@ -350,6 +350,11 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
   EXPECT_NE(better_row.find("| beats |"), std::string::npos) << better_row;
   EXPECT_EQ(same_row.find("beats"), std::string::npos) << same_row;
   EXPECT_NE(log.find("benchmark: better 1.02x"), std::string::npos) << log;
+  // The trained policies against each other, paired the same way (better minus same).
+  const size_t pair = report.find("| better | same |");
+  ASSERT_NE(pair, std::string::npos) << report;
+  const std::string pair_row = report.substr(pair, report.find('\n', pair) - pair);
+  EXPECT_NE(pair_row.find("| 0.50 ± 0.00 | beats |"), std::string::npos) << pair_row;
   // compare_flights.py: the same pairing for any two flight sets.
   const auto [cmp_status, cmp] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) +
                                             "/scripts/compare_flights.py " + (out / "selection/corridor/reactive/flights.csv").string() +
