@@ -12,7 +12,7 @@ network:
   noise_when_acting: false
   dueling: false
   backbone: c3f2
-  precision: auto
+  precision: float32
 replay:
   capacity: 10000
   prioritized: true
