@@ -24,6 +24,7 @@ namespace {
 
 struct Received {
   ros::WallTime at;
+  ros::Time stamp;  // the setpoint's header stamp: when policy_node decided it
   geometry_msgs::Twist twist;
 };
 
@@ -70,7 +71,7 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   ros::NodeHandle nh;
   std::vector<Received> got;
   ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto& m) {
-    got.push_back({ros::WallTime::now(), m->twist});
+    got.push_back({ros::WallTime::now(), m->header.stamp, m->twist});
     EXPECT_EQ(m->header.frame_id, "base_link");
   });
   std::vector<geometry_msgs::Pose> poses;
@@ -170,10 +171,17 @@ TEST(Deploy, FailsSafeAndFliesOnlyWhenEnabled) {
   std_srvs::SetBool off;
   off.request.data = false;
   ASSERT_TRUE(set_enabled.call(off) && off.response.success);
+  // A setpoint decided before the call returned may still be on its way: only the later ones count.
+  const ros::Time off_at = ros::Time::now();
   got.clear();
   feed(1.0, "rgb8");
-  ASSERT_GE(got.size(), 15u);
-  for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a setpoint after disable: " << r.twist;
+  size_t after = 0;
+  for (const auto& r : got) {
+    if (r.stamp <= off_at) continue;
+    ++after;
+    EXPECT_TRUE(zero(r.twist)) << "a setpoint after disable: " << r.twist;
+  }
+  EXPECT_GE(after, 15u);
 }
 
 // A policy that sees depth (deploy_depth.test: network.input depth, depth:=/test/depth): it acts
@@ -183,7 +191,7 @@ TEST(DeployDepth, FliesOnDepthImagesAloneAndFailsSafe) {
   ros::NodeHandle nh;
   std::vector<Received> got;
   ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto& m) {
-    got.push_back({ros::WallTime::now(), m->twist});
+    got.push_back({ros::WallTime::now(), m->header.stamp, m->twist});
   });
   ros::Publisher depth = nh.advertise<sensor_msgs::Image>("/test/depth", 2);
   ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
