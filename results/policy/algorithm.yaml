@@ -1,8 +1,10 @@
 name: improved
-seed: 1
+seed: 2
 torch_threads: 1
 network:
   input_size: 103
+  input: rgb
+  depth_max_m: 20
   num_actions: 25
   recurrent: true
   lstm_units: 512
