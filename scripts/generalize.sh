@@ -47,7 +47,7 @@ done
 for n in "$ITERATIONS" "$TORCH_THREADS"; do
   [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "generalize.sh: '$n' is not a positive integer" >&2; exit 2; }
 done
-algorithm_file() { case "$1" in */*|*.yaml) echo "$1" ;; *) echo "$ROOT/config/algorithms/$1.yaml" ;; esac; }
+algorithm_file() { case "$1" in */*|*.yaml) realpath -m "$1" ;; *) echo "$ROOT/config/algorithms/$1.yaml" ;; esac; }  # absolute: the nodes run in ~/.ros
 for a in $ALGORITHMS; do
   [ -f "$(algorithm_file "$a")" ] || { echo "generalize.sh: no algorithm '$a' ($(algorithm_file "$a"))" >&2; exit 2; }
 done

@@ -99,7 +99,7 @@ algorithm_file() {
   case "$1" in
     traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
     plus_*|improved_depth) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
-    *) echo "$1" ;;
+    *) realpath -m "$1" ;;  # absolute: the nodes run in ~/.ros
   esac
 }
 for a in $ALGORITHMS; do
