@@ -374,8 +374,10 @@ TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
                                         "worlds: []\ndigests:\n  selection: {corridor: \""
                                      << digest("corridor:900000-900001") << "\"}\n  test: {corridor: x}\n";
   const fs::path out = dir_ / "gen", results = dir_ / "gen_results";
-  const std::string cmd = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/generalize.sh --out " + out.string() +
-                          " --algorithms " + kTiny.string() + " --iterations 300 --worlds 'corridor:0-3 long_corridor'"
+  // The algorithm as a path relative to where the command runs (the nodes run elsewhere, in ~/.ros).
+  const std::string cmd = "cd " + kTiny.parent_path().parent_path().string() + " && bash " + std::string(UAV_DQN_SOURCE_DIR) +
+                          "/scripts/generalize.sh --out " + out.string() + " --algorithms config/tiny.yaml"
+                          " --iterations 300 --worlds 'corridor:0-3 long_corridor'"
                           " --suite " + (dir_ / "suite.yaml").string() + " --results " + results.string();
   const auto [status, log] = runCommand(cmd);
   ASSERT_EQ(status, 0) << log;
