@@ -37,6 +37,11 @@ def read_flights(path):
     return out
 
 
+def distances(flights):
+    """{key: distance} of {key: (distance, success, reach)}."""
+    return {k: v[0] for k, v in flights.items()}
+
+
 def fmt(stat, digits=2):
     m, h, _ = stat
     if m is None:
@@ -53,7 +58,7 @@ def ratio_text(c):
 
 def table(lines, flights, cap, min_flights):
     """One world's (or the pooled) table: flights is {policy: {key: (distance, success, reach)}}."""
-    dist = {p: {k: v[0] for k, v in f.items()} for p, f in flights.items()}
+    dist = {p: distances(f) for p, f in flights.items()}
     allowed = [min(cap, v[2]) if v[2] else cap for f in flights.values() for v in f.values()]
     lines += ["| policy | flights | flight distance (m) | successes | against reactive (paired, m) | "
               "x reactive | verdict | against gap (paired, m) | verdict |",
@@ -87,7 +92,7 @@ def pairs_table(lines, columns, min_flights):
             row = [a, b]
             for _, flights in columns:
                 if a in flights and b in flights:
-                    c = Comparison([{k: v[0] for k, v in flights[a].items()}], {k: v[0] for k, v in flights[b].items()})
+                    c = Comparison([distances(flights[a])], distances(flights[b]))
                     row += [fmt(c.overall), verdict(c.overall, c.flights, min_flights)]
                 else:
                     row += ["-", "-"]
@@ -147,7 +152,7 @@ def main():
     for p, f in pooled.items():
         if p in REFERENCES or "reactive" not in pooled:
             continue
-        c = Comparison([{k: v[0] for k, v in f.items()}], {k: v[0] for k, v in pooled["reactive"].items()})
+        c = Comparison([distances(f)], distances(pooled["reactive"]))
         summary.append(f"{p} {ratio_text(c)} the reactive rule overall")
     print(f"benchmark: {'; '.join(summary) if summary else 'no trained policy flown'}; report in {path}")
 

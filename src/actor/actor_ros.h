@@ -54,9 +54,9 @@ class ActorRos {
               const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth);
   void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
                           const nav_msgs::Odometry::ConstPtr& odom);
-  // The reference rule's (reactive or gap) action for this step's depth image; throws std::invalid_argument.
   // A 32FC1 depth image as a view, checked (encoding, bytes); throws std::invalid_argument.
   static actor::ImageView depthView(const sensor_msgs::Image& depth);
+  // The reference rule's (reactive or gap) action for this step's depth view (from depthView).
   int referenceAction(const actor::ImageView& depth) const;
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);

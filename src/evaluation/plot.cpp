@@ -77,18 +77,18 @@ cv::Mat LinePlot::render() {
   x0_ = xmin - px, x1_ = xmax + px, y0_ = ymin - py, y1_ = ymax + py;
   // The legend's rows go between the title and the plotting area; more than two rows make the
   // image taller rather than covering the plot (a flight_steps plot names 50 flights).
-  const int plot_right = width_ - 30;
+  const int left = 90, right = width_ - 30;  // the plotting area's columns
   std::vector<std::pair<const Series*, cv::Point>> legend;
-  int lx = 90, ly = 54, base = 0;
+  int lx = left, ly = 54, base = 0;
   for (const Series& s : series) {
     if (s.label.empty()) continue;
     const cv::Size sz = cv::getTextSize(s.label, kFont, 0.45, 1, &base);
-    if (lx > 90 && lx + 28 + sz.width > plot_right) lx = 90, ly += 18;
+    if (lx > left && lx + 28 + sz.width > right) lx = left, ly += 18;
     legend.push_back({&s, {lx, ly}});
     lx += 28 + sz.width + 24;
   }
   const int extra = std::max(0, ly - 54 - 18);
-  area_ = cv::Rect(90, 96 + extra, width_ - 120, height_ - 166);
+  area_ = cv::Rect(left, 96 + extra, right - left, height_ - 166);
 
   cv::Mat img(height_ + extra, width_, CV_8UC3, kWhite);
   for (double t : ticks(x0_, x1_)) {
