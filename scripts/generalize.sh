@@ -7,7 +7,7 @@
 #   bash scripts/generalize.sh --out DIR [--algorithms "improved"] [--seeds "0"] [--iterations 150000]
 #                              [--worlds SET] [--compare NAME=CHECKPOINT]... [--test] [--results DIR]
 #                              [--torch-threads 1] [--precision float32] [--suite FILE]
-# An algorithm is a preset's name (config/algorithms) or a YAML path (named by its file's stem).
+# An algorithm is a preset's or an ablation's name (config/algorithms, config/algorithms/ablations) or a YAML path (named by its file's stem).
 # A stopped training continues from its checkpoint when the same command runs again (resume:=true;
 # a bag left .active is reindexed); finished trainings and flights are kept. --results DIR copies
 # what is worth committing (commands, timings, metrics CSVs and plots, the benchmark reports and
@@ -47,13 +47,12 @@ done
 for n in "$ITERATIONS" "$TORCH_THREADS"; do
   [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "generalize.sh: '$n' is not a positive integer" >&2; exit 2; }
 done
-algorithm_file() { case "$1" in */*|*.yaml) realpath -m "$1" ;; *) echo "$ROOT/config/algorithms/$1.yaml" ;; esac; }  # absolute: the nodes run in ~/.ros
+[ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
+# shellcheck disable=SC1091
+source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only, algorithm_file
 for a in $ALGORITHMS; do
   [ -f "$(algorithm_file "$a")" ] || { echo "generalize.sh: no algorithm '$a' ($(algorithm_file "$a"))" >&2; exit 2; }
 done
-[ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
-# shellcheck disable=SC1091
-source "$ROOT/scripts/ros_env.sh"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?') bash scripts/generalize.sh" \

@@ -95,13 +95,6 @@ OUT="$(cd "$OUT" && pwd)"  # absolute, as FROM and RESULTS: copy_results reads t
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"  # PATH, the workspace, loopback only
 
-algorithm_file() {
-  case "$1" in
-    traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
-    plus_*|improved_depth) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
-    *) realpath -m "$1" ;;  # absolute: the nodes run in ~/.ros
-  esac
-}
 for a in $ALGORITHMS; do
   [ -f "$(algorithm_file "$a")" ] || { echo "reproduce.sh: no algorithm '$a' ($(algorithm_file "$a"))" >&2; exit 2; }
 done

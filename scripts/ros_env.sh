@@ -26,6 +26,16 @@ source "$ROOT/catkin_ws/devel/setup.bash"
 [ "$nounset" = 0 ] || set -u  # as the caller had it (a shell sourcing this by hand keeps its own)
 unset nounset
 
+# An algorithm file from a preset's name (config/algorithms), an ablation's (config/algorithms/ablations)
+# or a path, made absolute: the nodes run in ~/.ros (reproduce.sh, generalize.sh).
+algorithm_file() {  # NAME-OR-PATH
+  case "$1" in
+    traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
+    plus_*|improved_depth) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
+    *) realpath -m "$1" ;;
+  esac
+}
+
 # The processes a launch started: PID and every process below it (fault_bench.sh, soak.sh).
 descendants() {  # PID: it and every process below it
   local pids="$1" next
