@@ -30,9 +30,9 @@ unset nounset
 # or a path, made absolute: the nodes run in ~/.ros (reproduce.sh, generalize.sh).
 algorithm_file() {  # NAME-OR-PATH
   case "$1" in
-    traditional|improved|tuned) echo "$ROOT/config/algorithms/$1.yaml" ;;
-    plus_*|improved_depth) echo "$ROOT/config/algorithms/ablations/$1.yaml" ;;
-    *) realpath -m "$1" ;;
+    */*|*.yaml) realpath -m "$1" ;;
+    *) if [ -f "$ROOT/config/algorithms/ablations/$1.yaml" ]; then echo "$ROOT/config/algorithms/ablations/$1.yaml"
+       else echo "$ROOT/config/algorithms/$1.yaml"; fi ;;
   esac
 }
 
