@@ -188,11 +188,14 @@ int main(int argc, char** argv) {
     if (with_baseline)
       std::printf("baseline %-12s (padded 5x5 conv, 2304 features, float32) %6.2f updates/s  act %.2f ms  %.2f GFLOP an update\n",
                   k.name.c_str(), m.back().ups, m.back().act_ms, m.back().gflop);
-    std::printf("%-12s float32 %6.2f updates/s (act %.2f ms; without the target-feature cache %6.2f, x%.2f)  "
-                "bfloat16 %6.2f (act %.2f ms, x%.2f)  python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f  "
-                "%5.1f GFLOP/s (%.0f %% of %s matmul)",
-                k.name.c_str(), f.ups, f.act_ms, uncached.ups, f.ups / uncached.ups, b.ups, b.act_ms,
-                bf16 ? b.ups / f.ups : 0.0, py, ratio, python_tuned[k.name], best.gflops, 100 * fraction,
+    // A row names only what was measured: bfloat16 where the CPU has its units, Python for the
+    // presets learner_bench.py implements (traditional, improved L = 1).
+    std::printf("%-12s float32 %6.2f updates/s (act %.2f ms; without the target-feature cache %6.2f, x%.2f)",
+                k.name.c_str(), f.ups, f.act_ms, uncached.ups, f.ups / uncached.ups);
+    if (bf16) std::printf("  bfloat16 %6.2f (act %.2f ms, x%.2f)", b.ups, b.act_ms, b.ups / f.ups);
+    if (py > 0)
+      std::printf("  python float32 %6.2f (C++ x%.2f), with tuned malloc %6.2f", py, ratio, python_tuned[k.name]);
+    std::printf("  %5.1f GFLOP/s (%.0f %% of %s matmul)", best.gflops, 100 * fraction,
                 &best == &f ? "float32" : "bfloat16");
     if (with_baseline) {
       // The work ratio: the speedup over the baseline if every layer ran as fast in both.
