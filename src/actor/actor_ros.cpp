@@ -106,7 +106,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (publish_experience_) experience_pub_ = nh_.advertise<Experience>("experience", 100);
   stats_pub_ = nh_.advertise<EpisodeStats>("episode_stats", 10);
   if (kind_ == PolicyKind::kNetwork && (!greedy_ || checkpoint.empty()))
-    weights_sub_ = nh_.subscribe(p.text("weights_topic", "/learner/policy_weights"), 1, &ActorRos::onWeights, this);
+    subscribeWeights(p.text("weights_topic", "/learner/policy_weights"));
   if (sync_with_learner_)
     train_stats_sub_ = nh_.subscribe(p.text("train_stats_topic", "/learner/train_stats"), 10, &ActorRos::onTrainStats,
                                      this, ros::TransportHints().tcpNoDelay());
@@ -316,6 +316,23 @@ void ActorRos::onTimer() {
   if (sync_with_learner_ && !core_->hasWeights() && pending_image_ && idle_s > 5.0)
     ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
                            weights_sub_.getTopic().c_str());
+  // roscpp can leave a connection without the latched message it should get on connecting: seen
+  // once in a training, the learner's link to this actor had sent 0 bytes after 16 minutes while a
+  // new subscriber got the weights at once. A learner that has published for 10 s and no weights:
+  // subscribe again (a new connection, and the latched weights with it).
+  if (sync_with_learner_ && !core_->hasWeights()) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (weights_sub_.getNumPublishers() == 0) {
+      weights_publisher_since_ = ros::WallTime();
+    } else if (weights_publisher_since_.isZero()) {
+      weights_publisher_since_ = now;
+    } else if ((now - weights_publisher_since_).toSec() > 10.0) {
+      ROS_WARN("actor %s: the learner publishes %s but its weights did not come in 10 s; subscribing again",
+               agent_.c_str(), weights_sub_.getTopic().c_str());
+      const std::string topic = weights_sub_.getTopic();
+      subscribeWeights(topic);
+    }
+  }
   if (pending_image_ && !throttled()) process();
   // Lock-step has no clock of its own: without an observation for 1 s (and not waiting for the
   // learner), something was missed; start a new episode.
@@ -339,6 +356,12 @@ bool ActorRos::throttled() const {
   const int64_t allowed = algorithm_.exploration.wait_before_train +
                           static_cast<int64_t>(last_stats_.updates) * u.train_interval + max_lead_;
   return env >= allowed;
+}
+
+void ActorRos::subscribeWeights(const std::string& topic) {
+  weights_sub_.shutdown();  // this node's only subscription of the topic: its connections close
+  weights_sub_ = nh_.subscribe(topic, 1, &ActorRos::onWeights, this);
+  weights_publisher_since_ = ros::WallTime();
 }
 
 void ActorRos::onWeights(const PolicyWeights::ConstPtr& msg) {

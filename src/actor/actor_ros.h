@@ -60,6 +60,7 @@ class ActorRos {
   int referenceAction(const actor::ImageView& depth) const;
   void process();
   void onWeights(const PolicyWeights::ConstPtr& msg);
+  void subscribeWeights(const std::string& topic);  // a new subscription: the latched weights come again
   void onTrainStats(const TrainStats::ConstPtr& msg);
   void onStepInfo(const StepInfo::ConstPtr& info);
   void onTimer();
@@ -92,6 +93,7 @@ class ActorRos {
   uint32_t policy_version_ = 0;   // 0: this actor's own initial weights
   bool have_stats_ = false, learner_gone_ = false;
   bool weights_from_learner_ = false;  // policy weights arrived (a checkpoint's are not the learner's)
+  ros::WallTime weights_publisher_since_;  // waiting for the first weights: since when a learner publishes them
   TrainStats last_stats_;
   uint64_t iteration_at_stats_ = 0;
 
