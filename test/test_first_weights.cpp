@@ -1,5 +1,5 @@
 // rostest: an actor whose connection to the learner never delivers the latched first weights (roscpp
-// did that once in a training: the actor waited 16 minutes, the learner's link had sent 0 bytes)
+// did that once in a training: the actor waited 18 minutes, the learner's link had sent 0 bytes)
 // subscribes again and starts acting. The test plays the learner: it sends the weights to every
 // connection of the actor but the first.
 #include <gtest/gtest.h>

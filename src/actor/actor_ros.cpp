@@ -317,7 +317,7 @@ void ActorRos::onTimer() {
     ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
                            weights_sub_.getTopic().c_str());
   // roscpp can leave a connection without the latched message it should get on connecting: seen
-  // once in a training, the learner's link to this actor had sent 0 bytes after 16 minutes while a
+  // once in a training, the learner's link to this actor had sent 0 bytes after 18 minutes while a
   // new subscriber got the weights at once. A learner that has published for 10 s and no weights:
   // subscribe again (a new connection, and the latched weights with it).
   if (sync_with_learner_ && !core_->hasWeights()) {
