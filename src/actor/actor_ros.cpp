@@ -313,14 +313,14 @@ void ActorRos::onTimer() {
     ROS_INFO("actor %s: the learner is back", agent_.c_str());
   }
   const double idle_s = (ros::WallTime::now() - last_progress_).toSec();
-  if (sync_with_learner_ && !core_->hasWeights() && pending_image_ && idle_s > 5.0)
-    ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
-                           weights_sub_.getTopic().c_str());
   // roscpp can leave a connection without the latched message it should get on connecting: seen
   // once in a training, the learner's link to this actor had sent 0 bytes after 18 minutes while a
   // new subscriber got the weights at once. A learner that has published for 10 s and no weights:
   // subscribe again (a new connection, and the latched weights with it).
   if (sync_with_learner_ && !core_->hasWeights()) {
+    if (pending_image_ && idle_s > 5.0)
+      ROS_WARN_WALL_THROTTLE(10.0, "actor %s: waiting for the learner's first weights on %s", agent_.c_str(),
+                             weights_sub_.getTopic().c_str());
     const ros::WallTime now = ros::WallTime::now();
     if (weights_sub_.getNumPublishers() == 0) {
       weights_publisher_since_ = ros::WallTime();
@@ -329,8 +329,7 @@ void ActorRos::onTimer() {
     } else if ((now - weights_publisher_since_).toSec() > 10.0) {
       ROS_WARN("actor %s: the learner publishes %s but its weights did not come in 10 s; subscribing again",
                agent_.c_str(), weights_sub_.getTopic().c_str());
-      const std::string topic = weights_sub_.getTopic();
-      subscribeWeights(topic);
+      subscribeWeights(weights_sub_.getTopic());  // a copy of the name: the old subscription may go
     }
   }
   if (pending_image_ && !throttled()) process();
