@@ -14,8 +14,8 @@
 #include <rosgraph_msgs/Log.h>
 
 #include "learner/dqn.h"
+#include "learner/learner_ros.h"
 #include "uav_dqn/Experience.h"
-#include "uav_dqn/PolicyWeights.h"
 #include "wait_for.h"
 
 namespace {
@@ -24,15 +24,8 @@ TEST(FirstWeights, AnActorWhoseFirstConnectionGetsNothingSubscribesAgain) {
   namespace l = uav_dqn::learner;
   const l::LearnerConfig cfg = l::loadLearnerConfig(ros::package::getPath("uav_dqn") + "/test/config/tiny.yaml");
   const l::DqnLearner learner(cfg);
-  uav_dqn::PolicyWeights w;
-  w.version = 1;
-  w.algorithm = cfg.name;
-  w.architecture = cfg.network.signature();
-  w.format = uav_dqn::PolicyWeights::FORMAT_TORCH_ARCHIVE;
-  const std::string bytes = learner.exportPolicy();
-  w.data.assign(bytes.begin(), bytes.end());
-
   ros::NodeHandle nh;
+  const uav_dqn::PolicyWeights w = uav_dqn::LearnerRos::weightsMessage(learner, 1);
   std::atomic<int> connections{0};
   std::atomic<uint64_t> experiences{0};
   std::mutex m;

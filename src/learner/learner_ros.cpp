@@ -187,20 +187,22 @@ bool LearnerRos::onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
   return true;
 }
 
-void LearnerRos::publishWeights() {
+PolicyWeights LearnerRos::weightsMessage(const learner::DqnLearner& learner, uint32_t version) {
   PolicyWeights w;
   w.header.stamp = ros::Time::now();
-  w.version = ++version_;
-  w.updates = static_cast<uint64_t>(learner_->updates());
-  w.env_steps = static_cast<uint64_t>(learner_->envSteps());
-  w.greedy_probability = static_cast<float>(learner_->greedyProbability());
-  w.algorithm = learner_->config().name;
-  w.architecture = learner_->config().network.signature();
+  w.version = version;
+  w.updates = static_cast<uint64_t>(learner.updates());
+  w.env_steps = static_cast<uint64_t>(learner.envSteps());
+  w.greedy_probability = static_cast<float>(learner.greedyProbability());
+  w.algorithm = learner.config().name;
+  w.architecture = learner.config().network.signature();
   w.format = PolicyWeights::FORMAT_TORCH_ARCHIVE;
-  const std::string bytes = learner_->exportPolicy();
+  const std::string bytes = learner.exportPolicy();
   w.data.assign(bytes.begin(), bytes.end());
-  weights_pub_.publish(w);
+  return w;
 }
+
+void LearnerRos::publishWeights() { weights_pub_.publish(weightsMessage(*learner_, ++version_)); }
 
 void LearnerRos::publishStats(double dt) {
   TrainStats s;

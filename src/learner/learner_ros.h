@@ -21,6 +21,7 @@
 #include "learner/dqn.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
+#include "uav_dqn/PolicyWeights.h"
 
 namespace uav_dqn {
 
@@ -35,6 +36,8 @@ class LearnerRos {
   static std::string checkExperience(const Experience& e, const learner::NetworkConfig& net);
   // An Experience as the replay's observation of agent `agent` (its pointers point into msg).
   static learner::ObservationRecord recordOf(int agent, const Experience& msg);
+  // The learner's greedy network as the PolicyWeights message of version `version` (stamped now).
+  static PolicyWeights weightsMessage(const learner::DqnLearner& learner, uint32_t version);
 
  private:
   struct Agent {
