@@ -427,18 +427,20 @@ def main(out):
             for sd in seeds[algo]:
                 path = os.path.join(out, "metrics", world, algo, f"{sd}_metrics.csv")
                 rows += read_rows(path) if os.path.exists(path) else []
-            per_algo[algo] = {k: mean_ci([num(r.get(k)) for r in rows])
-                              for k in ("r_ave", "d_ave_m", "r_max", "d_max_m", "greedy_probability")}
-        if algos:
-            base = algos[0]
-            columns = algos + [f"{a} vs {base}" for a in algos[1:]]
+            if rows:  # an algorithm whose trainings are still running has no column yet
+                per_algo[algo] = {k: mean_ci([num(r.get(k)) for r in rows])
+                                  for k in ("r_ave", "d_ave_m", "r_max", "d_max_m", "greedy_probability")}
+        trained = [a for a in algos if a in per_algo]
+        if trained:
+            base = trained[0]
+            columns = trained + [f"{a} vs {base}" for a in trained[1:]]
             lines += ["| metric | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]
             for key, name in (("r_ave", "R_ave"), ("d_ave_m", "D_ave (m)"), ("r_max", "R_max"), ("d_max_m", "D_max (m)"),
                               ("greedy_probability", "greedy probability")):
-                cells = [fmt(per_algo[a][key]) for a in algos]
+                cells = [fmt(per_algo[a][key]) for a in trained]
                 b = per_algo[base][key][0]
                 pct = []
-                for a in algos[1:]:
+                for a in trained[1:]:
                     v = per_algo[a][key][0]
                     pct.append(f"{(v - b) / abs(b) * 100:+.1f} %" if b not in (None, 0) and v is not None else "n/a")
                 lines.append(f"| {name} | " + " | ".join(cells + pct) + " |")

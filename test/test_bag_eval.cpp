@@ -435,6 +435,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
     }
   write(d / "reference/w/reactive", 6.0, false);
   fs::create_directories(d / "reference/w/reactive");
+  // A training still running: its run directory, no metrics and no flights yet, so no column.
+  fs::create_directories(d / "runs/w/plus_lstm/seed0");
   // world_tool starts: the first start reaches 30 m, the second has no end (the 50 m cap): 40 m at most.
   std::ofstream(d / "reference/w/starts.csv") << "flight,x_m,y_m,z_m,yaw_deg,reach_m\n0,1,2,1.5,0,30\n1,5,2,1.5,90,0\n";
   // bag_eval's figures: traditional's seed 0 has none (imported without bags), so its seed 1's are shown.
@@ -451,6 +453,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   const std::string report((std::istreambuf_iterator<char>(f)), {});
   // R_ave: 1, 2, 3 -> mean 2, sd 1, t(2) = 4.303 -> half-width 4.303 / sqrt(3) = 2.484; improved 3: +50 %.
   EXPECT_NE(report.find("| R_ave | 2.000 ± 2.484 (n=3) | 3.000 ± 2.484 (n=3) | 3.000 (n=1) | +50.0 % | +50.0 % |"),
+            std::string::npos) << report;
+  EXPECT_NE(report.find("| metric | traditional | improved | tuned | improved vs traditional | tuned vs traditional |\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
