@@ -110,8 +110,6 @@ class Flights:
 
 def flight_table(lines, world_dir_flights, ref_dir, algos):
     """Rows of the flight table for the trained policies and the references; returns {policy: Flights}."""
-    lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
-              "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]
     found = {}
     for algo, paths in world_dir_flights.items():
         if paths:
@@ -120,6 +118,11 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
         path = os.path.join(ref_dir, ref, "flights.csv")
         if os.path.exists(path):
             found[ref] = Flights([path])
+    if not found:
+        lines += ["No validation flights yet: no training of this world has finished (see the commands above).", ""]
+        return found
+    lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
+              "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]
     for name, f in found.items():
         ok, n = f.success()
         label = f"{name} (reference)" if name in ("random", "reactive") else name
@@ -418,9 +421,6 @@ def main(out):
         algorithm_lines(lines, found)
         behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", world)),
                         "### What the policies do")
-        lines += ["### Training metrics (Tables 2-3: Eqs. 14-17 over the stable phase)", "",
-                  "The metrics are earned while exploring: the greedy probability is the schedule's mean over the "
-                  "stable phase (Eq. 6 and the linear schedule differ), so they compare learning, not policies.", ""]
         per_algo = {}
         for algo in algos:
             rows = []
@@ -432,6 +432,10 @@ def main(out):
                                   for k in ("r_ave", "d_ave_m", "r_max", "d_max_m", "greedy_probability")}
         trained = [a for a in algos if a in per_algo]
         if trained:
+            lines += ["### Training metrics (Tables 2-3: Eqs. 14-17 over the stable phase)", "",
+                      "The metrics are earned while exploring: the greedy probability is the schedule's mean over "
+                      "the stable phase (Eq. 6 and the linear schedule differ), so they compare learning, not "
+                      "policies.", ""]
             base = trained[0]
             columns = trained + [f"{a} vs {base}" for a in trained[1:]]
             lines += ["| metric | " + " | ".join(columns) + " |", "|---" * (1 + len(columns)) + "|"]

@@ -437,6 +437,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   fs::create_directories(d / "reference/w/reactive");
   // A training still running: its run directory, no metrics and no flights yet, so no column.
   fs::create_directories(d / "runs/w/plus_lstm/seed0");
+  // A world whose only training is still running: a line that says so, no empty table.
+  fs::create_directories(d / "runs/v/improved/seed0");
   // world_tool starts: the first start reaches 30 m, the second has no end (the 50 m cap): 40 m at most.
   std::ofstream(d / "reference/w/starts.csv") << "flight,x_m,y_m,z_m,yaw_deg,reach_m\n0,1,2,1.5,0,30\n1,5,2,1.5,90,0\n";
   // bag_eval's figures: traditional's seed 0 has none (imported without bags), so its seed 1's are shown.
@@ -457,6 +459,9 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(report.find("| metric | traditional | improved | tuned | improved vs traditional | tuned vs traditional |\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: no training of this "
+                        "world has finished (see the commands above).\n\n## w\n"),
+            std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| improved | 3 | 17.00 ± 0.00 (n=3) | 3/150 (2 %) | 17.00 ± 0.80 (n=150) | 0.0100 ± 0.0000 (n=150) | "
                         "seed0 17.00 (1/50), seed1 17.00 (1/50), seed2 17.00 (1/50) |"), std::string::npos)
