@@ -26,9 +26,10 @@
 # them with the seeds this call trains, under the same settings.
 # --jobs N runs up to N trainings at once (each takes its learner's threads and about 0.4 of a core
 # for the sim, the actor and the recorder); the validation flights always run one at a time, after
-# every training. --torch-threads N gives each learner N LibTorch threads (2, as train.launch): on a
-# 2-core machine a learner's second thread buys nothing beside its sim, and --jobs 2 --torch-threads 1
-# does about 1.3x the work of one training (README, "Reproduction").
+# every training, also across calls side by side on one --out. --torch-threads N gives each learner
+# N LibTorch threads (2, as train.launch): on a 2-core machine a learner's second thread buys nothing
+# beside its sim, and --jobs 2 --torch-threads 1 does about 1.3x the work of one training (README,
+# "Reproduction").
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"  # -P: the repository, also when called through catkin_ws/src/uav_dqn
 
@@ -260,6 +261,10 @@ for t in "${TRAININGS[@]}"; do
   imported "$run" || [ -f "$run/done" ] || {
     echo "reproduce.sh: $algo on $world, seed $seed, is not trained (its message is above); no flights" >&2; exit 1; }
 done
+# Calls side by side on one --out (other seeds or algorithms of a world): their flights, the
+# reference flights of the world they share and the report, one call after the other (held to the end).
+exec 8> "$OUT/.flights.lock"
+flock 8
 
 for world in $WORLDS; do
   for algo in $ALGORITHMS; do
