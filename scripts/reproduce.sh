@@ -121,7 +121,7 @@ evaluate() {  # LOG ARGS...
 timed() {  # PHASE WORLD POLICY SEED COMMAND... : its status is the command's
   local phase="$1" world="$2" policy="$3" seed="$4" rc=0; shift 4
   local t0; t0=$(date +%s%N)
-  "$@" || rc=$?
+  "$@" 8>&- || rc=$?  # 8: the flights' lock (below), not held by a ROS process that outlives this call
   # Trainings side by side append to timings.csv, and one that starts over rewrites it: one at a time.
   { flock 9; echo "$phase,$world,$policy,$seed,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"; } \
     9> "$OUT/.timings.lock"
