@@ -119,7 +119,7 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
         if os.path.exists(path):
             found[ref] = Flights([path])
     if not found:
-        lines += ["No validation flights yet: no training of this world has finished (see the commands above).", ""]
+        lines += ["No validation flights yet: none of the trainings that fly here has finished (see the commands above).", ""]
         return found
     lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
               "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]

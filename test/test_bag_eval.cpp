@@ -459,8 +459,8 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(report.find("| metric | traditional | improved | tuned | improved vs traditional | tuned vs traditional |\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
-  EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: no training of this "
-                        "world has finished (see the commands above).\n\n## w\n"),
+  EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: none of the trainings "
+                        "that fly here has finished (see the commands above).\n\n## w\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| improved | 3 | 17.00 ± 0.00 (n=3) | 3/150 (2 %) | 17.00 ± 0.80 (n=150) | 0.0100 ± 0.0000 (n=150) | "

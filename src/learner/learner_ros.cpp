@@ -13,7 +13,6 @@
 #include "common/run_dir.h"
 #include "common/process.h"
 #include "learner/progress.h"
-#include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/TrainStats.h"
 
 namespace uav_dqn {
