@@ -264,7 +264,7 @@ done
 # Calls side by side on one --out (other seeds or algorithms of a world): their flights, the
 # reference flights of the world they share and the report, one call after the other (held to the end).
 exec 8> "$OUT/.flights.lock"
-flock 8
+flock -n 8 || { echo "== waiting for another call on $OUT to end its flights and report"; flock 8; }
 
 for world in $WORLDS; do
   for algo in $ALGORITHMS; do

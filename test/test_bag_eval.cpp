@@ -563,9 +563,13 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   EXPECT_TRUE(fs::exists(d / "res/runs/long_corridor/tuned/seed1/flights/flights.csv"));
   EXPECT_FALSE(fs::exists(d / "out/policy"));
   // A call beside another on the same OUT waits for the other's flights and report: with the lock
-  // held here it is still waiting when timeout ends it (124); once the lock is free it goes through.
+  // held here it says so and is still waiting, short of its report, when timeout ends it (124); once
+  // the lock is free it goes through.
   const std::string again = script + settings_args + " --seeds '0 1' --out " + out + " > " + log + " 2>&1";
-  EXPECT_EQ(std::system(("flock " + out + "/.flights.lock timeout 10 " + again).c_str()) >> 8, 124) << fileText(log);
+  EXPECT_EQ(std::system(("flock " + out + "/.flights.lock timeout 5 " + again).c_str()) >> 8, 124) << fileText(log);
+  EXPECT_NE(fileText(log).find("== waiting for another call on " + out + " to end its flights and report"),
+            std::string::npos) << fileText(log);
+  EXPECT_EQ(fileText(log).find("report: "), std::string::npos) << fileText(log);
   EXPECT_EQ(std::system(again.c_str()), 0) << fileText(log);
   // Other settings, an OUT that holds a reproduction, a folder that is not a results folder: refused.
   EXPECT_NE(std::system((script + common + " --seeds 0 --flights 3 --out " + (d / "o2").string() + " > " + log + " 2>&1").c_str()), 0);
