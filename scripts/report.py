@@ -119,7 +119,7 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
         if os.path.exists(path):
             found[ref] = Flights([path])
     if not found:
-        lines += ["No validation flights yet: none of the trainings that fly here has finished (see the commands above).", ""]
+        lines += ["No validation flights yet: none of the trainings that fly here has finished (see Commands).", ""]
         return found
     lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
               "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]
@@ -408,7 +408,7 @@ def main(out):
              "an interval that holds 0, or fewer than 50 flights per seed, is *undecided*.", ""]
     cmds = os.path.join(out, "commands.txt")
     if os.path.exists(cmds):
-        lines += ["Commands (UTC time, commit, command line):", "", "```"] + open(cmds).read().splitlines() + ["```", ""]
+        lines += ["The commands that made these results, with what happened to each, close the report (Commands).", ""]
     for world in worlds:
         algos = sorted(subdirs(os.path.join(runs, world)), key=algo_key)
         seeds = {a: sorted(subdirs(os.path.join(runs, world, a)), key=seed_key) for a in algos}
@@ -510,6 +510,9 @@ def main(out):
         for (phase, world, policy, machine), (n, ms) in sorted(totals.items()):
             lines.append(f"| {phase} | {world} | {policy} | {machine} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
         lines.append(f"\nAll phases: {sum(ms for _, ms in totals.values()) / 1000 / 60:.1f} min.")
+    if os.path.exists(cmds):
+        lines += ["", "## Commands", "", "UTC time, commit, command line; in parentheses what became of the call.", "",
+                  "```"] + open(cmds).read().splitlines() + ["```"]
     tmp = os.path.join(out, "report.md.tmp")
     with open(tmp, "w") as f:
         f.write("\n".join(lines) + "\n")

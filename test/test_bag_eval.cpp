@@ -460,7 +460,7 @@ TEST(Report, TablesIntervalsAndVerdicts) {
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
   EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: none of the trainings "
-                        "that fly here has finished (see the commands above).\n\n## w\n"),
+                        "that fly here has finished (see Commands).\n\n## w\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| improved | 3 | 17.00 ± 0.00 (n=3) | 3/150 (2 %) | 17.00 ± 0.80 (n=150) | 0.0100 ± 0.0000 (n=150) | "
@@ -552,7 +552,11 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   const std::string report = fileText(d / "out/report.md");
   // Two seeds (means 31 and 41 m): an interval across seeds, 2 of 4 flights successes.
   EXPECT_NE(report.find("| tuned | 2 | 36.00 ± 63.53 (n=2) | 2/4 (50 %) |"), std::string::npos) << report;
-  EXPECT_NE(report.find("abc1234 bash scripts/reproduce.sh (the first session)"), std::string::npos) << report;
+  // The commands close the report, after the tables and the wall time.
+  const size_t first_line = report.find("abc1234 bash scripts/reproduce.sh (the first session)");
+  EXPECT_NE(first_line, std::string::npos) << report;
+  EXPECT_GT(first_line, report.find("\n## Commands\n")) << report;
+  EXPECT_GT(report.find("\n## Commands\n"), report.find("\n## Wall time\n")) << report;
   // Two flights a seed decide nothing, whatever the interval says.
   EXPECT_NE(report.find("**undecided (2 paired flights per seed; a verdict needs 50)**"), std::string::npos) << report;
   // This call's line names every option that shaped it, the folders absolute.
