@@ -200,7 +200,10 @@ def algorithm_lines(lines, found, a="traditional", b="improved"):
         stat, how = (m, h, fa.seeds() + fb.seeds()), f"95 % Welch interval across {fa.seeds()} and {fb.seeds()} seeds"
     else:
         stat = Comparison(fb.by_flight[:1], fa.by_flight[0]).overall
-        how = f"paired over the {stat[2]} flights of one seed each"
+        single = [x for x, f in ((a, fa), (b, fb)) if f.seeds() == 1]
+        who = "each has one seed" if len(single) == 2 else f"{single[0]} has one seed"
+        how = (f"paired over the {stat[2]} flights of the first seed of each; {who}, so the variation "
+               "from seed to seed is not in this interval")
     lines += [f"- {b} - {a} flight distance: {interval_text(stat)} ({how}): **{verdict(stat, flights)}**.", ""]
 
 

@@ -437,6 +437,11 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   fs::create_directories(d / "reference/w/reactive");
   // A training still running: its run directory, no metrics and no flights yet, so no column.
   fs::create_directories(d / "runs/w/plus_lstm/seed0");
+  // A world where improved has one seed and traditional two: their first seeds paired flight by
+  // flight (+1 m on every start), and the interval said to leave out the variation between seeds.
+  write(d / "runs/u/traditional/seed0/flights", 1.0, false);
+  write(d / "runs/u/traditional/seed1/flights", 4.0, false);
+  write(d / "runs/u/improved/seed0/flights", 2.0, false);
   // A world whose only training is still running: a line that says so, no empty table.
   fs::create_directories(d / "runs/v/improved/seed0");
   // world_tool starts: the first start reaches 30 m, the second has no end (the 50 m cap): 40 m at most.
@@ -459,6 +464,10 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   EXPECT_NE(report.find("| metric | traditional | improved | tuned | improved vs traditional | tuned vs traditional |\n"),
             std::string::npos) << report;
   EXPECT_NE(report.find("| greedy probability | 0.500 ± 0.000 (n=3) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("- improved - traditional flight distance: +1.00 ± 0.00 m (paired over the 50 flights of the "
+                        "first seed of each; improved has one seed, so the variation from seed to seed is not in this "
+                        "interval): **beats**."),
+            std::string::npos) << report;
   EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: none of the trainings "
                         "that fly here has finished (see Commands).\n\n## w\n"),
             std::string::npos) << report;
