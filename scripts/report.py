@@ -108,7 +108,7 @@ class Flights:
         return sum(ok), len(ok)
 
 
-def flight_table(lines, world_dir_flights, ref_dir, algos):
+def flight_table(lines, world_dir_flights, ref_dir, see_commands):
     """Rows of the flight table for the trained policies and the references; returns {policy: Flights}."""
     found = {}
     for algo, paths in world_dir_flights.items():
@@ -119,7 +119,8 @@ def flight_table(lines, world_dir_flights, ref_dir, algos):
         if os.path.exists(path):
             found[ref] = Flights([path])
     if not found:
-        lines += ["No validation flights yet: none of the trainings that fly here has finished (see Commands).", ""]
+        lines += ["No validation flights yet: none of the trainings that fly here has finished"
+                  + (" (see Commands)." if see_commands else "."), ""]
         return found
     lines += ["| policy | seeds | flight distance (m) | success rate | pooled over flights (m) | "
               "processing time per metre (s) | each seed: mean (m) and successes |", "|---|---|---|---|---|---|---|"]
@@ -410,7 +411,11 @@ def main(out):
              "the same draw, so each policy is compared flight by flight on the same starts (scripts/stats.py); "
              "an interval that holds 0, or fewer than 50 flights per seed, is *undecided*.", ""]
     cmds = os.path.join(out, "commands.txt")
+    commands = []
     if os.path.exists(cmds):
+        with open(cmds) as f:
+            commands = f.read().splitlines()
+    if commands:
         lines += ["The commands that made these results, with what happened to each, close the report (Commands).", ""]
     for world in worlds:
         algos = sorted(subdirs(os.path.join(runs, world)), key=algo_key)
@@ -418,7 +423,7 @@ def main(out):
         lines += [f"## {world}", "", "### Validation flights (Tables 4-5)", ""]
         flights = {a: [os.path.join(runs, world, a, sd, "flights", "flights.csv") for sd in seeds[a]
                        if os.path.exists(os.path.join(runs, world, a, sd, "flights", "flights.csv"))] for a in algos}
-        found = flight_table(lines, flights, os.path.join(out, "reference", world), algos)
+        found = flight_table(lines, flights, os.path.join(out, "reference", world), bool(commands))
         ceiling_lines(lines, found, os.path.join(out, "reference", world, "starts.csv"), cap)
         verdict_lines(lines, found, goal=True)
         algorithm_lines(lines, found)
@@ -477,7 +482,7 @@ def main(out):
                                                       "flights.csv")))
                 if paths:
                     flights[algo] = paths
-            found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), [])
+            found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), bool(commands))
             ceiling_lines(lines, found, os.path.join(out, "reference", world, "starts.csv"), cap)  # the same starts
             verdict_lines(lines, found, goal=False)
             behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen_looks", world)))
@@ -490,7 +495,7 @@ def main(out):
                 paths = sorted(glob.glob(os.path.join(runs, world, algo, "seed*", "unseen_flights", "flights.csv")))
                 if paths:
                     flights[f"{algo} (trained on {world})"] = paths
-        found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), [])
+        found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), bool(commands))
         ceiling_lines(lines, found, os.path.join(out, "reference", "unseen", "starts.csv"), cap)
         verdict_lines(lines, found, goal=False)
         behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen")))
@@ -513,9 +518,9 @@ def main(out):
         for (phase, world, policy, machine), (n, ms) in sorted(totals.items()):
             lines.append(f"| {phase} | {world} | {policy} | {machine} | {n} | {ms / 1000:.0f} | {ms / 1000 / n:.1f} |")
         lines.append(f"\nAll phases: {sum(ms for _, ms in totals.values()) / 1000 / 60:.1f} min.")
-    if os.path.exists(cmds):
+    if commands:
         lines += ["", "## Commands", "", "UTC time, commit, command line; in parentheses what became of the call.", "",
-                  "```"] + open(cmds).read().splitlines() + ["```"]
+                  "```"] + commands + ["```"]
     tmp = os.path.join(out, "report.md.tmp")
     with open(tmp, "w") as f:
         f.write("\n".join(lines) + "\n")

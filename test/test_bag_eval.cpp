@@ -468,9 +468,11 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "first seed of each; improved has one seed, so the variation from seed to seed is not in this "
                         "interval): **beats**."),
             std::string::npos) << report;
+  // No commands.txt here: nothing to point to, no Commands section.
   EXPECT_NE(report.find("## v\n\n### Validation flights (Tables 4-5)\n\nNo validation flights yet: none of the trainings "
-                        "that fly here has finished (see Commands).\n\n## w\n"),
+                        "that fly here has finished.\n\n## w\n"),
             std::string::npos) << report;
+  EXPECT_EQ(report.find("Commands"), std::string::npos) << report;
   EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| improved | 3 | 17.00 ± 0.00 (n=3) | 3/150 (2 %) | 17.00 ± 0.80 (n=150) | 0.0100 ± 0.0000 (n=150) | "
                         "seed0 17.00 (1/50), seed1 17.00 (1/50), seed2 17.00 (1/50) |"), std::string::npos)
@@ -507,6 +509,15 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "![tuned, seed 0: distance](metrics/w/tuned/seed0_distance.png)\n"
                         "![tuned, seed 0: memory](metrics/w/tuned/seed0_memory.png)\n\n"), std::string::npos)
       << report;
+  // With the calls recorded, the line points to them and they close the report.
+  std::ofstream(d / "commands.txt") << "2026-12-15T19:48:00Z abc1234 bash scripts/reproduce.sh (a call)\n";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string with_commands = fileText(d / "report.md");
+  EXPECT_NE(with_commands.find("none of the trainings that fly here has finished (see Commands).\n\n## w\n"),
+            std::string::npos) << with_commands;
+  EXPECT_NE(with_commands.find("\n## Commands\n\nUTC time, commit, command line; in parentheses what became of the "
+                               "call.\n\n```\n2026-12-15T19:48:00Z abc1234 bash scripts/reproduce.sh (a call)\n```\n"),
+            std::string::npos) << with_commands;
   EXPECT_NE(std::system(("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/report.py /nonexistent 2>/dev/null").c_str()), 0);
   fs::remove_all(d);
 }
