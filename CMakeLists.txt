@@ -35,7 +35,7 @@ include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
   src/sim/world.cpp src/sim/voxelize.cpp src/sim/scan.cpp src/sim/generator.cpp src/sim/families.cpp src/sim/world_set.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
-  src/sim/action_model.cpp src/sim/simulator.cpp)
+  src/sim/action_model.cpp src/sim/simulator.cpp src/sim/depth_sensor.cpp)
 target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
 
 add_library(uav_dqn_reward src/reward/reward.cpp)
@@ -60,7 +60,7 @@ target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_learner)
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 # One wrapper library per part, so that only the actor and the learner load LibTorch.
-add_library(uav_dqn_params src/common/params.cpp src/common/connections.cpp)  # the ROS helpers
+add_library(uav_dqn_params src/common/params.cpp src/common/connections.cpp src/common/depth_image.cpp)  # the ROS helpers
 target_link_libraries(uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_sim_ros src/sim/sim_ros.cpp src/sim/markers.cpp)
 target_link_libraries(uav_dqn_sim_ros uav_dqn_sim uav_dqn_params ${catkin_LIBRARIES})
@@ -149,6 +149,7 @@ if(CATKIN_ENABLE_TESTING)
   uav_dqn_core_test(test_world_set uav_dqn_sim)
   uav_dqn_core_test(test_markers uav_dqn_sim_ros)
   uav_dqn_core_test(test_render uav_dqn_sim)
+  uav_dqn_core_test(test_depth_sensor uav_dqn_sim)
   uav_dqn_core_test(test_collision uav_dqn_sim)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)

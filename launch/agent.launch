@@ -12,6 +12,7 @@
   <arg name="world" doc="as train.launch's world"/>
   <arg name="camera" doc="camera preset (config/camera)"/>
   <arg name="appearance" doc="config/appearance preset of the sim"/>
+  <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model: its noise and holes drawn per episode (sim.launch)"/>
   <arg name="seed" doc="the run's seed; agent i seeds its sim and actor with seed * 100 + i"/>
   <arg name="algorithm_file" doc="the algorithm YAML the actors act with"/>
   <arg name="max_episode_steps" doc="time limit of an episode (a truncation)"/>
@@ -25,6 +26,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
     <!-- One sim: sim time (reproducible lock-step); several: one wall-clock time base for all. -->
     <arg name="clock" value="$(eval 'sim' if arg('count') == 1 else 'wall')"/>
@@ -46,6 +48,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>

@@ -18,7 +18,7 @@
   <arg name="policy" default="network" doc="network (the checkpoint) | random | reactive | gap (reference policies: docs/evaluation.md)"/>
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML (relative: from the directory roslaunch was started in); empty: algorithm.yaml beside the checkpoint"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
-  <arg name="camera" default="pedra" doc="pedra (the paper's 320x180) or small; the one the policy was trained with"/>
+  <arg name="camera" default="pedra" doc="pedra (the paper's 320x180), small or d435 (a depth camera model, at its nominal values); the one the policy was trained with"/>
   <arg name="appearance" default="fixed" doc="fixed | unseen (looks never drawn in training) | randomized"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
   <arg name="flights" default="5" doc="validation flights to fly (flight i starts at the sim's draw i of seed)"/>

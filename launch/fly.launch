@@ -8,7 +8,7 @@
        value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
-  <arg name="camera" default="pedra" doc="pedra (320x180) or small (103x103)"/>
+  <arg name="camera" default="pedra" doc="pedra (320x180), small (103x103) or d435 (a depth camera model)"/>
   <arg name="steps" default="80" doc="actions to take before the scripted actor ends"/>
   <arg name="actions" default="[12, 12, 12, 11, 12, 13, 12, 7, 12, 17]" doc="cycled action indices"/>
   <arg name="start_index" default="1" doc="start pose of the world (0 is the paper's), -1 for seeded random"/>

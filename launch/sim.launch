@@ -8,7 +8,8 @@
        value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
-  <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180) or small (103x103, faster)"/>
+  <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180, perfect depth), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model: 16UC1, noise, holes)"/>
+  <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model (d435): draw its noise and holes per episode within the preset's ranges (training) instead of its nominal values"/>
   <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
   <arg name="seed" default="0" doc="seeds the start draws and the looks"/>
@@ -46,6 +47,7 @@
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
       <param name="start_draw" value="$(arg start_draw)"/>
       <param name="world_block_episodes" value="$(arg world_block_episodes)"/>
+      <param name="depth_sensor/randomize" value="$(arg randomize_sensor)"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
       <rosparam command="load" file="$(find uav_dqn)/config/reward.yaml"/>

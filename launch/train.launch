@@ -14,7 +14,8 @@
   <arg name="seed" default="0" doc="seeds the learner, the actors' exploration, the starts and the looks"/>
   <arg name="max_iterations" default="150000" doc="env steps over all agents; 0: no limit"/>
   <arg name="max_episode_steps" default="1000" doc="time limit of an episode (a truncation)"/>
-  <arg name="camera" default="pedra" doc="camera preset: pedra (the paper's 320x180, resized to 103x103 for the network) or small (103x103, faster)"/>
+  <arg name="camera" default="pedra" doc="camera preset: pedra (the paper's 320x180, resized to 103x103 for the network), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model, for network.input depth)"/>
+  <arg name="randomize_sensor" default="true" doc="a camera with a depth camera model (d435): its noise and holes drawn per episode within the preset's ranges"/>
   <arg name="appearance" default="randomized" doc="config/appearance: randomized (a look per episode) | fixed"/>
   <arg name="record" default="true" doc="record the run's bag (train_N.bag) into the run directory"/>
   <arg name="images_in_bag" default="false" doc="also record uav0's camera, throttled to 1 Hz of sim time"/>
@@ -40,6 +41,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
     <arg name="max_episode_steps" value="$(arg max_episode_steps)"/>

@@ -29,7 +29,7 @@ TEST(RewardNode, ComputesSkipsBadImagesAndKeepsRunning) {
   ros::NodeHandle nh;
   std::vector<uav_dqn::StepReward> got;
   ros::Subscriber sub = nh.subscribe<uav_dqn::StepReward>("reward", 10, [&](const auto& m) { got.push_back(*m); });
-  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("camera/depth/image_raw", 10);
+  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("ground_truth/depth/image_raw", 10);
   ros::Publisher info = nh.advertise<uav_dqn::StepInfo>("step_info", 10);
   // No spinner thread: waitSpinning runs the callbacks in this thread, so `got` needs no lock.
   ASSERT_TRUE(waitSpinning([&] { return depth.getNumSubscribers() > 0 && info.getNumSubscribers() > 0 &&

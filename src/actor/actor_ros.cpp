@@ -11,6 +11,7 @@
 
 #include "actor/reference_policy.h"
 #include "common/connections.h"
+#include "common/depth_image.h"
 #include "common/params.h"
 #include "common/wall_throttle.h"
 #include "common/process.h"
@@ -482,12 +483,10 @@ void ActorRos::process() {
 }
 
 actor::ImageView ActorRos::depthView(const sensor_msgs::Image& depth) {
-  if (depth.encoding != sensor_msgs::image_encodings::TYPE_32FC1)
-    throw std::invalid_argument("the depth image's encoding '" + depth.encoding + "' is not 32FC1");
-  if (depth.step < depth.width * 4 || depth.data.size() < static_cast<size_t>(depth.step) * depth.height)
-    throw std::invalid_argument("the depth image holds fewer bytes than step x height");
-  return {depth.data.data(), depth.data.size(), static_cast<int>(depth.width), static_cast<int>(depth.height),
-          static_cast<int>(depth.step)};
+  const std::string why = depthInMetres(depth, depth_m_);
+  if (!why.empty()) throw std::invalid_argument("the depth image was refused: " + why);
+  return {reinterpret_cast<const uint8_t*>(depth_m_.data()), depth_m_.size() * 4, static_cast<int>(depth.width),
+          static_cast<int>(depth.height), static_cast<int>(depth.width) * 4};
 }
 
 int ActorRos::referenceAction(const actor::ImageView& depth) const {

@@ -54,8 +54,9 @@ class ActorRos {
               const nav_msgs::Odometry::ConstPtr& odom, const sensor_msgs::Image::ConstPtr& depth);
   void onStepWithoutDepth(const sensor_msgs::Image::ConstPtr& image, const StepReward::ConstPtr& reward,
                           const nav_msgs::Odometry::ConstPtr& odom);
-  // A 32FC1 depth image as a view, checked (encoding, bytes); throws std::invalid_argument.
-  static actor::ImageView depthView(const sensor_msgs::Image& depth);
+  // A depth image (32FC1 metres or 16UC1 millimetres, common/depth_image.h) in metres, as a view
+  // of depth_m_; throws std::invalid_argument naming what is wrong.
+  actor::ImageView depthView(const sensor_msgs::Image& depth);
   // The reference rule's (reactive or gap) action for this step's depth view (from depthView).
   int referenceAction(const actor::ImageView& depth) const;
   void process();
@@ -114,6 +115,7 @@ class ActorRos {
   message_filters::Subscriber<StepReward> reward_sub_;
   message_filters::Subscriber<nav_msgs::Odometry> odom_sub_;
   message_filters::Subscriber<sensor_msgs::Image> depth_sub_;
+  std::vector<float> depth_m_;  // this step's depth image in metres (depthView)
   std::unique_ptr<Sync> sync_;
   std::unique_ptr<SyncDepth> sync_depth_;
 };

@@ -33,6 +33,7 @@
 #include <visualization_msgs/Marker.h>
 
 #include "actor/episode.h"
+#include "common/depth_image.h"
 #include "common/params.h"
 #include "deploy/setpoint.h"
 #include "learner/config.h"
@@ -186,29 +187,16 @@ class PolicyNode {
 
   void onDepth(const sensor_msgs::ImageConstPtr& img) {
     const int w = static_cast<int>(img->width), h = static_cast<int>(img->height);
-    std::vector<float> depth(static_cast<size_t>(w) * h);
-    bool ok = img->data.size() >= static_cast<size_t>(img->step) * h && w > 0 && h > 0;
-    if (ok && img->encoding == sensor_msgs::image_encodings::TYPE_32FC1 && img->step >= static_cast<uint32_t>(w) * 4) {
-      for (int v = 0; v < h; ++v) std::memcpy(&depth[v * w], &img->data[v * img->step], w * 4);
-    } else if (ok && img->encoding == sensor_msgs::image_encodings::TYPE_16UC1 && img->step >= static_cast<uint32_t>(w) * 2) {
-      for (int v = 0; v < h; ++v)  // millimetres, 0: no return (REP 118)
-        for (int u = 0; u < w; ++u) {
-          uint16_t mm;
-          std::memcpy(&mm, &img->data[v * img->step + u * 2], 2);
-          depth[v * w + u] = mm == 0 ? NAN : mm / 1000.0f;
-        }
-    } else {
-      ok = false;
-    }
-    if (!ok) {
-      ROS_ERROR_THROTTLE(5.0, "policy_node: depth image refused: encoding '%s' (32FC1 or 16UC1 taken), %dx%d, %zu bytes",
-                         img->encoding.c_str(), w, h, img->data.size());
+    std::vector<float> depth;
+    const std::string why = depthInMetres(*img, depth);  // 16UC1: 0 (no data) reads as NaN
+    if (!why.empty()) {
+      ROS_ERROR_THROTTLE(5.0, "policy_node: depth image refused: %s", why.c_str());
       depth_stop_ = true;  // no depth to trust: fail safe
       depth_.clear();
       if (net_.input == "depth") {
         last_image_ = stampOf(img->header);
         have_image_ = true;
-        if (enabled_) refuse("a depth image of encoding '" + img->encoding + "' (32FC1 or 16UC1 taken)");
+        if (enabled_) refuse("a depth image refused: " + why);
       }
       return;
     }

@@ -31,7 +31,7 @@ RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
   // image_transport: the depth stream may come compressed (~image_transport:=compressedDepth) or
   // from a remote camera; the raw transport keeps TCP_NODELAY.
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
-  depth_sub_.subscribe(*it_, "camera/depth/image_raw", 5,
+  depth_sub_.subscribe(*it_, "ground_truth/depth/image_raw", 5,
                        image_transport::TransportHints("raw", hints, ros::NodeHandle(pnh)));
   // Refused actions are answered with a StepInfo too (no depth image follows): only steps join.
   step_sub_ = nh.subscribe<StepInfo>("step_info", 5, [this](const StepInfo::ConstPtr& info) {

@@ -95,6 +95,27 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   range("gamma", dr.gamma, look.gamma);
   range("noise_std", dr.noise_std, look.noise_std);
   range("blur_sigma_px", dr.blur_sigma_px, look.blur_sigma_px);
+  sim::DepthSensorConfig& ds = cfg.depth_sensor;
+  ds.enabled = p.flag("depth_sensor/enabled", ds.enabled);
+  ds.min_range_m = p.number("depth_sensor/min_range_m", ds.min_range_m, 0.0, 100.0);
+  ds.max_range_m = p.number("depth_sensor/max_range_m", ds.max_range_m, 0.01, 65.0);
+  ds.noise_per_m2 = p.number("depth_sensor/noise_per_m2", ds.noise_per_m2, 0.0, 1.0);
+  ds.edge_jump = p.number("depth_sensor/edge_jump", ds.edge_jump, 1e-6, 10.0);
+  ds.edge_dropout = p.number("depth_sensor/edge_dropout", ds.edge_dropout, 0.0, 1.0);
+  ds.surface_dropout = p.number("depth_sensor/surface_dropout", ds.surface_dropout, 0.0, 1.0);
+  ds.surface_patch_m = p.number("depth_sensor/surface_patch_m", ds.surface_patch_m, 1e-3, 100.0);
+  sim::DepthSensorRanges& dsr = cfg.depth_sensor_ranges;
+  // Drawn per episode in training (sim.launch's randomize_sensor), the nominal model otherwise.
+  dsr.enabled = ds.enabled && p.flag("depth_sensor/randomize", false);
+  auto sensor_range = [&](const std::string& key, std::pair<double, double>& r, double nominal) {
+    const std::vector<double> v = p.numbers("depth_sensor/ranges/" + key, {nominal, nominal});
+    if (v.size() != 2 || !(v[0] <= v[1]))
+      throw ParamError("parameter " + p.fullName("depth_sensor/ranges/" + key) + " must be [lo, hi] with lo <= hi");
+    r = {v[0], v[1]};
+  };
+  sensor_range("noise_per_m2", dsr.noise_per_m2, ds.noise_per_m2);
+  sensor_range("edge_dropout", dsr.edge_dropout, ds.edge_dropout);
+  sensor_range("surface_dropout", dsr.surface_dropout, ds.surface_dropout);
   cfg.actions.climb_deg = p.numbers("actions/climb_angles_deg", cfg.actions.climb_deg);
   cfg.actions.yaw_deg = p.numbers("actions/yaw_angles_deg", cfg.actions.yaw_deg);
   cfg.actions.step_m = p.number("actions/step_length_m", cfg.actions.step_m, 0.001, 10.0);
@@ -176,6 +197,14 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   camera_info_ = cameraInfo(cfg.camera, optical_frame_);
   rgb_pub_ = it_.advertiseCamera("camera/rgb/image_raw", 2);
   depth_pub_ = it_.advertiseCamera("camera/depth/image_raw", 2);
+  truth_pub_ = it_.advertiseCamera("ground_truth/depth/image_raw", 2);
+  if (cfg.depth_sensor.enabled)
+    ROS_INFO("sim: depth camera model on: camera/depth/image_raw is 16UC1 millimetres (0 = no data), %.2f-%.1f m, "
+             "noise %.4f m x z^2, edge dropout %.2f, surface dropout %.2f (%s); ground_truth/depth/image_raw is the true "
+             "depth (the reward's)",
+             cfg.depth_sensor.min_range_m, cfg.depth_sensor.max_range_m, cfg.depth_sensor.noise_per_m2,
+             cfg.depth_sensor.edge_dropout, cfg.depth_sensor.surface_dropout,
+             cfg.depth_sensor_ranges.enabled ? "drawn per episode" : "fixed");
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   step_pub_ = nh_.advertise<StepInfo>("step_info", 10);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("world/markers", 1, true);
@@ -475,33 +504,34 @@ void SimRos::publishObservation() {
   info.pose = toPose(base);
   step_pub_.publish(info);
 
-  const bool want_depth = depth_pub_.getNumSubscribers() > 0, want_rgb = rgb_pub_.getNumSubscribers() > 0;
-  if (want_depth || want_rgb) {
+  const bool sensor = sim_->config().depth_sensor.enabled;
+  const bool want_camera_depth = depth_pub_.getNumSubscribers() > 0, want_rgb = rgb_pub_.getNumSubscribers() > 0;
+  const bool want_truth = truth_pub_.getNumSubscribers() > 0 || (want_camera_depth && !sensor);
+  if (want_camera_depth || want_truth || want_rgb) {
     const sim::CameraModel& cam = sim_->config().camera;
-    sensor_msgs::ImagePtr depth, rgb;
-    if (want_depth) {
-      depth = boost::make_shared<sensor_msgs::Image>();
-      depth->encoding = sensor_msgs::image_encodings::TYPE_32FC1;
-      depth->width = cam.width, depth->height = cam.height, depth->step = cam.width * 4;
-      depth->data.resize(static_cast<size_t>(depth->step) * cam.height);
-    }
-    if (want_rgb) {
-      rgb = boost::make_shared<sensor_msgs::Image>();
-      rgb->encoding = sensor_msgs::image_encodings::RGB8;
-      rgb->width = cam.width, rgb->height = cam.height, rgb->step = cam.width * 3;
-      rgb->data.resize(static_cast<size_t>(rgb->step) * cam.height);
-    }
-    sim_->render(depth ? reinterpret_cast<float*>(depth->data.data()) : nullptr, rgb ? rgb->data.data() : nullptr);
-    // The depth image first: the reward node answers it while the RGB image travels.
+    auto image = [&](const std::string& encoding, int bytes_per_pixel) {
+      sensor_msgs::ImagePtr m = boost::make_shared<sensor_msgs::Image>();
+      m->encoding = encoding;
+      m->width = cam.width, m->height = cam.height, m->step = cam.width * bytes_per_pixel;
+      m->data.resize(static_cast<size_t>(m->step) * cam.height);
+      m->header.stamp = stamp, m->header.frame_id = optical_frame_, m->header.seq = info.step;
+      return m;
+    };
+    sensor_msgs::ImagePtr truth, sensed, rgb;
+    if (want_truth) truth = image(sensor_msgs::image_encodings::TYPE_32FC1, 4);
+    if (want_camera_depth && sensor) sensed = image(sensor_msgs::image_encodings::TYPE_16UC1, 2);
+    if (want_rgb) rgb = image(sensor_msgs::image_encodings::RGB8, 3);
+    float* truth_px = truth ? reinterpret_cast<float*>(truth->data.data()) : nullptr;
+    uint8_t* rgb_px = rgb ? rgb->data.data() : nullptr;
+    if (sensed)
+      sim_->renderSensor(reinterpret_cast<uint16_t*>(sensed->data.data()), truth_px, rgb_px);
+    else
+      sim_->render(truth_px, rgb_px);
+    // The depth images first: the reward node answers while the RGB image travels.
     camera_info_.header.stamp = stamp;
-    if (depth) {
-      depth->header.stamp = stamp, depth->header.frame_id = optical_frame_, depth->header.seq = info.step;
-      depth_pub_.publish(*depth, camera_info_);
-    }
-    if (rgb) {
-      rgb->header.stamp = stamp, rgb->header.frame_id = optical_frame_, rgb->header.seq = info.step;
-      rgb_pub_.publish(*rgb, camera_info_);
-    }
+    if (truth && truth_pub_.getNumSubscribers() > 0) truth_pub_.publish(*truth, camera_info_);
+    if (want_camera_depth) depth_pub_.publish(sensed ? *sensed : *truth, camera_info_);
+    if (rgb) rgb_pub_.publish(*rgb, camera_info_);
   }
 
   nav_msgs::Odometry odom;

@@ -49,7 +49,9 @@ class SimRos {
   size_t skipped_logged_ = 0;       // refused worlds of the set already logged
 
   image_transport::ImageTransport it_;
-  image_transport::CameraPublisher rgb_pub_, depth_pub_;
+  // depth_pub_: the drone's depth camera (the sensor model's 16UC1 when it is on, else the true
+  // 32FC1); truth_pub_: the true depth (32FC1, the reward's).
+  image_transport::CameraPublisher rgb_pub_, depth_pub_, truth_pub_;
   ros::Publisher odom_pub_, step_pub_, marker_pub_, clock_pub_, episode_world_pub_;
   ros::WallTimer clock_timer_;  // republishes the standing sim time
   ros::Subscriber action_sub_;

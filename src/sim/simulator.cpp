@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <stdexcept>
 #include <chrono>
+#include <cstring>
 #include <string>
 
 #include "reward/reward.h"
+#include "sim/world_detail.h"
 
 namespace uav_dqn::sim {
 
@@ -33,6 +35,8 @@ void SimConfig::validate() const {
     throw std::invalid_argument("start_jitter_yaw_deg must be in [0, 180], got " + std::to_string(start_jitter_yaw_deg));
   appearance.validate();
   randomization.validate();
+  depth_sensor.validate();
+  depth_sensor_ranges.validate();
 }
 
 namespace {
@@ -293,6 +297,7 @@ const DroneState& Simulator::resetDrawn(uint64_t draw) {
 
 void Simulator::drawLook(uint64_t draw) {
   look_ = drawAppearance(config_.appearance, config_.randomization, config_.seed, draw, scene_->mesh->materials.size());
+  sensor_ = drawDepthSensor(config_.depth_sensor, config_.depth_sensor_ranges, config_.seed, draw);
   look_draw_ = draw;
   scene_->renderer->setAppearance(look_);
 }
@@ -399,6 +404,25 @@ void Simulator::render(float* depth, uint8_t* rgb, PixelHit* hits) const {
   blurRgb(rgb, config_.camera.width, config_.camera.height, look_.blur_sigma_px);
   const uint64_t noise_seed = (config_.seed * 0x9E3779B97F4A7C15ull) ^ (look_draw_ << 20) ^ state_.step;
   addNoise(rgb, static_cast<size_t>(config_.camera.width) * config_.camera.height * 3, look_.noise_std, noise_seed);
+}
+
+void Simulator::renderSensor(uint16_t* sensor_mm, float* true_depth, uint8_t* rgb) const {
+  const size_t n = static_cast<size_t>(config_.camera.width) * config_.camera.height;
+  float* depth = true_depth;
+  if (!depth) {
+    sensor_depth_.resize(n);
+    depth = sensor_depth_.data();
+  }
+  sensor_hits_.resize(n);
+  render(depth, rgb, sensor_hits_.data());
+  // One noise stream per frame: the episode's draw, its step, and the continuous mode's time.
+  uint64_t t_bits = 0;
+  static_assert(sizeof(t_bits) == sizeof(continuous_time_s_));
+  std::memcpy(&t_bits, &continuous_time_s_, sizeof(t_bits));
+  const uint64_t frame_seed =
+      detail::splitmix64(detail::splitmix64(detail::splitmix64(config_.seed ^ 0xfea3e5ull) + look_draw_) + state_.step) ^ t_bits;
+  senseDepth(depth, sensor_hits_.data(), config_.camera.width, config_.camera.height, sensor_,
+             scene_->mesh->grid.resolution, detail::splitmix64(config_.seed ^ 0x5a1fe0ull), frame_seed, sensor_mm);
 }
 
 }  // namespace uav_dqn::sim

@@ -16,6 +16,7 @@
 
 #include "sim/action_model.h"
 #include "sim/collision.h"
+#include "sim/depth_sensor.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "sim/world_set.h"
@@ -44,6 +45,10 @@ struct SimConfig {
   // draws its own from (seed, draw), the same draw index as its start.
   Appearance appearance;
   AppearanceRanges randomization;
+  // The drone's depth camera (depth_sensor.h): its nominal model, and the per-episode draws of
+  // training (from (seed, draw), as the look).
+  DepthSensorConfig depth_sensor;
+  DepthSensorRanges depth_sensor_ranges;
   // A set of worlds (WorldSet): episodes fly in blocks of world_block_episodes draws, each block
   // in the world drawn for (seed, block) (random) or in the set's next world (cycle: block b flies
   // world b mod size, as a benchmark does). The next block's world is built in the background while
@@ -121,6 +126,11 @@ class Simulator {
   // Depth, RGB (with the episode's camera blur and noise) and per-pixel hits; each may be null.
   void render(float* depth, uint8_t* rgb, PixelHit* hits = nullptr) const;
   const Appearance& appearance() const { return look_; }  // the current episode's
+  // What the drone's depth camera publishes of the current view (depth_sensor.h): millimetres,
+  // 0 = no data, with the current episode's sensor draw. true_depth, when not null, also gets the
+  // true depth the image was made from (the reward's); rgb as in render().
+  void renderSensor(uint16_t* sensor_mm, float* true_depth = nullptr, uint8_t* rgb = nullptr) const;
+  const DepthSensorConfig& depthSensor() const { return sensor_; }  // the current episode's
 
   const DroneState& state() const { return state_; }
   double simTime() const {
@@ -160,7 +170,10 @@ class Simulator {
   DroneState state_;
   double reach_m_ = 0.0;
   Appearance look_;
+  DepthSensorConfig sensor_;
   uint64_t look_draw_ = 0;
+  mutable std::vector<float> sensor_depth_;    // renderSensor's buffers, kept between frames
+  mutable std::vector<PixelHit> sensor_hits_;
 
   void drawLook(uint64_t draw);
   void advance(const Eigen::Vector3d& displacement, double yaw_rad);  // the sweep of step() and move()
