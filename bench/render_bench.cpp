@@ -3,7 +3,9 @@
 // on one core; and of the simulator's whole camera at 320x180 (render, then the camera's blur and
 // noise at the top of config/appearance/randomized.yaml's ranges: the training's worst case); and
 // what the realism costs: depth alone (castRay's like for like) and RGB with the voxel-centre
-// colours instead of textures at the hit point.
+// colours instead of textures at the hit point; and the depth camera model (camera:=d435, 424x240):
+// the sim's depth frame with the model (true depth, hits, noise and holes) against the true depth
+// alone, on the same flight.
 // Usage: rosrun uav_dqn render_bench [worlds_dir]
 #include <chrono>
 #include <cmath>
@@ -69,6 +71,28 @@ double cameraFps(Simulator& sim, double min_s) {
   return frames / seconds(t0);
 }
 
+// The d435 preset's depth frame: true depth alone (sensor false) or through the depth camera model
+// (Simulator::renderSensor, also giving the true depth, as the sim node publishes both).
+double depthCameraFps(Simulator& sim, bool sensor, double min_s) {
+  const CameraModel& cam = sim.config().camera;
+  std::vector<float> depth(cam.width * cam.height);
+  std::vector<uint16_t> mm(cam.width * cam.height);
+  std::mt19937 rng(7);
+  size_t frames = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (seconds(t0) < min_s) {
+    sim.reset(-1);
+    for (int s = 0; s < 40; ++s, ++frames) {
+      if (sim.step(std::uniform_int_distribution<int>(0, sim.config().actions.size() - 1)(rng)).collision) break;
+      if (sensor)
+        sim.renderSensor(mm.data(), depth.data());
+      else
+        sim.render(depth.data(), nullptr);
+    }
+  }
+  return frames / seconds(t0);
+}
+
 double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam,
                   size_t max_poses) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -94,6 +118,7 @@ double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Iso
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
+  double true_depth_sum = 0, sensor_sum = 0;
   double fps103_sum = 0, fps320_sum = 0, fps320ss_sum = 0, cast_sum = 0, camera_sum = 0, depth_sum = 0, flat_sum = 0;
   int worlds = 0;
   for (const std::string name : {"long_corridor", "compact_living_room"}) {
@@ -124,6 +149,14 @@ int main(int argc, char** argv) {
                 name.c_str(), sim.mesh().rects.size(), f103, f320, f320ss, c103, f103 / c103, fcam);
     std::printf("%-20s depth alone %8.0f fps at 103x103 (ratio %.0fx); RGB with voxel-centre colours %8.0f fps\n", "",
                 depth103, depth103 / c103, flat103);
+    SimConfig d435 = cfg;  // config/camera/d435.yaml's camera and nominal model
+    d435.camera.width = 424, d435.camera.height = 240, d435.camera.hfov_rad = 87.0 * M_PI / 180.0;
+    d435.depth_sensor.enabled = true;
+    Simulator d435_sim(loadWorld(name, dir), d435);
+    const double true_depth = depthCameraFps(d435_sim, false, 2.0), sensed = depthCameraFps(d435_sim, true, 2.0);
+    std::printf("%-20s d435 424x240: true depth %7.0f fps, through the depth camera model %7.0f fps (%.2fx)\n", "",
+                true_depth, sensed, true_depth / sensed);
+    true_depth_sum += true_depth, sensor_sum += sensed;
     fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103, camera_sum += fcam;
     depth_sum += depth103, flat_sum += flat103;
     ++worlds;
@@ -131,9 +164,10 @@ int main(int argc, char** argv) {
   // ratio: depth and RGB against castRay's depth; ratio_depth: like for like (depth alone);
   // texture_cost: RGB with voxel-centre colours over RGB with textures at the hit point.
   std::printf("render_bench: fps_103=%.0f fps_320=%.0f fps_320_ss2=%.0f supersample_cost=%.2fx castray_fps_103=%.1f "
-              "ratio=%.1f ratio_depth=%.1f texture_cost=%.2fx camera_fps_320=%.0f effects_cost=%.2fx\n",
+              "ratio=%.1f ratio_depth=%.1f texture_cost=%.2fx camera_fps_320=%.0f effects_cost=%.2fx d435_depth_fps=%.0f "
+              "d435_sensor_fps=%.0f sensor_cost=%.2fx\n",
               fps103_sum / worlds, fps320_sum / worlds, fps320ss_sum / worlds, fps320_sum / fps320ss_sum,
               cast_sum / worlds, fps103_sum / cast_sum, depth_sum / cast_sum, flat_sum / fps103_sum, camera_sum / worlds,
-              fps320_sum / camera_sum);
+              fps320_sum / camera_sum, true_depth_sum / worlds, sensor_sum / worlds, true_depth_sum / sensor_sum);
   return 0;
 }

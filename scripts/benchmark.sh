@@ -6,10 +6,12 @@
 # overall, each policy's mean flight with its 95 % interval, its successes, and its paired
 # difference to the reactive and the gap rule with the verdicts (scripts/benchmark_report.py).
 #   bash scripts/benchmark.sh --out DIR [--range selection|test] [--policy NAME=CHECKPOINT]...
-#                             [--references "random reactive gap"] [--suite FILE]
+#                             [--references "random reactive gap"] [--suite FILE] [--camera PRESET]
 #   bash scripts/benchmark.sh --out bench --policy shipped=results/policy/policy.pt
 # --range selection (default) is for choosing checkpoints and settings, as often as needed; test is
-# for the claims, flown once at the end. Flights already in OUT (a flights.csv with every flight)
+# for the claims, flown once at the end. --camera flies every policy, the reference rules too, with
+# another camera preset than the suite's (d435: the depth camera model, for policies trained with
+# it); the same worlds and starts. Use its own --out: flights of two cameras do not mix. Flights already in OUT (a flights.csv with every flight)
 # are kept: a new policy costs only its own flights, and a stopped call continues where it was.
 # The suite's generated worlds are checked against its digests first: a generator that changed
 # stops the benchmark (exit 2) rather than change what its figures mean.
@@ -19,6 +21,7 @@ OUT=""
 RANGE=selection
 REFERENCES="random reactive gap"
 SUITE="$ROOT/config/benchmark/suite.yaml"
+CAMERA_OVERRIDE=""
 POLICIES=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,6 +30,7 @@ while [ $# -gt 0 ]; do
     --policy) POLICIES+=("$2"); shift 2 ;;
     --references) REFERENCES="$2"; shift 2 ;;
     --suite) SUITE="$2"; shift 2 ;;
+    --camera) CAMERA_OVERRIDE="$2"; shift 2 ;;
     -h|--help) sed -n '2,/^[^#]/{/^#/p}' "$0"; exit 0 ;;
     *) echo "benchmark.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -63,6 +67,10 @@ for k, v in {"NAME": s["name"], "SEED": s["seed"], "FLIGHTS": s["flights"], "CAP
     print(f"{k}={shlex.quote(str(v))}")
 EOF
 )"
+if [ -n "$CAMERA_OVERRIDE" ]; then
+  [ -f "$ROOT/config/camera/$CAMERA_OVERRIDE.yaml" ] || { echo "benchmark.sh: --camera '$CAMERA_OVERRIDE' is not a preset of config/camera" >&2; exit 2; }
+  CAMERA="$CAMERA_OVERRIDE"
+fi
 for d in $DIGESTS; do
   family="${d%%=*}" want="${d#*=}"
   got="$(rosrun uav_dqn world_tool digest "$family:$FIRST-$LAST")"
@@ -72,7 +80,7 @@ for d in $DIGESTS; do
     exit 2
   fi
 done
-echo "benchmark: suite $NAME, $RANGE range ($FIRST-$LAST), $FLIGHTS flights per world, into $OUT"
+echo "benchmark: suite $NAME, $RANGE range ($FIRST-$LAST), $FLIGHTS flights per world, camera $CAMERA, into $OUT"
 
 fly() {  # DIR WORLD POLICY-ARGS...: one flight set, kept when complete
   local dir="$1" world="$2"; shift 2

@@ -6,13 +6,14 @@
 # range) beside a given corridor-only policy, and computes each training's metrics from its bags.
 #   bash scripts/generalize.sh --out DIR [--algorithms "improved"] [--seeds "0"] [--iterations 150000]
 #                              [--worlds SET] [--compare NAME=CHECKPOINT]... [--test] [--results DIR]
-#                              [--torch-threads 1] [--precision float32] [--suite FILE]
+#                              [--torch-threads 1] [--precision float32] [--suite FILE] [--camera pedra]
 # An algorithm is a preset's or an ablation's name (config/algorithms, config/algorithms/ablations) or a YAML path (named by its file's stem).
 # A stopped training continues from its checkpoint when the same command runs again (resume:=true;
 # a bag left .active is reindexed); finished trainings and flights are kept. --results DIR copies
 # what is worth committing (commands, timings, metrics CSVs and plots, the benchmark reports and
 # flights.csv files; no bags, no checkpoints) into DIR. The test range is flown only with --test:
-# choose on the selection range first.
+# choose on the selection range first. --camera trains and flies with that camera preset (d435: the
+# depth camera model, drawn per episode in training, nominal in the flights).
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT=""
@@ -25,6 +26,7 @@ TEST=0
 RESULTS=""
 TORCH_THREADS=1
 PRECISION=float32
+CAMERA=pedra
 SUITE="$ROOT/config/benchmark/suite.yaml"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -39,6 +41,7 @@ while [ $# -gt 0 ]; do
     --torch-threads) TORCH_THREADS="$2"; shift 2 ;;
     --precision) PRECISION="$2"; shift 2 ;;
     --suite) SUITE="$2"; shift 2 ;;
+    --camera) CAMERA="$2"; shift 2 ;;
     -h|--help) sed -n '2,/^[^#]/{/^#/p}' "$0"; exit 0 ;;
     *) echo "generalize.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -56,7 +59,7 @@ done
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?') bash scripts/generalize.sh" \
-     "--algorithms \"$ALGORITHMS\" --seeds \"$SEEDS\" --iterations $ITERATIONS --worlds \"$WORLDS\"" \
+     "--algorithms \"$ALGORITHMS\" --seeds \"$SEEDS\" --iterations $ITERATIONS --worlds \"$WORLDS\" --camera $CAMERA" \
      "$([ "$TEST" = 1 ] && echo --test) --out $OUT" >> "$OUT/commands.txt"
 MACHINE="$(lscpu | sed -nE 's/^Model name: +//p' | head -n 1) / $(nproc) cores / $(grep -qE 'avx512_bf16|amx_bf16' /proc/cpuinfo && echo 'bfloat16 units' || echo 'no bfloat16 units')"
 [ -f "$OUT/timings.csv" ] || echo "phase,algorithm,seed,milliseconds,machine" > "$OUT/timings.csv"
@@ -78,7 +81,7 @@ for algo_arg in $ALGORITHMS; do for seed in $SEEDS; do
     t0=$(date +%s%N)
     ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_dqn train.launch world:="$WORLDS" \
       algorithm:="$(algorithm_file "$algo_arg")" seed:="$seed" max_iterations:="$ITERATIONS" run_dir:="$run" resume:="$resume" \
-      camera:=pedra appearance:=randomized torch_threads:="$TORCH_THREADS" precision:="$PRECISION" > "$log" 2>&1 || true
+      camera:="$CAMERA" appearance:=randomized torch_threads:="$TORCH_THREADS" precision:="$PRECISION" > "$log" 2>&1 || true
     echo "train,$algo,$seed,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"
     if ! training_done "$log"; then
       echo "generalize.sh: $algo seed $seed stopped at iteration $(last_iteration "$log") of $ITERATIONS (see $log); the same command resumes it" >&2
@@ -96,7 +99,7 @@ for c in ${COMPARE[@]+"${COMPARE[@]}"}; do POLICIES+=(--policy "$c"); done
 
 for range in selection $([ "$TEST" = 1 ] && echo test); do
   t0=$(date +%s%N)
-  bash "$ROOT/scripts/benchmark.sh" --out "$OUT/benchmark" --range "$range" --suite "$SUITE" "${POLICIES[@]}" || STATUS=1
+  bash "$ROOT/scripts/benchmark.sh" --out "$OUT/benchmark" --range "$range" --suite "$SUITE" --camera "$CAMERA" "${POLICIES[@]}" || STATUS=1
   echo "benchmark_$range,-,-,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"
 done
 
