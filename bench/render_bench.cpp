@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/camera_preset.h"
 #include "sim/simulator.h"
 
 using namespace uav_dqn::sim;
@@ -150,12 +151,13 @@ int main(int argc, char** argv) {
     std::printf("%-20s depth alone %8.0f fps at 103x103 (ratio %.0fx); RGB with voxel-centre colours %8.0f fps\n", "",
                 depth103, depth103 / c103, flat103);
     SimConfig d435 = cfg;  // config/camera/d435.yaml's camera and nominal model
-    d435.camera.width = 424, d435.camera.height = 240, d435.camera.hfov_rad = 87.0 * M_PI / 180.0;
-    d435.depth_sensor.enabled = true;
+    const CameraPreset preset = loadCameraPreset(cameraPresetPath("d435"));
+    d435.camera = preset.camera;
+    d435.depth_sensor = preset.depth_sensor;
     Simulator d435_sim(loadWorld(name, dir), d435);
     const double true_depth = depthCameraFps(d435_sim, false, 2.0), sensed = depthCameraFps(d435_sim, true, 2.0);
-    std::printf("%-20s d435 424x240: true depth %7.0f fps, through the depth camera model %7.0f fps (%.2fx)\n", "",
-                true_depth, sensed, true_depth / sensed);
+    std::printf("%-20s d435 %dx%d: true depth %7.0f fps, through the depth camera model %7.0f fps (%.2fx)\n", "",
+                d435.camera.width, d435.camera.height, true_depth, sensed, true_depth / sensed);
     true_depth_sum += true_depth, sensor_sum += sensed;
     fps103_sum += f103, fps320_sum += f320, fps320ss_sum += f320ss, cast_sum += c103, camera_sum += fcam;
     depth_sum += depth103, flat_sum += flat103;

@@ -105,5 +105,5 @@ for family in $FAMILIES $WORLDS; do
       label:="${p%%=*}" || STATUS=1
   done
 done
-/usr/bin/python3 "$ROOT/scripts/benchmark_report.py" --suite "$SUITE" --range "$RANGE" --out "$OUT" || STATUS=1
+/usr/bin/python3 "$ROOT/scripts/benchmark_report.py" --suite "$SUITE" --range "$RANGE" --camera "$CAMERA" --out "$OUT" || STATUS=1
 exit $STATUS

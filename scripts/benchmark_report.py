@@ -9,7 +9,11 @@ from the interval only (scripts/stats.py, as report.py); then every two trained 
 each other, paired the same way, overall and in each of the paper's worlds. The last line is
 `benchmark: POLICY RATIO x the reactive rule overall [LO, HI], ...` for the scripts that call it.
 
-    benchmark_report.py --suite config/benchmark/suite.yaml --range selection --out DIR
+    benchmark_report.py --suite config/benchmark/suite.yaml --range selection --out DIR [--camera PRESET]
+
+The claims decided in advance are the pooled verdicts (the Overall table: each trained policy
+against the reactive and the gap rule); the per-world tables and the policies against each other
+are exploratory (many comparisons, not corrected for their number).
 """
 import argparse
 import csv
@@ -84,7 +88,7 @@ def pairs_table(lines, columns, min_flights):
     trained = sorted({p for _, flights in columns for p in flights if p not in REFERENCES})
     if len(trained) < 2:
         return
-    lines += ["", "## Between the trained policies (paired on the same starts: the first minus the second)", "",
+    lines += ["", "## Between the trained policies (paired on the same starts: the first minus the second): exploratory", "",
               "| policy | against | " + " | ".join(f"{t} (paired, m) | verdict" for t, _ in columns) + " |",
               "|---|---|" + "---|---|" * len(columns)]
     for i, a in enumerate(trained):
@@ -104,6 +108,7 @@ def main():
     ap.add_argument("--suite", required=True)
     ap.add_argument("--range", required=True, choices=("selection", "test"))
     ap.add_argument("--out", required=True)
+    ap.add_argument("--camera", default=None, help="the camera the flights flew with (benchmark.sh --camera); default: the suite's")
     a = ap.parse_args()
     suite = yaml.safe_load(open(a.suite))
     n, cap = suite["flights"], suite["distance_cap_m"]
@@ -126,8 +131,10 @@ def main():
              f"Generated worlds {suite['ranges'][a.range]} of each family (flight i of a family flies its world "
              f"FIRST + i), never drawn by a training over the families ({suite['training_range']}), and the paper's "
              f"worlds; {n} flights each, the same starts for every policy (seed {suite['seed']}), up to {cap:g} m; "
-             f"camera {suite['camera']}, appearance {suite['appearance']}. Intervals are 95 %; a verdict comes from "
-             f"the paired interval only and needs {n} flights. Written {datetime.date.today()} at commit {commit}.", ""]
+             f"camera {a.camera or suite['camera']}, appearance {suite['appearance']}. Intervals are 95 % (scipy.stats); "
+             f"a verdict comes from the paired interval only and needs {n} flights. The claims are the Overall table's "
+             f"verdicts; the per-world tables and the policies against each other are *exploratory* (many comparisons, "
+             f"not corrected for their number). Written {datetime.date.today()} at commit {commit}.", ""]
     pooled = {}
     for world, _ in worlds:
         if world in suite["families"]:
@@ -140,7 +147,8 @@ def main():
     table(lines, pooled, cap, n)
     for world, _ in worlds:
         if world in found:
-            lines += ["", f"## {world}" + (" (generated)" if world in suite["families"] else " (the paper's world)"), ""]
+            lines += ["", f"## {world}" + (" (generated)" if world in suite["families"] else " (the paper's world)")
+                      + ": exploratory", ""]
             table(lines, found[world], cap, n)
     pairs_table(lines, [("overall", pooled)] + [(w, found[w]) for w in suite["worlds"] if w in found], n)
     os.makedirs(a.out, exist_ok=True)

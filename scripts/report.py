@@ -16,7 +16,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stats import Comparison, mean_ci, verdict, welch  # noqa: E402  (the one implementation)
+from stats import Comparison, across_seeds, mean_ci, mean_over_seeds, verdict  # noqa: E402  (the one implementation)
 
 
 def fmt(stat, digits=3):
@@ -92,9 +92,10 @@ class Flights:
         return len(self.per_seed)
 
     def distance(self):
-        """Across seeds (each seed: its mean flight) when there are several; else across flights."""
+        """Across seeds and their shared starts (the two-level interval) when there are several seeds;
+        else across flights."""
         if self.seeds() > 1:
-            return mean_ci([mean_ci(d)[0] for d, _, _ in self.per_seed])
+            return mean_over_seeds(self.by_flight)
         return self.pooled()
 
     def pooled(self):
@@ -156,7 +157,7 @@ def interval_text(stat, unit="m"):
     return "n/a" if m is None else f"{m:+.2f}" + (f" ± {h:.2f}" if h is not None else "") + f" {unit}"
 
 
-def verdict_lines(lines, found, goal):
+def verdict_lines(lines, found, goal, exploratory=False):
     """Each trained policy against the reactive rule: the paired difference on the same starts, its
     ratio, and the verdict from its interval; the goal (1.5x the reactive rule, the ratio's interval
     above 1, more successes) where asked."""
@@ -173,13 +174,13 @@ def verdict_lines(lines, found, goal):
         c = Comparison(f.by_flight, ref.by_flight[0])
         v = verdict(c.overall, c.flights)
         ratio, (rlo, rhi) = c.ratio()
-        across = (f"across {f.seeds()} seeds, each seed's mean over its {c.flights} or more paired flights one value"
-                  if c.level == "seeds" else f"across the {c.overall[2]} paired flights of one seed")
+        across = (f"across {f.seeds()} seeds and their {c.overall[2]} shared starts, "
+                  f"{c.df:.1f} df" if c.level == "seeds and starts" else f"across the {c.overall[2]} paired flights of one seed")
         text = (f"- {name}: {d[0]:.2f} m against the reactive policy's {rd[0]:.2f} m, success {ok}/{n} against "
                 f"{rok}/{rn}; paired difference {interval_text(c.overall)} (95 %, {across})"
                 + (f", {ratio:.2f}x the reactive rule" if ratio is not None else "")
                 + (f" [{rlo:.2f}, {rhi:.2f}]" if rlo is not None else "")
-                + f": **{v}**.")
+                + f": **{v}**" + (" (exploratory)." if exploratory else "."))
         if goal:
             met = v == "beats" and ratio >= 1.5 and rlo > 1.0 and ok / n > rok / rn
             text += " Goal (1.5x, interval above 1.0x, more successes): " + ("met." if met else "not met.")
@@ -188,17 +189,17 @@ def verdict_lines(lines, found, goal):
 
 
 def algorithm_lines(lines, found, a="traditional", b="improved"):
-    """b against a: across seeds (Welch over each seed's mean flight; every seed flew the same starts,
-    so their start-to-start variation is common to both) with two or more seeds each, else paired
-    over the flights of the one seed of each."""
+    """b against a: across seeds and starts with two or more seeds each (each algorithm's mean with
+    its two-level variance, stats.across_seeds; the variances add, which is conservative: the part
+    of the starts both share is not taken off), else paired over the flights of the one seed of each."""
     if a not in found or b not in found:
         return
     fa, fb = found[a], found[b]
     flights = min(len(x) for f in (fa, fb) for x in f.by_flight)
     if fa.seeds() >= 2 and fb.seeds() >= 2:
-        per_seed = lambda f: [mean_ci(d)[0] for d, _, _ in f.per_seed]
-        m, h = welch(per_seed(fa), per_seed(fb))
-        stat, how = (m, h, fa.seeds() + fb.seeds()), f"95 % Welch interval across {fa.seeds()} and {fb.seeds()} seeds"
+        m, h, df = across_seeds(fa.by_flight, fb.by_flight)
+        stat, how = (m, h, fa.seeds() + fb.seeds()), (f"95 % interval across {fa.seeds()} and {fb.seeds()} seeds and "
+                                                      f"their shared starts, {df:.1f} df")
     else:
         stat = Comparison(fb.by_flight[:1], fa.by_flight[0]).overall
         single = [x for x, f in ((a, fa), (b, fb)) if f.seeds() == 1]
@@ -404,12 +405,19 @@ def main(out):
              "for that start (a flight that gets there without crashing is a success). Flight i starts at the sim's "
              "draw i (a world start moved and turned at random, seeded), the same for every policy, so the flights "
              "are independent samples.", "",
-             "Intervals are 95 % Student-t confidence intervals of the mean. For trained policies: across seeds (each "
-             "seed one value, its metric or the mean of its flights) when there are two or more, else across the "
-             "flights of the one seed; for the reference policies: across flights. n is the number of values behind "
-             "a mean. Verdicts against the reactive rule come from paired differences: flight i of every policy starts at "
-             "the same draw, so each policy is compared flight by flight on the same starts (scripts/stats.py); "
-             "an interval that holds 0, or fewer than 50 flights per seed, is *undecided*.", ""]
+             "Intervals are 95 % Student-t confidence intervals of the mean (scipy.stats). A trained policy's flights "
+             "are judged across its seeds and their shared starts when it has two or more seeds (seeds x starts, a "
+             "two-way random-effects variance with Satterthwaite's degrees of freedom, never narrower than the "
+             "interval over the seeds' means alone; n is then the starts), else across the flights of the one seed; "
+             "training metrics across seeds (n seeds); the reference policies across flights. Verdicts come from "
+             "paired differences: flight i of every policy starts at the same draw, so each policy is compared "
+             "flight by flight on the same starts (scripts/stats.py, docs/evaluation.md); an interval that holds 0, "
+             "or fewer than 50 flights per seed, is *undecided*. Ratios to the reactive rule count the error of its "
+             "mean too (delta method).", "",
+             "The claims decided in advance are the verdicts of each trained world's validation flights: each preset "
+             "against the reactive rule, and improved - traditional (the paper's question). The verdicts under "
+             "unseen looks and in the generalisation world are *exploratory*: many comparisons, not corrected for "
+             "their number, that suggest rather than show.", ""]
     cmds = os.path.join(out, "commands.txt")
     commands = []
     if os.path.exists(cmds):
@@ -484,7 +492,7 @@ def main(out):
                     flights[algo] = paths
             found = flight_table(lines, flights, os.path.join(out, "reference", "unseen_looks", world), bool(commands))
             ceiling_lines(lines, found, os.path.join(out, "reference", world, "starts.csv"), cap)  # the same starts
-            verdict_lines(lines, found, goal=False)
+            verdict_lines(lines, found, goal=False, exploratory=True)
             behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen_looks", world)))
     unseen = s.get("unseen_world", "none")
     if unseen != "none":
@@ -497,7 +505,7 @@ def main(out):
                     flights[f"{algo} (trained on {world})"] = paths
         found = flight_table(lines, flights, os.path.join(out, "reference", "unseen"), bool(commands))
         ceiling_lines(lines, found, os.path.join(out, "reference", "unseen", "starts.csv"), cap)
-        verdict_lines(lines, found, goal=False)
+        verdict_lines(lines, found, goal=False, exploratory=True)
         behaviour_lines(lines, out, steps_beside(flights, os.path.join(out, "reference", "unseen")))
     timing = os.path.join(out, "timings.csv")
     if os.path.exists(timing):

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sim/camera_preset.h"
 #include "sim/depth_sensor.h"
 #include "sim/simulator.h"
 
@@ -233,4 +234,18 @@ TEST(DepthSensor, TheSimulatorsSensorImageFollowsItsTrueDepth) {
     EXPECT_LE(drawn.depthSensor().noise_per_m2, 0.016);
   }
   EXPECT_EQ(noises.size(), 5u);
+}
+
+TEST(DepthSensor, TheD435PresetFileHoldsACameraAndItsSensor) {
+  const CameraPreset d435 = loadCameraPreset(cameraPresetPath("d435"));
+  EXPECT_EQ(d435.camera.width, 424);
+  EXPECT_EQ(d435.camera.height, 240);
+  EXPECT_NEAR(d435.camera.hfov_rad * 180.0 / M_PI, 87.0, 1e-9);
+  EXPECT_TRUE(d435.depth_sensor.enabled);
+  EXPECT_LT(d435.sensor_ranges.noise_per_m2.first, d435.depth_sensor.noise_per_m2);
+  EXPECT_GT(d435.sensor_ranges.noise_per_m2.second, d435.depth_sensor.noise_per_m2);
+  const CameraPreset pedra = loadCameraPreset(cameraPresetPath("pedra"));
+  EXPECT_FALSE(pedra.depth_sensor.enabled) << "the paper's camera sees the true depth";
+  EXPECT_EQ(pedra.camera.width, 320);
+  EXPECT_THROW(loadCameraPreset(cameraPresetPath("no_such_camera")), std::exception);
 }

@@ -8,10 +8,12 @@
 //   world_tool generate [FAMILY:]SEED OUT.yaml
 //                                      a generated world as YAML (world.h: the families; rooms
 //                                      when no family is given)
-//   world_tool snapshot WORLD POSE OUT.png [--small] [--looks N]
+//   world_tool snapshot WORLD POSE OUT.png [--camera PRESET] [--small] [--looks N]
 //                                      what the camera sees from POSE: RGB beside depth (turbo
-//                                      colours up to 20 m, black: nothing within range); --looks N
-//                                      adds N rows of training looks (config/appearance/randomized.yaml)
+//                                      colours up to 20 m, black: nothing within range) and, for a
+//                                      preset with a depth camera model (d435), the sensor's image
+//                                      (black: no data); --looks N adds N rows of training draws
+//                                      (config/appearance/randomized.yaml, the sensor's ranges)
 //   world_tool starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]
 //                                      the starts of N validation flights (flight i: the sim's draw i,
 //                                      seeded SEED; evaluate.launch's jitter 0.5 m and 20 deg by
@@ -31,6 +33,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sim/camera_preset.h"
 #include "sim/simulator.h"
 
 using namespace uav_dqn::sim;
@@ -52,36 +55,57 @@ StartPose parsePose(const Simulator& sim, const std::string& text) {
   return StartPose{Eigen::Vector3d(v[0], v[1], v[2]), v[3] * M_PI / 180.0, 0.0};
 }
 
-// One row: the RGB image beside its depth.
-cv::Mat snapshotRow(Simulator& sim) {
-  const CameraModel& cam = sim.config().camera;
-  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
-  cv::Mat rgb(cam.height, cam.width, CV_8UC3);
-  sim.render(depth.data(), rgb.data);
-  cv::Mat bgr, grey(cam.height, cam.width, CV_8UC1), coloured;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+// Depth in turbo colours up to 20 m; black: no depth (nothing within range, or the sensor's no data).
+cv::Mat depthColours(const std::vector<float>& depth, int width, int height) {
+  cv::Mat grey(height, width, CV_8UC1), coloured;
   for (size_t i = 0; i < depth.size(); ++i)
     grey.data[i] = std::isnan(depth[i]) ? 0 : static_cast<uint8_t>(std::clamp(255.0f * depth[i] / 20.0f, 1.0f, 255.0f));
   cv::applyColorMap(grey, coloured, cv::COLORMAP_TURBO);
   coloured.setTo(cv::Scalar(0, 0, 0), grey == 0);
-  cv::Mat row;
-  cv::hconcat(bgr, coloured, row);
+  return coloured;
+}
+
+// One row: the RGB image beside its depth, and where the camera has a depth camera model, beside
+// what that sensor publishes (0 = no data, black).
+cv::Mat snapshotRow(Simulator& sim) {
+  const CameraModel& cam = sim.config().camera;
+  const size_t n = static_cast<size_t>(cam.width) * cam.height;
+  std::vector<float> depth(n);
+  std::vector<uint16_t> mm(n);
+  cv::Mat rgb(cam.height, cam.width, CV_8UC3);
+  if (sim.config().depth_sensor.enabled)
+    sim.renderSensor(mm.data(), depth.data(), rgb.data);
+  else
+    sim.render(depth.data(), rgb.data);
+  cv::Mat bgr, row;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<cv::Mat> parts{bgr, depthColours(depth, cam.width, cam.height)};
+  if (sim.config().depth_sensor.enabled) {
+    std::vector<float> sensed(n);
+    for (size_t i = 0; i < n; ++i) sensed[i] = mm[i] == 0 ? NAN : mm[i] * 1e-3f;
+    parts.push_back(depthColours(sensed, cam.width, cam.height));
+  }
+  cv::hconcat(parts, row);
   return row;
 }
 
 int snapshot(const std::string& world, const std::string& dir, const std::string& pose_text, const std::string& out,
-             bool small, int looks) {
+             const std::string& camera, int looks) {
   SimConfig cfg;
-  if (!small) cfg.camera.width = 320, cfg.camera.height = 180;  // config/camera/pedra.yaml
+  const CameraPreset preset = loadCameraPreset(cameraPresetPath(camera));
+  cfg.camera = preset.camera;
+  cfg.depth_sensor = preset.depth_sensor;
+  cfg.depth_sensor_ranges = preset.sensor_ranges;
   cfg.randomization = loadAppearanceRanges(std::string(UAV_DQN_SOURCE_DIR) + "/config/appearance/randomized.yaml");
   cfg.randomization.enabled = false;
   Simulator sim(loadWorld(world, dir), cfg);
   const StartPose pose = parsePose(sim, pose_text);
   sim.resetTo(pose);
   std::vector<cv::Mat> rows{snapshotRow(sim)};
-  for (int i = 1; i <= looks; ++i) {
+  for (int i = 1; i <= looks; ++i) {  // training's draws: the look, and the depth sensor's noise and holes
     SimConfig c = cfg;
     c.randomization.enabled = true;
+    c.depth_sensor_ranges.enabled = c.depth_sensor.enabled;
     c.seed = static_cast<uint64_t>(i);
     Simulator s(sim.world(), c);
     s.resetTo(pose);
@@ -93,6 +117,11 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
   if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw std::runtime_error(out + ": cannot write the image");
+  }
+  if (cfg.depth_sensor.enabled) {
+    std::printf("wrote %s (%dx%d: RGB | true depth | the %s depth sensor's image, %d row(s))\n", out.c_str(), image.cols,
+                image.rows, camera.c_str(), 1 + looks);
+    return 0;
   }
   std::printf("wrote %s (%dx%d: RGB | depth, %d row(s))\n", out.c_str(), image.cols, image.rows, 1 + looks);
   return 0;
@@ -175,16 +204,18 @@ double nonNegative(const char* what, const char* text) {
 int main(int argc, char** argv) {
   const std::string usage =
       "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | check SET | digest SET | generate [FAMILY:]SEED OUT.yaml |\n"
-      "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--small] [--looks N] |\n"
+      "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--camera PRESET] [--small] [--looks N] |\n"
       "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
   bool small = false;
+  std::string camera = "pedra";  // config/camera (snapshot)
   int looks = 0;
   const char *jitter = "0.5", *yaw_jitter = "20";  // evaluate.launch's start_jitter_m, start_jitter_yaw_deg
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
     else if (std::string(argv[i]) == "--small") small = true;
+    else if (std::string(argv[i]) == "--camera" && i + 1 < argc) camera = argv[++i];
     else if (std::string(argv[i]) == "--looks" && i + 1 < argc) looks = std::atoi(argv[++i]);
     else if (std::string(argv[i]) == "--jitter" && i + 1 < argc) jitter = argv[++i];
     else if (std::string(argv[i]) == "--yaw-jitter" && i + 1 < argc) yaw_jitter = argv[++i];
@@ -201,7 +232,7 @@ int main(int argc, char** argv) {
     }
     if (args.size() == 4 && args[0] == "snapshot") {
       if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
-      return snapshot(args[1], dir, args[2], args[3], small, looks);
+      return snapshot(args[1], dir, args[2], args[3], small ? "small" : camera, looks);
     }
     if (args.size() == 3 && args[0] == "topview") return topview(args[1], dir, args[2]);
     if (args.size() == 2 && args[0] == "digest") {
