@@ -410,12 +410,3 @@ TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
   EXPECT_EQ(again.find("== train"), std::string::npos) << again;
   EXPECT_EQ(again.find("evaluate: "), std::string::npos) << again;
 }
-
-// scripts/stats.py, the one implementation behind every verdict, against hand-computed values
-// (test/test_stats.py: t quantiles, the two-level interval over seeds and starts, the ratio's
-// delta method, Holm, the verdict's edges).
-TEST(Stats, TheStatisticsMatchHandComputedValues) {
-  const auto [status, log] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/test/test_stats.py");
-  EXPECT_EQ(status, 0) << log;
-  EXPECT_NE(log.find("OK"), std::string::npos) << log;
-}

@@ -365,3 +365,86 @@ TEST(Replay, BurnInStartsFromTheStateStoredAtItsFirstFrame) {
   }
   EXPECT_GT(with_full_burn_in, 400) << "most samples should have a whole burn-in in episodes of 12 steps";
 }
+
+// The maximum tree: a write on either side of the root raises the maximum, and lowering the
+// largest leaf lowers it again (recomputed from both children, never kept stale).
+TEST(SumTree, MaximumFollowsWritesOnEitherSide) {
+  SumTree t(16);  // leaves 0-7 under the root's left child, 8-15 under its right
+  t.set(2, 3.0);
+  EXPECT_DOUBLE_EQ(t.max(), 3.0);
+  t.set(13, 7.0);  // right side
+  EXPECT_DOUBLE_EQ(t.max(), 7.0);
+  t.set(5, 9.0);  // left side
+  EXPECT_DOUBLE_EQ(t.max(), 9.0);
+  t.set(5, 1.0);
+  EXPECT_DOUBLE_EQ(t.max(), 7.0) << "the right side's maximum, once the left one is lowered";
+  t.set(13, 0.0);
+  EXPECT_DOUBLE_EQ(t.max(), 3.0);
+  t.set(15, 4.0);  // the last leaf
+  EXPECT_DOUBLE_EQ(t.max(), 4.0);
+}
+
+// Prioritised replay (Eqs. 7-8) beyond the proportions: IS weights at most 1 with the batch's
+// largest exactly 1; a new transition enters at the largest priority so far (it is seen before
+// its TD error is known); a zero TD error keeps the floor's priority (still sampled); alpha = 0
+// samples uniformly.
+TEST(Replay, NewTransitionsEnterAtTheLargestPriorityAndWeightsPeakAtOne) {
+  ReplayConfig c;
+  c.capacity = 64, c.alpha = 0.6, c.prioritized = true, c.priority_floor = 0.05;  // large enough that the floor transition is drawn (about 10 of 2400)
+  ReplayBuffer r(c, 12, 0);
+  Source s;
+  const int K = 8;
+  for (int e = 0; e < K; ++e) {
+    r.add(s.record(0, e, 0, 1, 0.f, false));
+    r.add(s.record(0, e, 1, -1, 1.f, true));
+  }
+  std::vector<size_t> starts;
+  std::vector<double> td;
+  for (int e = 0; e < K; ++e) starts.push_back(2 * e), td.push_back(e == 3 ? 50.0 : (e == 5 ? 0.0 : 1.0 + e));
+  r.updatePriorities(starts, td);
+  std::mt19937_64 rng(5);
+  const double total_before = [&] {
+    double sum = 0;
+    for (int e = 0; e < K; ++e) sum += std::pow(std::abs(td[e]) + 0.05, 0.6);
+    return sum;
+  }();
+  // A new episode's transition: its priority is that of |TD| = 50, the largest so far.
+  r.add(s.record(0, 100, 0, 2, 0.f, false));
+  r.add(s.record(0, 100, 1, -1, 1.f, true));
+  const double largest = std::pow(50.0 + 0.05, 0.6);
+  bool saw_new = false, saw_floor = false;
+  for (int k = 0; k < 400; ++k) {
+    const SequenceBatch b = r.sample(6, 0.4, rng);
+    float wmax = 0;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_LE(b.weights[i], 1.0f);
+      EXPECT_GT(b.weights[i], 0.0f);
+      wmax = std::max(wmax, b.weights[i]);
+      if (b.starts[i] == 2 * K) {
+        saw_new = true;
+        EXPECT_NEAR(b.probabilities[i], largest / (total_before + largest), 1e-9) << "a new transition's priority";
+      }
+      if (b.starts[i] == 10) {
+        saw_floor = true;
+        EXPECT_NEAR(b.probabilities[i], std::pow(0.05, 0.6) / (total_before + largest), 1e-12) << "the floor";
+      }
+    }
+    EXPECT_FLOAT_EQ(wmax, 1.0f) << "weights divided by the batch's largest";
+  }
+  EXPECT_TRUE(saw_new);
+  EXPECT_TRUE(saw_floor) << "a zero TD error keeps the floor's priority";
+  // alpha = 0: every priority p^0 = 1, uniform sampling and weights of 1.
+  ReplayConfig flat = c;
+  flat.alpha = 0.0;
+  ReplayBuffer u(flat, 12, 0);
+  for (int e = 0; e < K; ++e) {
+    u.add(s.record(0, e, 0, 1, 0.f, false));
+    u.add(s.record(0, e, 1, -1, 1.f, true));
+  }
+  u.updatePriorities(starts, td);
+  const SequenceBatch b = u.sample(K, 1.0, rng);
+  for (int i = 0; i < K; ++i) {
+    EXPECT_NEAR(b.probabilities[i], 1.0 / K, 1e-12);
+    EXPECT_FLOAT_EQ(b.weights[i], 1.0f);
+  }
+}

@@ -1,0 +1,26 @@
+// The experiment scripts' own logic, without ROS: scripts/stats.py, the one implementation behind
+// every verdict, against hand-computed values (test/test_stats.py: t quantiles, the interval over
+// seeds and their shared starts, the ratio's delta method, Holm, the verdict's edges).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+namespace {
+
+std::pair<int, std::string> runCommand(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? pclose(p) : -1;
+  return {status, out};
+}
+
+}  // namespace
+
+TEST(Stats, TheStatisticsMatchHandComputedValues) {
+  const auto [status, log] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/test/test_stats.py");
+  EXPECT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("\nOK"), std::string::npos) << log;
+}
