@@ -228,8 +228,12 @@ TEST(FreePort, BelowTheEphemeralRangeAndNeverOneInTimeWait) {
 TEST(TwoHosts, AgentsOnAnotherHostTrainTheLearnerAndNothingElseReachesThem) {
   if (geteuid() != 0) GTEST_SKIP() << "two_hosts: network namespaces need root";
   const std::string probe = "uavdqn_probe" + std::to_string(getpid());
-  if (std::system(("ip netns add " + probe + " > /dev/null 2>&1 && ip netns del " + probe).c_str()) != 0)
-    GTEST_SKIP() << "two_hosts: this machine cannot make network namespaces (ip netns add failed)";
+  // Made, entered (ip netns exec remounts /: a chroot or an unprivileged container refuses that
+  // with "mount --make-rslave / failed"), removed; any step failing is a reason to skip.
+  const std::string why = output("ip netns add " + probe + " 2>&1 && ip netns exec " + probe + " true 2>&1; rc=$?; ip netns del " +
+                                 probe + " > /dev/null 2>&1; echo rc=$rc");
+  if (why.find("rc=0") == std::string::npos || why.find("failed") != std::string::npos)
+    GTEST_SKIP() << "two_hosts: this machine cannot make and enter network namespaces: " << why;
   const std::string before = output("ip netns list");
   const fs::path out = fs::temp_directory_path() / ("uav_dqn_two_hosts_" + std::to_string(getpid()));
   const std::string log = output("bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/two_hosts.sh --iterations 1500 --out " +

@@ -51,6 +51,10 @@ class FlightReport {
     world_sub_ = nh.subscribe<uav_dqn::EpisodeWorld>("episode_world", 100, [this](const uav_dqn::EpisodeWorld::ConstPtr& w) {
       worlds_[w->episode] = {w->world, w->reach_m};
     });
+    // Every flight is written with its world: after the last flight the report waits up to
+    // world_wait_s for the worlds still on their way (a loaded machine), then fails naming them.
+    world_wait_s_ = p.number("world_wait_s", 30.0, 0.0, 3600.0);
+    timer_ = nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { tryFinish(); });
     ROS_INFO("flight_report: %d validation flights of %s into %s", flights_, label_.c_str(), dir_.c_str());
   }
 
@@ -61,8 +65,37 @@ class FlightReport {
     flights_seen_.push_back(r);
     ROS_INFO("flight %zu/%d: %.2f m in %u steps, %.4f s per metre, ended by %s", flights_seen_.size(), flights_,
              r.distance_m, r.steps, r.time_per_metre_s, endReasonName(r.end_reason));
-    if (static_cast<int>(flights_seen_.size()) == flights_) finish();
+    if (static_cast<int>(flights_seen_.size()) == flights_) {
+      last_flight_ = ros::WallTime::now();
+      tryFinish();
+    }
   }
+
+  // The flights whose world has not arrived, as "episode 3, episode 7".
+  std::string missingWorlds() const {
+    std::string missing;
+    for (const EpisodeRecord& e : flights_seen_)
+      if (!worlds_.count(e.episode)) missing += (missing.empty() ? "episode " : ", episode ") + std::to_string(e.episode);
+    return missing;
+  }
+
+  void tryFinish() {
+    if (done_ || static_cast<int>(flights_seen_.size()) < flights_) return;
+    const std::string missing = missingWorlds();
+    if (missing.empty()) return finish();
+    if ((ros::WallTime::now() - last_flight_).toSec() < world_wait_s_) return;
+    done_ = failed_ = true;
+    ROS_FATAL("flight_report: no episode_world message for %s within %.0f s of the last flight (is the sim publishing "
+              "episode_world?): a flight without its world would be a figure attributed to nothing, so no flights.csv "
+              "is written",
+              missing.c_str(), world_wait_s_);
+    ros::shutdown();
+  }
+
+ public:
+  bool failed() const { return failed_; }
+
+ private:
 
   void finish() {
     done_ = true;
@@ -75,9 +108,8 @@ class FlightReport {
       const EpisodeRecord& e = flights_seen_[i];
       csv << i << ',' << e.agent << ',' << e.episode << ',' << e.steps << ',' << e.distance_m << ','
           << e.time_per_metre_s << ',' << e.cumulative_reward << ',' << endReasonName(e.end_reason) << ',';
-      const auto w = worlds_.find(e.episode);  // the sim's episode counter
-      if (w != worlds_.end()) csv << w->second.first << ',' << w->second.second << '\n';
-      else csv << ",\n";
+      const auto& w = worlds_.at(e.episode);  // the sim's episode counter; tryFinish waited for every one
+      csv << w.first << ',' << w.second << '\n';
       char row[200];
       std::snprintf(row, sizeof row, "| %zu | %.2f | %.4f | %u | %s |\n", i, e.distance_m, e.time_per_metre_s, e.steps,
                     endReasonName(e.end_reason));
@@ -101,7 +133,10 @@ class FlightReport {
   }
 
   int flights_ = 5;
-  bool done_ = false;
+  bool done_ = false, failed_ = false;
+  double world_wait_s_ = 30.0;
+  ros::WallTime last_flight_;
+  ros::WallTimer timer_;
   std::string label_, dir_;
   std::vector<EpisodeRecord> flights_seen_;
   std::map<uint32_t, std::pair<std::string, double>> worlds_;  // episode: world argument, reach_m
@@ -116,6 +151,7 @@ int main(int argc, char** argv) {
   try {
     FlightReport report(nh, pnh);
     ros::spin();
+    if (report.failed()) return 1;
   } catch (const std::exception& e) {
     ROS_FATAL("flight_report: %s", e.what());
     return 1;

@@ -208,7 +208,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   step_pub_ = nh_.advertise<StepInfo>("step_info", 10);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("world/markers", 1, true);
-  episode_world_pub_ = nh_.advertise<EpisodeWorld>("episode_world", 1, true);
+  // A queue, not 1: every episode's world must reach flight_report, also on a loaded machine.
+  episode_world_pub_ = nh_.advertise<EpisodeWorld>("episode_world", 100, true);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   // lockstep (training, evaluation): an Action moves the drone one step; continuous: it follows
   // velocity setpoints (cmd_vel, geometry_msgs/TwistStamped in the body frame) with a first-order
