@@ -54,7 +54,7 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 
 # The suite, as shell variables (python3-yaml comes with ROS).
-eval "$(/usr/bin/python3 - "$SUITE" "$RANGE" <<'EOF'
+suite_vars="$(/usr/bin/python3 - "$SUITE" "$RANGE" "$ROOT/config/worlds" <<'EOF'
 import shlex, sys, yaml
 s = yaml.safe_load(open(sys.argv[1]))
 r = sys.argv[2]
@@ -65,8 +65,17 @@ for k, v in {"NAME": s["name"], "SEED": s["seed"], "FLIGHTS": s["flights"], "CAP
              "FAMILIES": " ".join(s["families"]), "WORLDS": " ".join(s["worlds"]),
              "DIGESTS": " ".join(f"{f}={s['digests'][r][f]}" for f in s["families"])}.items():
     print(f"{k}={shlex.quote(str(v))}")
+import hashlib, os
+worlds_dir = sys.argv[3]
+for w in s["worlds"]:
+    got = hashlib.sha256(open(os.path.join(worlds_dir, w + ".yaml"), "rb").read()).hexdigest()[:16]
+    want = s.get("world_digests", {}).get(w)
+    if got != want:
+        sys.exit(f"benchmark.sh: the paper's world {w} is not suite {s['name']}'s (digest {got}, the suite pins {want}): "
+                 "the world changed; make a new suite (config/benchmark) instead of comparing across it")
 EOF
-)"
+)" || exit 2
+eval "$suite_vars"
 if [ -n "$CAMERA_OVERRIDE" ]; then
   [ -f "$ROOT/config/camera/$CAMERA_OVERRIDE.yaml" ] || { echo "benchmark.sh: --camera '$CAMERA_OVERRIDE' is not a preset of config/camera" >&2; exit 2; }
   CAMERA="$CAMERA_OVERRIDE"

@@ -285,13 +285,16 @@ TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
 // generated family's flight i in its world FIRST + i), the report pairs them, finished flights
 // are kept, and a suite whose worlds the generator no longer makes is refused.
 TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
-  auto suite = [&](const fs::path& path, const std::string& hall_digest) {
+  const std::string corridor_file =
+      runCommand("sha256sum " + std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds/long_corridor.yaml").second.substr(0, 16);
+  auto suite = [&](const fs::path& path, const std::string& hall_digest, const std::string& world_digest) {
     std::ofstream(path) << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\ncamera: pedra\n"
                            "appearance: fixed\ntraining_range: 0-899999\nranges: {selection: 900000-900001, test: 950000-950001}\n"
-                           "families: [corridor, hall]\nworlds: [long_corridor]\ndigests:\n  selection: {corridor: \""
+                           "families: [corridor, hall]\nworlds: [long_corridor]\nworld_digests: {long_corridor: \""
+                        << world_digest << "\"}\ndigests:\n  selection: {corridor: \""
                         << digest("corridor:900000-900001") << "\", hall: \"" << hall_digest << "\"}\n  test: {corridor: x, hall: x}\n";
   };
-  suite(dir_ / "suite.yaml", digest("hall:900000-900001"));
+  suite(dir_ / "suite.yaml", digest("hall:900000-900001"), corridor_file);
   const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/benchmark.sh --references 'reactive gap' ";
   const fs::path out = dir_ / "bench";
   const std::string args = "--suite " + (dir_ / "suite.yaml").string() + " --out " + out.string() +
@@ -312,12 +315,19 @@ TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
   EXPECT_EQ(again_status, 0) << again;
   EXPECT_EQ(again.find("evaluate: "), std::string::npos) << again;
 
-  suite(dir_ / "changed.yaml", "0123456789abcdef");
+  suite(dir_ / "changed.yaml", "0123456789abcdef", corridor_file);
   const auto [changed_status, changed] =
       runCommand(script + "--suite " + (dir_ / "changed.yaml").string() + " --out " + (dir_ / "bench2").string());
   EXPECT_NE(changed_status, 0) << changed;
   EXPECT_NE(changed.find("the generator changed"), std::string::npos) << changed;
   EXPECT_FALSE(fs::exists(dir_ / "bench2/selection"));
+  // A paper's world whose file changed is refused the same way.
+  suite(dir_ / "changed_world.yaml", digest("hall:900000-900001"), "0123456789abcdef");
+  const auto [world_status, world_log] =
+      runCommand(script + "--suite " + (dir_ / "changed_world.yaml").string() + " --out " + (dir_ / "bench3").string());
+  EXPECT_NE(world_status, 0) << world_log;
+  EXPECT_NE(world_log.find("the paper's world long_corridor is not suite tiny's"), std::string::npos) << world_log;
+  EXPECT_FALSE(fs::exists(dir_ / "bench3/selection"));
 }
 
 // The benchmark's report pairs flights by their start: a policy that flies every start 0.5 m

@@ -191,4 +191,15 @@ TEST(WorldSet, TheBenchmarkSuitesWorldsAreTheGeneratorsWorlds) {
       EXPECT_EQ(suite["digests"][range][family.as<std::string>()].as<std::string>(), digest) << set;
     }
   EXPECT_NE(errorOf([] { generatedDigest(WorldSet("long_corridor")); }).find("not a generated world"), std::string::npos);
+  // The paper's worlds are pinned too: the first 16 hex digits of their file's SHA-256.
+  for (const auto& world : suite["worlds"]) {
+    const std::string name = world.as<std::string>();
+    const std::string cmd = "sha256sum " + std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds/" + name + ".yaml";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[17] = {0};
+    ASSERT_TRUE(p && std::fread(buf, 1, 16, p) == 16) << cmd;
+    pclose(p);
+    ASSERT_TRUE(suite["world_digests"][name]) << "suite.yaml pins no digest for " << name;
+    EXPECT_EQ(suite["world_digests"][name].as<std::string>(), std::string(buf)) << name << " changed: make a new suite";
+  }
 }
