@@ -7,9 +7,12 @@
 # difference to the reactive and the gap rule with the verdicts (scripts/benchmark_report.py).
 #   bash scripts/benchmark.sh --out DIR [--range selection|test] [--policy NAME=CHECKPOINT]...
 #                             [--references "random reactive gap"] [--suite FILE] [--camera PRESET]
+#                             [--selection RECORD.yaml [--force-reason TEXT]]
 #   bash scripts/benchmark.sh --out bench --policy shipped=results/policy/policy.pt
 # --range selection (default) is for choosing checkpoints and settings, as often as needed; test is
-# for the claims, flown once at the end. --camera flies every policy, the reference rules too, with
+# for the claims, flown once at the end: it needs --selection, a committed selection record of the
+# choice it tests (scripts/selection.py record), flies only the record's policies, marks the record
+# flown, and refuses a second test flight of it unless --force-reason says why (the report prints it). --camera flies every policy, the reference rules too, with
 # another camera preset than the suite's (d435: the depth camera model, for policies trained with
 # it); the same worlds and starts. Use its own --out: flights of two cameras do not mix. Flights already in OUT (a flights.csv with every flight)
 # are kept: a new policy costs only its own flights, and a stopped call continues where it was.
@@ -22,6 +25,8 @@ RANGE=selection
 REFERENCES="random reactive gap"
 SUITE="$ROOT/config/benchmark/suite.yaml"
 CAMERA_OVERRIDE=""
+SELECTION=""
+FORCE_REASON=""
 POLICIES=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -31,6 +36,8 @@ while [ $# -gt 0 ]; do
     --references) REFERENCES="$2"; shift 2 ;;
     --suite) SUITE="$2"; shift 2 ;;
     --camera) CAMERA_OVERRIDE="$2"; shift 2 ;;
+    --selection) SELECTION="$2"; shift 2 ;;
+    --force-reason) FORCE_REASON="$2"; shift 2 ;;
     -h|--help) sed -n '2,/^[^#]/{/^#/p}' "$0"; exit 0 ;;
     *) echo "benchmark.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -47,6 +54,15 @@ for p in ${POLICIES[@]+"${POLICIES[@]}"}; do
   case "$name" in random|reactive|gap) echo "benchmark.sh: --policy name '$name' is a reference's" >&2; exit 2 ;; esac
   [ -f "$path" ] || { echo "benchmark.sh: --policy $name: no checkpoint $path" >&2; exit 2; }
 done
+SELECTION_POLICIES=()
+for p in ${POLICIES[@]+"${POLICIES[@]}"}; do SELECTION_POLICIES+=(--policy "$p"); done
+if [ "$RANGE" = test ]; then
+  [ -n "$SELECTION" ] || { echo "benchmark.sh: --range test needs --selection RECORD.yaml: the committed choice it tests (scripts/selection.py record)" >&2; exit 2; }
+  /usr/bin/python3 "$ROOT/scripts/selection.py" check --record "$SELECTION" --force-reason "$FORCE_REASON" \
+    ${SELECTION_POLICIES[@]+"${SELECTION_POLICIES[@]}"} || exit 2
+elif [ -n "$SELECTION" ]; then
+  echo "benchmark.sh: --selection is for --range test" >&2; exit 2
+fi
 [ -f "$ROOT/catkin_ws/devel/setup.bash" ] || bash "$ROOT/scripts/setup.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/ros_env.sh"
@@ -114,5 +130,8 @@ for family in $FAMILIES $WORLDS; do
       label:="${p%%=*}" || STATUS=1
   done
 done
+if [ "$RANGE" = test ] && [ "$STATUS" = 0 ]; then  # flown: the record is marked (a second flight needs a reason)
+  /usr/bin/python3 "$ROOT/scripts/selection.py" mark --record "$SELECTION" --force-reason "$FORCE_REASON" --out "$OUT" || STATUS=1
+fi
 /usr/bin/python3 "$ROOT/scripts/benchmark_report.py" --suite "$SUITE" --range "$RANGE" --camera "$CAMERA" --out "$OUT" || STATUS=1
 exit $STATUS

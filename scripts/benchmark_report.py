@@ -135,6 +135,9 @@ def main():
              f"a verdict comes from the paired interval only and needs {n} flights. The claims are the Overall table's "
              f"verdicts; the per-world tables and the policies against each other are *exploratory* (many comparisons, "
              f"not corrected for their number). Written {datetime.date.today()} at commit {commit}.", ""]
+    protocol = os.path.join(a.out, "test_protocol.md")  # scripts/selection.py mark: the choice this range tests
+    if a.range == "test" and os.path.isfile(protocol):
+        lines += open(protocol).read().splitlines() + [""]
     pooled = {}
     for world, _ in worlds:
         if world in suite["families"]:

@@ -287,12 +287,14 @@ TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
 TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
   const std::string corridor_file =
       runCommand("sha256sum " + std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds/long_corridor.yaml").second.substr(0, 16);
+  const std::pair<std::string, std::string> test_digests{digest("corridor:950000-950001"), digest("hall:950000-950001")};
   auto suite = [&](const fs::path& path, const std::string& hall_digest, const std::string& world_digest) {
     std::ofstream(path) << "name: tiny\ngenerator_version: 2\nseed: 2000\nflights: 2\ndistance_cap_m: 8\ncamera: pedra\n"
                            "appearance: fixed\ntraining_range: 0-899999\nranges: {selection: 900000-900001, test: 950000-950001}\n"
                            "families: [corridor, hall]\nworlds: [long_corridor]\nworld_digests: {long_corridor: \""
                         << world_digest << "\"}\ndigests:\n  selection: {corridor: \""
-                        << digest("corridor:900000-900001") << "\", hall: \"" << hall_digest << "\"}\n  test: {corridor: x, hall: x}\n";
+                        << digest("corridor:900000-900001") << "\", hall: \"" << hall_digest << "\"}\n  test: {corridor: \""
+                        << test_digests.first << "\", hall: \"" << test_digests.second << "\"}\n";
   };
   suite(dir_ / "suite.yaml", digest("hall:900000-900001"), corridor_file);
   const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/benchmark.sh --references 'reactive gap' ";
@@ -314,6 +316,41 @@ TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
   const auto [again_status, again] = runCommand(script + args);  // everything is there: nothing flies
   EXPECT_EQ(again_status, 0) << again;
   EXPECT_EQ(again.find("evaluate: "), std::string::npos) << again;
+
+  // The test range: flown once, for a committed selection record of the choice it tests.
+  const std::string tiny = " --policy tiny=" + (dir_ / "run/checkpoint.pt").string();
+  const std::string test_args = "--suite " + (dir_ / "suite.yaml").string() + " --out " + out.string() + " --range test";
+  const auto [no_record_status, no_record] = runCommand(script + test_args + tiny);
+  EXPECT_EQ(no_record_status >> 8, 2) << no_record;
+  EXPECT_NE(no_record.find("--range test needs --selection"), std::string::npos) << no_record;
+  const fs::path sel = dir_ / "sel";
+  fs::create_directories(sel);
+  const std::string selection_py = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/selection.py";
+  const auto [rec_status, rec] = runCommand(selection_py + " record --report " + (out / "benchmark_selection.md").string() +
+                                            " --rule 'the best overall against the gap rule'" + tiny + " --out " +
+                                            (sel / "choice.yaml").string());
+  ASSERT_EQ(rec_status, 0) << rec;
+  const std::string with_record = test_args + " --selection " + (sel / "choice.yaml").string();
+  const auto [uncommitted_status, uncommitted] = runCommand(script + with_record + tiny);
+  EXPECT_EQ(uncommitted_status >> 8, 2) << uncommitted;
+  EXPECT_NE(uncommitted.find("is not committed"), std::string::npos) << uncommitted;
+  const std::string git = "git -C " + sel.string() + " -c user.email=t@t -c user.name=t ";
+  ASSERT_EQ(runCommand(git + "init -q && " + git + "add choice.yaml && " + git + "commit -qm choice").first, 0);
+  const auto [other_status, other] = runCommand(script + with_record + " --policy tiny=" + (dir_ / "suite.yaml").string());
+  EXPECT_EQ(other_status >> 8, 2) << other;
+  EXPECT_NE(other.find("is not the one the record chose"), std::string::npos) << other;
+  const auto [test_status, test_log] = runCommand(script + with_record + tiny);
+  ASSERT_EQ(test_status, 0) << test_log;
+  EXPECT_TRUE(fs::exists(out / "test/corridor/tiny/flights.csv"));
+  EXPECT_NE(readText(out / "benchmark_test.md").find("## Test protocol"), std::string::npos);
+  const auto [twice_status, twice] = runCommand(script + with_record + tiny);
+  EXPECT_EQ(twice_status >> 8, 2) << twice;
+  EXPECT_NE(twice.find("flown for this record already"), std::string::npos) << twice;
+  const auto [forced_status, forced] = runCommand(script + with_record + tiny + " --force-reason 'the report was lost'");
+  EXPECT_EQ(forced_status, 0) << forced;
+  const std::string test_report = readText(out / "benchmark_test.md");
+  EXPECT_NE(test_report.find("forced: the report was lost"), std::string::npos) << test_report;
+  EXPECT_NE(test_report.find("flown 2 times for the same choice"), std::string::npos) << test_report;
 
   suite(dir_ / "changed.yaml", "0123456789abcdef", corridor_file);
   const auto [changed_status, changed] =
