@@ -19,6 +19,7 @@
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames)"/>
   <arg name="depth" default="" doc="the sim's depth topic for policy_node (e.g. /uav0/camera/depth/image_raw): needed by a policy that sees depth, and turns on the depth stop; empty: none"/>
   <arg name="speed_mps" default="1.0" doc="policy_node's speed along the action's path (m/s)"/>
+  <arg name="setpoint_frame" default="local" doc="local (MAVROS's default: the sim reads cmd_vel in the local frame, policy_node rotates by the odometry's heading) or body (both in base_link, as MAVROS with mav_frame BODY_NED)"/>
   <arg name="flights" default="5" doc="flights to fly (flight i from the sim's draw i)"/>
   <arg name="seed" default="1000" doc="seeds the starts (evaluate.launch's default: the same starts)"/>
   <arg name="start_jitter_m" default="0.5" doc="each flight's start: a world start moved by up to this much (as evaluate.launch)"/>
@@ -36,11 +37,14 @@
     <arg name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
     <arg name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="cmd_frame" value="$(arg setpoint_frame)"/>
   </include>
   <include file="$(find uav_dqn)/launch/deploy.launch">
     <arg name="checkpoint" value="$(arg checkpoint_path)"/>
     <arg name="image" value="/uav0/camera/rgb/image_raw"/>
     <arg name="cmd_vel" value="/uav0/cmd_vel"/>
+    <arg name="odom" value="/uav0/odom"/>
+    <arg name="setpoint_frame" value="$(arg setpoint_frame)"/>
     <arg name="depth" value="$(arg depth)"/>
     <arg name="speed_mps" value="$(arg speed_mps)"/>
     <arg name="max_speed_mps" value="$(arg speed_mps)"/>

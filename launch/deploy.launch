@@ -17,16 +17,18 @@
   <arg name="image" default="/camera/color/image_raw" doc="the camera's image topic (any size; rgb8, bgr8, rgba8, bgra8 or mono8)"/>
   <arg name="image_transport" default="raw" doc="raw | compressed | theora: how the image arrives"/>
   <arg name="depth" default="" doc="a depth image topic (32FC1 metres or 16UC1 millimetres): hover while the view ahead is under the reward's crash threshold; required for a policy that sees depth (network.input depth or rgbd); empty: no depth stop"/>
-  <arg name="odom" default="" doc="an odometry topic (nav_msgs/Odometry, e.g. /mavros/local_position/odom): stream position setpoints to the vehicle instead, the next step's pose in its frame; empty: velocity setpoints"/>
-  <arg name="cmd_vel" default="$(eval '/mavros/setpoint_velocity/cmd_vel' if arg('odom') == '' else '/policy_node/cmd_vel')" doc="where the velocity setpoints go: MAVROS' topic, or with odom /policy_node/cmd_vel (for monitoring: one kind of setpoint reaches the vehicle)"/>
-  <arg name="setpoint_position" default="/mavros/setpoint_position/local" doc="where the position setpoints go (with odom; MAVROS' topic by default)"/>
+  <arg name="odom" default="/mavros/local_position/odom" doc="the vehicle's odometry (nav_msgs/Odometry): the heading that turns the body-frame command into local-frame setpoints, and the pose of position setpoints"/>
+  <arg name="setpoints" default="velocity" doc="velocity (TwistStamped on cmd_vel) or position (the next step's pose on setpoint_position, in the odometry's frame)"/>
+  <arg name="setpoint_frame" default="local" doc="velocity setpoints in the local frame (MAVROS setpoint_velocity's default reading; rotated by the heading from odom, zero without fresh odometry) or body (base_link: set MAVROS's setpoint_velocity/mav_frame to BODY_NED)"/>
+  <arg name="cmd_vel" default="$(eval '/mavros/setpoint_velocity/cmd_vel' if arg('setpoints') == 'velocity' else '/policy_node/cmd_vel')" doc="where the velocity setpoints go: MAVROS' topic, or with setpoints:=position /policy_node/cmd_vel (for monitoring: one kind of setpoint reaches the vehicle)"/>
+  <arg name="setpoint_position" default="/mavros/setpoint_position/local" doc="where the position setpoints go (setpoints:=position; MAVROS' topic by default)"/>
   <arg name="speed_mps" default="0.5" doc="speed along the action's path (m/s)"/>
   <arg name="max_speed_mps" default="1.0" doc="forward speed at most (m/s)"/>
   <arg name="max_climb_mps" default="0.5" doc="climb or descent rate at most (m/s)"/>
   <arg name="max_yaw_rate_deg_s" default="60" doc="yaw rate at most (deg/s)"/>
   <arg name="rate_hz" default="20" doc="setpoints per second, whatever the camera's rate (PX4 needs more than 2)"/>
   <arg name="image_timeout_s" default="0.5" doc="zero twist (hover) while the newest image is older than this"/>
-  <arg name="frame_id" default="base_link" doc="the setpoints' frame (the body frame, REP 103)"/>
+  <arg name="frame_id" default="base_link" doc="the body frame's name (REP 103), the frame of setpoint_frame:=body twists"/>
   <arg name="enabled" default="false" doc="start enabled (only for simulation: a real vehicle should be enabled by hand)"/>
   <arg name="checkpoint_path" default="$(eval arg('checkpoint') if arg('checkpoint').startswith('/') else optenv('PWD', '.') + '/' + arg('checkpoint'))" doc="derived: checkpoint as an absolute path (leave as is)"/>
 
@@ -35,7 +37,8 @@
     <param name="checkpoint" value="$(arg checkpoint_path)"/>
     <param name="algorithm" value="$(arg algorithm)"/>
     <param name="depth_stop" value="$(eval arg('depth') != '')"/>
-    <param name="position_setpoint" value="$(eval arg('odom') != '')"/>
+    <param name="position_setpoint" value="$(eval arg('setpoints') == 'position')"/>
+    <param name="setpoint_frame" value="$(arg setpoint_frame)"/>
     <param name="speed_mps" value="$(arg speed_mps)"/>
     <param name="max_speed_mps" value="$(arg max_speed_mps)"/>
     <param name="max_climb_mps" value="$(arg max_climb_mps)"/>
@@ -48,7 +51,7 @@
     <remap from="image" to="$(arg image)"/>
     <remap from="depth" to="$(eval arg('depth') if arg('depth') != '' else 'depth')"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
-    <remap from="odom" to="$(eval arg('odom') if arg('odom') != '' else 'odom')"/>
+    <remap from="odom" to="$(arg odom)"/>
     <remap from="setpoint_position" to="$(arg setpoint_position)"/>
   </node>
 </launch>

@@ -249,6 +249,16 @@ TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {
   EXPECT_THROW(uav_dqn::deploy::setpointFor(grid, 25, l), std::out_of_range);
   l.max_speed_mps = 0.0;
   EXPECT_THROW(l.validate(), std::invalid_argument);
+  // In the local frame (MAVROS's default reading): the forward speed along the heading.
+  const uav_dqn::deploy::Setpoint body{0.8, 0.2, 0.3};
+  auto local = uav_dqn::deploy::toLocal(body, M_PI / 2);  // heading +y
+  EXPECT_NEAR(local.vx, 0.0, 1e-12);
+  EXPECT_NEAR(local.vy, 0.8, 1e-12);
+  EXPECT_DOUBLE_EQ(local.vz, 0.2);
+  EXPECT_DOUBLE_EQ(local.yaw_rate, 0.3);
+  local = uav_dqn::deploy::toLocal(body, -3 * M_PI / 4);
+  EXPECT_NEAR(local.vx, -0.8 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(local.vy, -0.8 / std::sqrt(2.0), 1e-12);
 }
 
 // An action as a position setpoint: the next step's pose from the odometry pose, in the odometry

@@ -239,6 +239,62 @@ TEST(DeployDepth, FliesOnDepthImagesAloneAndFailsSafe) {
   EXPECT_TRUE(zero(got.back().twist));
 }
 
+// MAVROS's default wiring (deploy.launch's defaults): setpoint_velocity/cmd_vel is read in the
+// local frame, so the node rotates its body-frame command by the odometry's heading and stamps it
+// in the odometry's frame; without fresh odometry it cannot, and streams zero twist.
+TEST(DeployLocal, SetpointsInTheLocalFrameFollowTheHeading) {
+  ros::NodeHandle nh;
+  std::vector<Received> got;
+  std::vector<std::string> frames;
+  ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto& m) {
+    got.push_back({ros::WallTime::now(), m->header.stamp, m->twist});
+    frames.push_back(m->header.frame_id);
+  });
+  ros::Publisher images = nh.advertise<sensor_msgs::Image>("/test/image", 2);
+  ros::Publisher odom = nh.advertise<nav_msgs::Odometry>("/test/odom", 2);
+  ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
+  ASSERT_TRUE(set_enabled.waitForExistence(ros::Duration(60.0))) << "policy_node did not start";
+  ASSERT_TRUE(waitSpinning([&] { return images.getNumSubscribers() > 0 && odom.getNumSubscribers() > 0 && !got.empty(); }, 30.0));
+  int seq = 0;
+  bool send_odometry = true;
+  auto feed = [&](double seconds) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+    while (ros::WallTime::now() < end) {
+      images.publish(image("bgr8", seq++));
+      if (send_odometry) odom.publish(odometry());
+      waitSpinning([] { return false; }, 0.1);
+    }
+  };
+  std_srvs::SetBool on;
+  on.request.data = true;
+  ASSERT_TRUE(set_enabled.call(on));
+  feed(0.5);
+  got.clear(), frames.clear();
+  feed(1.5);
+  size_t flying = 0;
+  for (size_t k = 0; k < got.size(); ++k) {
+    if (zero(got[k].twist)) continue;
+    ++flying;
+    EXPECT_EQ(frames[k], "odom") << "a local-frame setpoint is stamped in the odometry's frame";
+    // Heading +y: the forward speed (at most max_speed 1 m/s) goes along +y, nothing along x.
+    EXPECT_NEAR(got[k].twist.linear.x, 0.0, 1e-9) << got[k].twist;
+    EXPECT_GT(got[k].twist.linear.y, 0.0) << got[k].twist;
+    EXPECT_LE(got[k].twist.linear.y, 1.0 + 1e-9);
+    EXPECT_LE(std::abs(got[k].twist.angular.z), 60.0 * M_PI / 180.0 + 1e-9);
+  }
+  EXPECT_GE(flying, 15u) << "enabled, fed and with odometry, it should fly";
+  // The odometry stops: no heading, so zero twist within image_timeout_s (0.5 s), images or not.
+  send_odometry = false;
+  feed(0.8);
+  got.clear();
+  feed(1.0);
+  ASSERT_GE(got.size(), 15u);
+  for (const auto& r : got) EXPECT_TRUE(zero(r.twist)) << "a local setpoint without odometry: " << r.twist;
+  send_odometry = true;
+  feed(1.0);
+  EXPECT_FALSE(zero(got.back().twist)) << "it flies again once the odometry returns";
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "test_deploy");

@@ -4,7 +4,10 @@
 // the policy (a policy that sees depth, network.input depth, acts on each depth image instead,
 // and one that sees rgbd on each camera image with the newest depth image), its LSTM state carried from frame to frame (reset when the node is enabled); a timer
 // streams geometry_msgs/TwistStamped velocity setpoints in the body frame at ~rate_hz whatever the
-// camera's rate, as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them.
+// camera's rate, as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them: in the
+// vehicle's local frame by default (~setpoint_frame local: MAVROS's default reading, the heading
+// from ~odom; zero twist without fresh odometry), or in the body frame (body: MAVROS's
+// setpoint_velocity/mav_frame must then be BODY_NED).
 // Fails safe: zero twist (hover) while disabled (the start), while the newest image is older than
 // ~image_timeout_s or failed preprocessing, and (with ~depth_stop) while the depth image's central
 // window is closer than the reward's crash threshold; each change of that state is logged once.
@@ -46,7 +49,7 @@ using namespace uav_dqn;
 namespace {
 
 // Why the node streams what it streams; every change is logged once.
-enum class State { kDisabled, kNoImage, kStale, kBadImage, kDepthStop, kFlying };
+enum class State { kDisabled, kNoImage, kStale, kBadImage, kDepthStop, kNoOdometry, kFlying };
 
 const char* describe(State s) {
   switch (s) {
@@ -55,6 +58,8 @@ const char* describe(State s) {
     case State::kStale: return "the newest camera image is older than image_timeout_s: zero twist (hover)";
     case State::kBadImage: return "the newest camera image failed preprocessing: zero twist (hover)";
     case State::kDepthStop: return "depth stop: the depth ahead is under the crash threshold: zero twist (hover)";
+    case State::kNoOdometry:
+      return "no odometry newer than image_timeout_s: local-frame setpoints need the heading: zero twist (hover)";
     case State::kFlying: return "flying the policy";
   }
   return "?";
@@ -90,6 +95,13 @@ class PolicyNode {
     const double rate = p.number("rate_hz", 20.0, 2.5, 1000.0);  // PX4's offboard mode needs more than 2 Hz
     timeout_s_ = p.number("image_timeout_s", 0.5, 0.01, 60.0);
     frame_id_ = p.text("frame_id", "base_link");
+    // local (MAVROS setpoint_velocity's default): the body-frame command rotated into the vehicle's
+    // local frame by the heading from odometry, stamped in the odometry's frame; body: in frame_id
+    // (MAVROS needs its setpoint_velocity/mav_frame parameter set to BODY_NED for that).
+    const std::string frame = p.text("setpoint_frame", "local");
+    if (frame != "local" && frame != "body")
+      throw ParamError("parameter " + p.fullName("setpoint_frame") + " must be local or body, got '" + frame + "'");
+    local_frame_ = frame == "local";
     policy_ = std::make_unique<learner::Policy>(cfg.network, 0);
     policy_->loadCheckpointWeights(checkpoint);  // throws CheckpointError naming the file
 
@@ -102,10 +114,9 @@ class PolicyNode {
       depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
     }
     cmd_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("cmd_vel", 10);
-    if (p.flag("position_setpoint", false)) {
-      odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, &PolicyNode::onOdom, this);
-      pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("setpoint_position", 10);
-    }
+    const bool position = p.flag("position_setpoint", false);
+    if (position || local_frame_) odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 10, &PolicyNode::onOdom, this);
+    if (position) pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("setpoint_position", 10);
     action_pub_ = pnh.advertise<std_msgs::Int32>("action", 10);
     q_pub_ = pnh.advertise<std_msgs::Float32MultiArray>("q_values", 10);
     marker_pub_ = pnh.advertise<visualization_msgs::Marker>("direction", 10);
@@ -113,10 +124,12 @@ class PolicyNode {
     enable_srv_ = pnh.advertiseService("set_enabled", &PolicyNode::onSetEnabled, this);
     timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) { stream(); });
     setEnabled(p.flag("enabled", false));
-    ROS_INFO("policy_node: %s (%d actions, input %dx%d), %.2f m/s, setpoints at %.0f Hz on %s%s%s, image timeout %.2f s%s",
+    ROS_INFO("policy_node: %s (%d actions, input %dx%d), %.2f m/s, setpoints at %.0f Hz on %s (%s)%s%s, image timeout %.2f s%s",
              checkpoint.c_str(), actions_.size(), input_size_, input_size_, limits_.speed_mps, rate,
-             cmd_pub_.getTopic().c_str(), pose_pub_ ? " and " : "", pose_pub_ ? pose_pub_.getTopic().c_str() : "",
-             timeout_s_, reward_ ? ", depth stop on" : "");
+             cmd_pub_.getTopic().c_str(),
+             local_frame_ ? ("local frame, heading from " + odom_sub_.getTopic()).c_str() : ("body frame " + frame_id_).c_str(),
+             pose_pub_ ? " and " : "", pose_pub_ ? pose_pub_.getTopic().c_str() : "", timeout_s_,
+             reward_ ? ", depth stop on" : "");
   }
 
  private:
@@ -262,6 +275,7 @@ class PolicyNode {
     else if (!have_image_ || stale) s = have_image_ ? State::kStale : State::kNoImage;
     else if (!image_ok_) s = bad_image_.empty() ? State::kNoImage : State::kBadImage;  // none taken since enabled
     else if (reward_ && depth_stop_) s = State::kDepthStop;
+    else if (local_frame_ && !odomFresh()) s = State::kNoOdometry;
     if (s != state_) {
       if (s == State::kFlying || s == State::kDisabled) ROS_INFO("policy_node: %s", describe(s));
       else ROS_WARN("policy_node: %s", describe(s));
@@ -269,10 +283,15 @@ class PolicyNode {
     }
     geometry_msgs::TwistStamped cmd;
     cmd.header.stamp = now;
-    cmd.header.frame_id = frame_id_;
+    cmd.header.frame_id = local_frame_ ? odom_frame_ : frame_id_;
     deploy::Setpoint sp;
     if (s == State::kFlying) sp = deploy::setpointFor(actions_, action_, limits_);
-    cmd.twist.linear.x = sp.vx, cmd.twist.linear.z = sp.vz, cmd.twist.angular.z = sp.yaw_rate;
+    if (local_frame_) {
+      const deploy::LocalSetpoint l = deploy::toLocal(sp, odom_yaw_);
+      cmd.twist.linear.x = l.vx, cmd.twist.linear.y = l.vy, cmd.twist.linear.z = l.vz, cmd.twist.angular.z = l.yaw_rate;
+    } else {
+      cmd.twist.linear.x = sp.vx, cmd.twist.linear.z = sp.vz, cmd.twist.angular.z = sp.yaw_rate;
+    }
     cmd_pub_.publish(cmd);
     if (pose_pub_) streamPosition(s, now);
     if (marker_pub_.getNumSubscribers() > 0) {  // the commanded direction, one second ahead
@@ -308,7 +327,7 @@ class PolicyNode {
   std::string frame_id_, bad_image_;
   int input_size_ = 0, action_ = -1;
   double timeout_s_ = 0.5;
-  bool enabled_ = false, have_image_ = false, image_ok_ = false, depth_stop_ = false;
+  bool enabled_ = false, have_image_ = false, image_ok_ = false, depth_stop_ = false, local_frame_ = true;
   ros::Time last_image_, last_odom_, last_depth_;
   Eigen::Vector3d odom_position_ = Eigen::Vector3d::Zero();
   double odom_yaw_ = 0;

@@ -28,6 +28,10 @@ Setpoint setpointFor(const sim::ActionModel& actions, int action, const Setpoint
   return s;
 }
 
+LocalSetpoint toLocal(const Setpoint& body, double yaw_rad) {
+  return {body.vx * std::cos(yaw_rad), body.vx * std::sin(yaw_rad), body.vz, body.yaw_rate};
+}
+
 PoseTarget poseTargetFor(const sim::ActionModel& actions, int action, const Eigen::Vector3d& position, double yaw_rad) {
   const sim::ActionModel::Motion m = actions.apply(action, yaw_rad);  // throws out_of_range
   return {position + m.displacement, m.yaw_rad};

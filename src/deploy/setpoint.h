@@ -23,6 +23,14 @@ struct Setpoint {
   double vx = 0, vz = 0, yaw_rate = 0;  // m/s, m/s, rad/s in the body frame
 };
 
+// The same setpoint in the vehicle's local frame (ENU, REP 103: MAVROS setpoint_velocity/cmd_vel's
+// default, mav_frame LOCAL_NED): the forward speed rotated by the heading yaw_rad; the climb rate
+// and the yaw rate (about z, positive to the left) are the same in both frames.
+struct LocalSetpoint {
+  double vx = 0, vy = 0, vz = 0, yaw_rate = 0;  // m/s along the local x, y, z axes; rad/s
+};
+LocalSetpoint toLocal(const Setpoint& body, double yaw_rad);
+
 // vx = v cos(climb), vz = v sin(climb), yaw rate = yaw change x v / step length, each clipped to
 // its limit (the forward speed first, then vz and the yaw rate). Throws std::out_of_range for an
 // action outside the grid.

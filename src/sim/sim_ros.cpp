@@ -226,6 +226,12 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     tau_s_ = p.number("velocity_time_constant_s", 0.3, 0.001, 10.0);
     max_accel_ = p.number("max_acceleration_mps2", 2.0, 0.01, 100.0);
     setpoint_timeout_s_ = p.number("setpoint_timeout_s", 0.5, 0.01, 60.0);
+    // How cmd_vel's twist is read, as MAVROS's setpoint_velocity reads it: local (its default: the
+    // linear velocity in the local frame, odom/map axes) or body (mav_frame BODY_NED: base_link).
+    const std::string cmd_frame = p.text("cmd_frame", "local");
+    if (cmd_frame != "local" && cmd_frame != "body")
+      throw ParamError("parameter " + p.fullName("cmd_frame") + " must be local or body, got '" + cmd_frame + "'");
+    cmd_local_ = cmd_frame == "local";
     cmd_sub_ = nh_.subscribe<geometry_msgs::TwistStamped>("cmd_vel", 10, [this](const geometry_msgs::TwistStamped::ConstPtr& c) {
       cmd_ = {c->twist.linear.x, c->twist.linear.y, c->twist.linear.z, c->twist.angular.z};
       if (!cmd_.allFinite()) {
@@ -240,8 +246,9 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     });
     start_draw_ = p.integer("start_draw", 0, 0, std::numeric_limits<int>::max());
     ROS_INFO("sim: continuous mode: physics at %.0f Hz, camera at %.1f Hz of sim time, %.2fx real time, time constant "
-             "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint",
-             1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_);
+             "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint; cmd_vel read in the %s frame",
+             1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_,
+             cmd_local_ ? "local (MAVROS's default)" : "body");
   } else {
     action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   }
@@ -443,7 +450,9 @@ void SimRos::physicsTick() {
   const double now = sim_->simTime();
   if (sim_->state().episode == 0) return;  // nothing moves before the first reset
   const bool fresh = have_cmd_ && now - cmd_time_s_ <= setpoint_timeout_s_;
-  const Eigen::Vector4d target = fresh ? cmd_ : Eigen::Vector4d::Zero();
+  Eigen::Vector4d target = fresh ? cmd_ : Eigen::Vector4d::Zero();
+  if (cmd_local_)  // the local-frame command in the body frame at the current heading
+    target.head<3>() = Eigen::AngleAxisd(-sim_->state().yaw_rad, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(target.head<3>());
   const double gain = std::min(1.0, physics_dt_s_ / tau_s_);
   Eigen::Vector4d change = (target - velocity_) * gain;
   const double limit = max_accel_ * physics_dt_s_;

@@ -62,6 +62,7 @@ class SimRos {
   Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();  // of the last step, world frame
   // Continuous mode (mode: continuous): velocity setpoints in, camera frames at a rate of sim time.
   bool continuous_ = false;
+  bool cmd_local_ = true;  // continuous mode: cmd_vel in the local frame (MAVROS's default), else the body frame
   double physics_dt_s_ = 0.01, frame_period_s_ = 1.0 / 15, tau_s_ = 0.3, max_accel_ = 2.0, setpoint_timeout_s_ = 0.5;
   Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();       // body frame vx, vy, vz, yaw rate
   Eigen::Vector4d velocity_ = Eigen::Vector4d::Zero();  // the drone's, same order
