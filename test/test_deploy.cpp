@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <cstring>
 #include <mutex>
 #include <vector>
@@ -293,6 +295,44 @@ TEST(DeployLocal, SetpointsInTheLocalFrameFollowTheHeading) {
   send_odometry = true;
   feed(1.0);
   EXPECT_FALSE(zero(got.back().twist)) << "it flies again once the odometry returns";
+}
+
+// The documented commands, as a user types them (README "Flying a real drone", docs/ros.md's
+// recipe): every `rosservice call /policy_node/...` line runs as it is written, through the
+// Python ROS tools a machine set up by scripts/setup.sh has (std_srvs' Python bindings among them),
+// and takes effect.
+TEST(DeployLocal, TheDocumentedCommandsWorkAsTyped) {
+  std::vector<std::string> commands;
+  for (const char* doc : {"/README.md", "/docs/ros.md"}) {
+    std::ifstream f(std::string(UAV_DQN_SOURCE_DIR) + doc);
+    bool in_section = false;
+    for (std::string line; std::getline(f, line);) {
+      if (line.rfind("## ", 0) == 0) in_section = line == "## Flying a real drone";
+      const size_t at = line.find("rosservice call /policy_node/");
+      if (!in_section || at == std::string::npos) continue;
+      std::string cmd = line.substr(at);
+      if (const size_t hash = cmd.find(" #"); hash != std::string::npos) cmd = cmd.substr(0, hash);
+      while (!cmd.empty() && cmd.back() == ' ') cmd.pop_back();
+      commands.push_back(cmd);
+    }
+  }
+  ASSERT_GE(commands.size(), 3u) << "the docs' enable and disable commands were not found";
+  ros::NodeHandle nh;
+  bool enabled_seen = false;
+  ros::Subscriber cmd = nh.subscribe<geometry_msgs::TwistStamped>("/test/cmd_vel", 100, [&](const auto&) {});
+  for (const std::string& c : commands) {
+    std::string out;
+    FILE* p = popen(("timeout 30 " + c + " 2>&1").c_str(), "r");
+    char buf[512];
+    while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+    const int status = p ? pclose(p) : -1;
+    EXPECT_EQ(status, 0) << c << "\n" << out;
+    EXPECT_NE(out.find("success: True"), std::string::npos) << c << "\n" << out;
+    const bool on = c.find(" true") != std::string::npos;
+    EXPECT_NE(out.find(on ? "enabled" : "disabled"), std::string::npos) << c << "\n" << out;
+    enabled_seen |= on;
+  }
+  EXPECT_TRUE(enabled_seen);
 }
 
 int main(int argc, char** argv) {
