@@ -9,6 +9,7 @@
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180, perfect depth), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model: 16UC1, noise, holes)"/>
+  <arg name="reward_config" default="$(find uav_dqn)/config/reward.yaml" doc="the reward's thresholds (Eqs. 9-13): the reward node and the sim's start check read this file"/>
   <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model (d435): draw its noise and holes per episode within the preset's ranges (training) instead of its nominal values"/>
   <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
@@ -34,6 +35,7 @@
       <rosparam command="load" file="$(find uav_dqn)/config/sim.yaml"/>
       <rosparam command="load" file="$(find uav_dqn)/config/camera/$(arg camera).yaml" ns="/$(arg ns)"/>
       <rosparam command="load" file="$(find uav_dqn)/config/appearance/$(arg appearance).yaml"/>
+      <rosparam command="load" file="$(arg reward_config)" ns="reward"/>
       <param name="world" value="$(arg world)"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="clock" value="$(arg clock)"/>
@@ -52,7 +54,7 @@
       <param name="depth_sensor/randomize" value="$(arg randomize_sensor)"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
-      <rosparam command="load" file="$(find uav_dqn)/config/reward.yaml"/>
+      <rosparam command="load" file="$(arg reward_config)"/>
     </node>
   </group>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find uav_dqn)/rviz/uav_dqn.rviz"/>

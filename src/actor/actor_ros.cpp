@@ -14,6 +14,7 @@
 #include "common/depth_image.h"
 #include "common/params.h"
 #include "common/wall_throttle.h"
+#include "sim/renderer.h"
 #include "common/process.h"
 #include "uav_dqn/Action.h"
 #include "uav_dqn/EpisodeStats.h"
@@ -76,7 +77,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
       throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
     reactive_max_depth_m_ = static_cast<float>(p.number("reactive_max_depth_m", 10.0, 0.1, 1000.0));
     gap_.max_depth_m = reactive_max_depth_m_;
-    gap_.hfov_rad = Params(nh).number("camera/hfov_deg", 80.0, 1.0, 179.0) * M_PI / 180.0;  // the camera preset's
+    // The camera preset's field of view, where sim.launch loads it (the sim's own key and default).
+    gap_.hfov_rad = Params(nh).number("sim/camera/hfov_deg", sim::CameraModel{}.hfov_rad * 180.0 / M_PI, 1.0, 179.0) *
+                    M_PI / 180.0;
+    ROS_INFO("actor %s: the %s rule on a %.1f degree field of view", agent_.c_str(), kind.c_str(), gap_.hfov_rad * 180.0 / M_PI);
   }
   // The sim's action grid must give the network's (or the reference rule's) actions. A reference
   // policy needs the grid; a network checks it where a sim publishes one (a real drone has none).

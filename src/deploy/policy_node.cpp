@@ -42,6 +42,7 @@
 #include "learner/config.h"
 #include "learner/dqn.h"
 #include "reward/reward.h"
+#include "reward/reward_params.h"
 
 namespace fs = std::filesystem;
 using namespace uav_dqn;
@@ -110,7 +111,11 @@ class PolicyNode {
       throw ParamError("the policy sees depth (network.input " + net_.input + "): give its depth image topic (deploy.launch depth:=TOPIC)");
     if (net_.input != "depth") image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
     if (p.flag("depth_stop", false)) {
-      reward_ = std::make_unique<reward::DepthReward>(reward::RewardConfig{});
+      // The reward's thresholds, from the file the reward node reads (deploy.launch loads it into ~reward).
+      const reward::RewardConfig rc = readRewardConfig(Params(ros::NodeHandle(pnh, "reward")));
+      reward_ = std::make_unique<reward::DepthReward>(rc);
+      ROS_INFO("policy_node: depth stop with the reward's window %.2f x %.2f, thresh %.2f m, lambda %.3f, crash below %.4f",
+               rc.window_width_fraction, rc.window_height_fraction, rc.thresh_m, rc.trim_fraction, rc.crash_threshold);
       depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
     }
     cmd_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("cmd_vel", 10);

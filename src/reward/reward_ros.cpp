@@ -3,6 +3,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "common/params.h"
+#include "reward/reward_params.h"
 #include "common/wall_throttle.h"
 #include "uav_dqn/StepReward.h"
 
@@ -10,13 +11,7 @@ namespace uav_dqn {
 
 RewardRos::RewardRos(ros::NodeHandle nh, ros::NodeHandle pnh) {
   const Params p(pnh);
-  reward::RewardConfig c;
-  c.thresh_m = p.number("thresh_m", c.thresh_m, 1e-3, 1e4);
-  c.window_width_fraction = p.number("window_width_fraction", c.window_width_fraction, 1e-6, 1.0);
-  c.window_height_fraction = p.number("window_height_fraction", c.window_height_fraction, 1e-6, 1.0);
-  c.trim_fraction = p.number("trim_fraction", c.trim_fraction, 0.0, 0.499);
-  c.crash_threshold = p.number("crash_threshold", c.crash_threshold, 0.0, 1.0);
-  c.crash_reward = StepReward::CRASH_REWARD;
+  const reward::RewardConfig c = readRewardConfig(p);
   // NaN (nothing within the camera's range) scores as thresh: a camera range shorter than thresh
   // would score "nothing hit" above a surface at the camera's range.
   double max_range_m = 0.0;

@@ -12,6 +12,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "common/params.h"
+#include "reward/reward_params.h"
 #include "sim/markers.h"
 #include "common/wall_throttle.h"
 #include "uav_dqn/EpisodeWorld.h"
@@ -66,7 +67,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   sim::SimConfig cfg;
   cfg.camera.width = p.integer("camera/width_px", cfg.camera.width, 1, 4096);
   cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, 4096);
-  cfg.camera.hfov_rad = p.number("camera/hfov_deg", 80.0, 1.0, 179.0) * M_PI / 180.0;
+  cfg.camera.hfov_rad = p.number("camera/hfov_deg", cfg.camera.hfov_rad * 180.0 / M_PI, 1.0, 179.0) * M_PI / 180.0;
   cfg.camera.max_range_m = p.number("camera/max_range_m", cfg.camera.max_range_m, 0.1, 1000.0);
   cfg.camera.supersample = p.integer("camera/supersample", cfg.camera.supersample, 1, 2);
   sim::Appearance& look = cfg.appearance;
@@ -125,6 +126,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   cfg.start_jitter_m = p.number("start_jitter_m", 0.0, 0.0, 100.0);
   cfg.start_jitter_yaw_deg = p.number("start_jitter_yaw_deg", 0.0, 0.0, 180.0);
   cfg.start_min_view_m = p.number("start_min_view_m", cfg.start_min_view_m, 0.0, 20.0);
+  cfg.reward = readRewardConfig(Params(ros::NodeHandle(pnh, "reward")));  // sim.launch loads config/reward.yaml there
+  ROS_INFO("sim: start check with the reward's window %.2f x %.2f, thresh %.2f m, lambda %.3f, crash below %.4f",
+           cfg.reward.window_width_fraction, cfg.reward.window_height_fraction, cfg.reward.thresh_m,
+           cfg.reward.trim_fraction, cfg.reward.crash_threshold);
   const std::vector<double> offset = p.numbers("camera_offset_m", {0.1, 0.0, 0.0});
   if (offset.size() != 3) throw ParamError("parameter " + p.fullName("camera_offset_m") + " must be [x, y, z]");
   cfg.camera_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);

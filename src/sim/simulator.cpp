@@ -50,7 +50,7 @@ Simulator::View viewIn(const Scene& scene, const SimConfig& config, const StartP
   link.translation() = config.camera_offset_m;
   std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
   scene.renderer->render(base * link * Simulator::opticalInCameraLink(), cam, depth.data(), nullptr);
-  const reward::DepthReward score{reward::RewardConfig{}};
+  const reward::DepthReward score{config.reward};
   Simulator::View v;
   v.view_m = score.compute(depth.data(), cam.width, cam.height, cam.width).depth_score * score.config().thresh_m;
   size_t none = 0;

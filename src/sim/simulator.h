@@ -20,6 +20,7 @@
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "sim/world_set.h"
+#include "reward/reward.h"
 
 namespace uav_dqn::sim {
 
@@ -41,6 +42,8 @@ struct SimConfig {
   // (the trimmed mean of the depth in the central window, clipped at 20 m). A world start that sees
   // less is refused at load (it would crash at once or nearly); a drawn start is drawn again.
   double start_min_view_m = 2.0;
+  // The reward's thresholds (config/reward.yaml), for that view: the reward's central window.
+  reward::RewardConfig reward;
   // The look of the room and the camera (appearance.h); with randomization enabled every episode
   // draws its own from (seed, draw), the same draw index as its start.
   Appearance appearance;
