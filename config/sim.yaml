@@ -7,9 +7,9 @@ body_radius_m: 0.2          # collision sphere of the drone
 step_duration_s: 0.1        # sim time per lock-step
 camera_offset_m: [0.1, 0.0, 0.0]   # camera_link in base_link (inside the body sphere)
 start_min_view_m: 2.0       # a start must see this far ahead (the reward's central view), else refused / drawn again
-# A set of worlds (world:="corridor:0-999 long_corridor ..."): episodes fly in blocks of this many
-# draws per world, the next block's world built in the background meanwhile (docs/simulator.md).
-world_block_episodes: 20
+# A set of worlds (world:="corridor:0-999 long_corridor ..."): episodes fly in blocks of
+# sim.launch's world_block_episodes draws per world (20; evaluate.launch: 1), the next block's
+# world built in the background meanwhile (docs/simulator.md).
 world_cache: 4              # built worlds kept (24-74 MB each, docs/simulator.md)
 markers_max_mb: 8.0         # world/markers' latched size at most; a larger world is drawn as coarser cubes
 # How the room is lit and how the camera exposes it (src/sim/appearance.h). No term depends on the

@@ -56,7 +56,7 @@ struct SimConfig {
   // in the world drawn for (seed, block) (random) or in the set's next world (cycle: block b flies
   // world b mod size, as a benchmark does). The next block's world is built in the background while
   // the current one flies; up to world_cache built worlds are kept.
-  int world_block_episodes = 10;
+  int world_block_episodes = 20;  // sim.launch's world_block_episodes (evaluate.launch: 1)
   bool world_cycle = false;
   int world_cache = 4;
 
