@@ -119,6 +119,9 @@ add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench uav_dqn_sim)
 add_executable(learner_bench bench/learner_bench.cpp)
 target_link_libraries(learner_bench uav_dqn_learner)
+add_executable(deploy_latency bench/deploy_latency.cpp)
+target_link_libraries(deploy_latency ${catkin_LIBRARIES})
+add_dependencies(deploy_latency ${${PROJECT_NAME}_EXPORTED_TARGETS})
 add_executable(pipeline_bench bench/pipeline_bench.cpp)
 target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core uav_dqn_evaluation ${catkin_LIBRARIES})
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -130,7 +133,7 @@ install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report flight_steps
   replay_node policy_node render_bench
-  learner_bench pipeline_bench
+  learner_bench pipeline_bench deploy_latency
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py scripts/compare_flights.py
