@@ -8,15 +8,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sim/world_detail.h"
+
 namespace uav_dqn::sim {
 namespace {
 
-uint64_t splitMix(uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 void checkRange(const std::pair<double, double>& r, double lo, double hi, const char* name) {
   if (!(std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second && r.first >= lo && r.second <= hi))
@@ -75,7 +71,7 @@ void AppearanceRanges::validate() const {
 Appearance drawAppearance(const Appearance& fixed, const AppearanceRanges& ranges, uint64_t seed, uint64_t draw,
                           size_t materials) {
   if (!ranges.enabled) return fixed;
-  std::mt19937_64 gen(splitMix(splitMix(seed ^ 0xA99EA2A11CEull) + draw));
+  std::mt19937_64 gen(detail::splitmix64(detail::splitmix64(seed ^ 0xA99EA2A11CEull) + draw));
   auto pick = [&gen](const std::pair<double, double>& r) {
     return r.first + (r.second - r.first) * std::uniform_real_distribution<double>(0.0, 1.0)(gen);
   };
@@ -156,7 +152,7 @@ void blurRgb(uint8_t* rgb, int width, int height, double sigma_px) {
 void addNoise(uint8_t* rgb, size_t bytes, double std_fraction, uint64_t noise_seed) {
   if (!(std_fraction > 0.0)) return;
   // Sum of four uniforms (a close, cheap approximation of a Gaussian), from a xorshift stream.
-  uint64_t s = splitMix(noise_seed) | 1;
+  uint64_t s = detail::splitmix64(noise_seed) | 1;
   const float scale = static_cast<float>(std_fraction * 255.0 * std::sqrt(3.0) / 65536.0);
   for (size_t i = 0; i < bytes; ++i) {
     s ^= s << 13, s ^= s >> 7, s ^= s << 17;

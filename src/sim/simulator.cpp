@@ -251,10 +251,7 @@ const DroneState& Simulator::reset(int start_index) {
 
 StartPose Simulator::drawStart(uint64_t draw) const {
   // SplitMix64 of (seed, draw): independent streams per draw, no state carried between resets.
-  uint64_t z = config_.seed * 0x9E3779B97F4A7C15ull + (draw + 1) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  std::mt19937_64 gen(z ^ (z >> 31));
+  std::mt19937_64 gen(detail::mix64(config_.seed * 0x9E3779B97F4A7C15ull + (draw + 1) * 0xBF58476D1CE4E5B9ull));
   const StartPose& base = starts()[std::uniform_int_distribution<size_t>(0, starts().size() - 1)(gen)];
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const double yaw_jitter = config_.start_jitter_yaw_deg * M_PI / 180.0;

@@ -9,12 +9,13 @@
 namespace uav_dqn::sim {
 namespace detail {
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
+uint64_t mix64(uint64_t x) {
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
 }
+
+uint64_t splitmix64(uint64_t x) { return mix64(x + 0x9E3779B97F4A7C15ull); }
 
 double hash01(int64_t a, int64_t b, int64_t c, uint64_t salt) {
   uint64_t h = splitmix64(static_cast<uint64_t>(a) ^ splitmix64(static_cast<uint64_t>(b) ^

@@ -12,6 +12,9 @@
 
 namespace uav_dqn::sim::detail {
 
+// SplitMix64 (Steele, Lea, Flood 2014), the one hash of the simulator's seeded streams: mix64 is
+// its finaliser, splitmix64(x) = mix64(x + the golden gamma).
+uint64_t mix64(uint64_t x);
 uint64_t splitmix64(uint64_t x);
 // Uniform in [0, 1) from a hash of three integers.
 double hash01(int64_t a, int64_t b, int64_t c, uint64_t salt = 0);
