@@ -20,6 +20,7 @@
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="pedra (the paper's 320x180), small or d435 (a depth camera model, at its nominal values); the one the policy was trained with"/>
   <arg name="appearance" default="fixed" doc="fixed | unseen (looks never drawn in training) | randomized"/>
+  <arg name="clean_depth" default="false" doc="a camera with a depth camera model (d435): fly with its true depth instead (the model switched off)"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>
   <arg name="flights" default="5" doc="validation flights to fly (flight i starts at the sim's draw i of seed)"/>
   <arg name="distance_cap_m" default="100.0" doc="a flight that gets this far (or to the world's end) ends as a success"/>
@@ -50,6 +51,7 @@
     <arg name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
     <arg name="world_order" value="$(arg world_order)"/>
     <arg name="world_block_episodes" value="$(arg world_block_episodes)"/>
+    <arg name="clean_depth" value="$(arg clean_depth)"/>
   </include>
   <group ns="uav0">
     <!-- Required: a bad checkpoint ends the launch; after its flights it idles until the report is written. -->

@@ -10,6 +10,7 @@
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180, perfect depth), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model: 16UC1, noise, holes)"/>
   <arg name="reward_config" default="$(find uav_dqn)/config/reward.yaml" doc="the reward's thresholds (Eqs. 9-13): the reward node and the sim's start check read this file"/>
+  <arg name="clean_depth" default="false" doc="a camera with a depth camera model (d435): switch the model off, so that camera/depth/image_raw carries the true depth (32FC1) of the same camera"/>
   <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model (d435): draw its noise and holes per episode within the preset's ranges (training) instead of its nominal values"/>
   <arg name="appearance" default="fixed" doc="config/appearance: fixed | randomized (per episode, training) | unseen (looks never trained on)"/>
   <arg name="ns" default="uav0" doc="the agent's namespace"/>
@@ -52,6 +53,7 @@
       <param name="start_draw" value="$(arg start_draw)"/>
       <param name="world_block_episodes" value="$(arg world_block_episodes)"/>
       <param name="depth_sensor/randomize" value="$(arg randomize_sensor)"/>
+      <param if="$(arg clean_depth)" name="depth_sensor/enabled" value="false"/>
     </node>
     <node pkg="uav_dqn" type="reward_node" name="reward" output="screen" required="true">
       <rosparam command="load" file="$(arg reward_config)"/>

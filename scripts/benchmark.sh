@@ -7,14 +7,15 @@
 # difference to the reactive and the gap rule with the verdicts (scripts/benchmark_report.py).
 #   bash scripts/benchmark.sh --out DIR [--range selection|test] [--policy NAME=CHECKPOINT]...
 #                             [--references "random reactive gap"] [--suite FILE] [--camera PRESET]
-#                             [--selection RECORD.yaml [--force-reason TEXT]]
+#                             [--selection RECORD.yaml [--force-reason TEXT]] [--clean-depth]
 #   bash scripts/benchmark.sh --out bench --policy shipped=results/policy/policy.pt
 # --range selection (default) is for choosing checkpoints and settings, as often as needed; test is
 # for the claims, flown once at the end: it needs --selection, a committed selection record of the
 # choice it tests (scripts/selection.py record), flies only the record's policies, marks the record
 # flown, and refuses a second test flight of it unless --force-reason says why (the report prints it). --camera flies every policy, the reference rules too, with
 # another camera preset than the suite's (d435: the depth camera model, for policies trained with
-# it); the same worlds and starts. Use its own --out: flights of two cameras do not mix. Flights already in OUT (a flights.csv with every flight)
+# it); the same worlds and starts; --clean-depth flies it with its true depth (the depth camera
+# model off). Use its own --out: flights of two cameras do not mix. Flights already in OUT (a flights.csv with every flight)
 # are kept: a new policy costs only its own flights, and a stopped call continues where it was.
 # The suite's generated worlds are checked against its digests first: a generator that changed
 # stops the benchmark (exit 2) rather than change what its figures mean.
@@ -27,6 +28,7 @@ SUITE="$ROOT/config/benchmark/suite.yaml"
 CAMERA_OVERRIDE=""
 SELECTION=""
 FORCE_REASON=""
+CLEAN_DEPTH=false
 POLICIES=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,6 +40,7 @@ while [ $# -gt 0 ]; do
     --camera) CAMERA_OVERRIDE="$2"; shift 2 ;;
     --selection) SELECTION="$2"; shift 2 ;;
     --force-reason) FORCE_REASON="$2"; shift 2 ;;
+    --clean-depth) CLEAN_DEPTH=true; shift ;;
     -h|--help) sed -n '2,/^[^#]/{/^#/p}' "$0"; exit 0 ;;
     *) echo "benchmark.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -105,7 +108,7 @@ for d in $DIGESTS; do
     exit 2
   fi
 done
-echo "benchmark: suite $NAME, $RANGE range ($FIRST-$LAST), $FLIGHTS flights per world, camera $CAMERA, into $OUT"
+echo "benchmark: suite $NAME, $RANGE range ($FIRST-$LAST), $FLIGHTS flights per world, camera $CAMERA$([ "$CLEAN_DEPTH" = true ] && echo ' (its true depth)'), into $OUT"
 
 fly() {  # DIR WORLD POLICY-ARGS...: one flight set, kept when complete
   local dir="$1" world="$2"; shift 2
@@ -113,7 +116,7 @@ fly() {  # DIR WORLD POLICY-ARGS...: one flight set, kept when complete
   rm -rf "$dir" && mkdir -p "$(dirname "$dir")"
   local t0; t0=$(date +%s)
   bash "$ROOT/scripts/evaluate.sh" world:="$world" seed:="$SEED" flights:="$FLIGHTS" distance_cap_m:="$CAP" \
-    camera:="$CAMERA" appearance:="$APPEARANCE" record_observations:=false run_dir:="$dir" "$@" \
+    camera:="$CAMERA" appearance:="$APPEARANCE" clean_depth:="$CLEAN_DEPTH" record_observations:=false run_dir:="$dir" "$@" \
     > "$dir.log" 2>&1 || { echo "benchmark.sh: flights failed, see $dir.log" >&2; tail -n 3 "$dir.log" >&2; return 1; }
   echo "  $(tail -n 1 "$dir.log") [$(( $(date +%s) - t0 )) s]"
 }
