@@ -95,39 +95,34 @@ TEST(NodeParams, BadParametersAreClearErrors) {
   std::printf("node_params: cases=%zu\n", cases.size());
 }
 
-// One owner for the reward's thresholds: a changed config/reward.yaml (the launch files'
-// reward_config) reaches the reward node, the sim's start check and policy_node's depth stop.
-TEST(NodeParams, TheRewardFileReachesEveryConsumer) {
+// One owner per parameter: a changed config/reward.yaml (the launch files' reward_config) reaches
+// the reward node, the sim's start check and policy_node's depth stop; the camera preset's field
+// of view reaches the gap rule (it read a key nobody set, and always flew 80 degrees). Both
+// launches side by side, each on a master of its own.
+TEST(NodeParams, TheConfigFilesReachEveryConsumer) {
   const fs::path dir = launchFile("").parent_path();
   std::ofstream(dir / "reward.yaml") << "thresh_m: 12.5\ntrim_fraction: 0.2\ncrash_threshold: 0.125\n"
                                         "window_width_fraction: 0.4\nwindow_height_fraction: 0.3\n";
   const std::string file = (dir / "reward.yaml").string();
-  const fs::path launch = launchFile(
+  const fs::path reward = launchFile(
       "<include file=\"$(find uav_dqn)/launch/sim.launch\"><arg name=\"reward_config\" value=\"" + file + "\"/></include>\n"
       "<include file=\"$(find uav_dqn)/launch/deploy.launch\">"
       "<arg name=\"checkpoint\" value=\"$(find uav_dqn)/results/corridor_policy/policy.pt\"/>"
       "<arg name=\"depth\" value=\"/uav0/camera/depth/image_raw\"/><arg name=\"image\" value=\"/uav0/camera/rgb/image_raw\"/>"
       "<arg name=\"reward_config\" value=\"" + file + "\"/></include>");
-  const LaunchResult r = roslaunch(launch.string(), 25);
-  fs::remove_all(dir), fs::remove_all(launch.parent_path());
-  for (const char* line : {"reward: thresh 12.50 m, central window 0.40 x 0.30 of the image, lambda 0.200, crash below 0.125",
-                           "sim: start check with the reward's window 0.40 x 0.30, thresh 12.50 m, lambda 0.200, crash below 0.1250",
-                           "policy_node: depth stop with the reward's window 0.40 x 0.30, thresh 12.50 m, lambda 0.200, crash below 0.1250"})
-    EXPECT_NE(r.log.find(line), std::string::npos) << "not in the log: " << line << "\n" << r.log;
-}
-
-// The camera preset's field of view reaches the gap rule (it read a key nobody set, and always
-// flew 80 degrees): the sim and the rule see the same 87 degrees of config/camera/d435.yaml.
-TEST(NodeParams, TheCameraPresetReachesTheGapRule) {
-  const fs::path launch = launchFile(
+  const fs::path camera = launchFile(
       "<include file=\"$(find uav_dqn)/launch/sim.launch\"><arg name=\"camera\" value=\"d435\"/></include>\n"
       "<node ns=\"uav0\" pkg=\"uav_dqn\" type=\"actor_node\" name=\"actor\" output=\"screen\">"
       "<param name=\"policy\" value=\"gap\"/><param name=\"algorithm\" value=\"$(find uav_dqn)/config/algorithms/improved.yaml\"/>"
       "<param name=\"greedy\" value=\"true\"/></node>");
-  const LaunchResult r = roslaunch(launch.string(), 20);
-  fs::remove_all(launch.parent_path());
-  EXPECT_NE(r.log.find("camera 424x240"), std::string::npos) << r.log;
-  EXPECT_NE(r.log.find("the gap rule on a 87.0 degree field of view"), std::string::npos) << r.log;
+  const std::vector<LaunchResult> r = roslaunchAll({reward.string(), camera.string()}, 25);
+  for (const fs::path& d : {dir, reward.parent_path(), camera.parent_path()}) fs::remove_all(d);
+  for (const char* line : {"reward: thresh 12.50 m, central window 0.40 x 0.30 of the image, lambda 0.200, crash below 0.125",
+                           "sim: start check with the reward's window 0.40 x 0.30, thresh 12.50 m, lambda 0.200, crash below 0.1250",
+                           "policy_node: depth stop with the reward's window 0.40 x 0.30, thresh 12.50 m, lambda 0.200, crash below 0.1250"})
+    EXPECT_NE(r[0].log.find(line), std::string::npos) << "not in the log: " << line << "\n" << r[0].log;
+  EXPECT_NE(r[1].log.find("camera 424x240"), std::string::npos) << r[1].log;
+  EXPECT_NE(r[1].log.find("the gap rule on a 87.0 degree field of view"), std::string::npos) << r[1].log;
 }
 
 // An optional output that cannot be written is an error, and the sim runs on: once the error is
