@@ -1,5 +1,5 @@
 // Learner benchmark: updates per second of the presets (traditional, improved with L = 1 and as
-// shipped, tuned) in float32 and bfloat16 side by side, float32 without the target-feature cache
+// shipped, tuned, and the depth-input improved_depth) in float32 and bfloat16 side by side, float32 without the target-feature cache
 // beside them, in a scaled-down steady state of a training (learner_rate.h), acting latency at
 // batch 1, baseline rows of the old padded float32 network (speedup_vs_baseline) and the ratio of
 // their work per update to the presets' (work_ratio: the speedup if every layer ran as fast in
@@ -173,7 +173,8 @@ int main(int argc, char** argv) {
                                                  {"improved_L1", Case{"improved_L1", "improved", 1, 0, "same5", 32}}};
   double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9, min_work = 1e9;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
-                        Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""}}) {
+                        Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""},
+                        Case{"improved_depth", "ablations/improved_depth", -1, -1, ""}}) {
     std::vector<LearnerConfig> configs = {configure(k, "float32", true), configure(k, "float32", false)};
     if (bf16) configs.push_back(configure(k, "bfloat16", true));
     const bool with_baseline = baselines.count(k.name) > 0;

@@ -186,7 +186,11 @@ torch::Tensor QNetworkImpl::features(const torch::Tensor& x) {
   // positive is zero either way) on a quarter of the elements (measured: the ReLU's backward was
   // 5 % of a traditional update). In-place ReLUs: max-pooling's backward needs its input and
   // indices, not its output (one copy less each).
-  torch::Tensor y = F::max_pool2d(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast)),
+  // conv1's output made channels-last whatever the input: with one input channel (a depth
+  // image) the input is NCHW and NHWC at once, the convolution returns NCHW, and max-pooling NCHW
+  // on the CPU is about 20x slower than channels-last (measured: 24 against 1.1 ms for 52 frames);
+  // it was 31 % of an improved_depth update. A no-op for RGB (already channels-last).
+  torch::Tensor y = F::max_pool2d(conv1_(x.contiguous(at::MemoryFormat::ChannelsLast)).contiguous(at::MemoryFormat::ChannelsLast),
                                   F::MaxPool2dFuncOptions(3).stride(2)).relu_();
   y = F::max_pool2d(conv2_(y), F::MaxPool2dFuncOptions(2).stride(2)).relu_();
   y = conv3_(y).relu_();
