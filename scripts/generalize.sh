@@ -2,17 +2,18 @@
 # Policies that fly where they were never trained, end to end: trains each algorithm and seed on a
 # set of worlds (the generator's families over the suite's training range and the paper's two
 # worlds, docs/simulator.md), then flies every trained policy and the reference policies through
-# the held-out benchmark (scripts/benchmark.sh: the selection range, and with --test the test
-# range) beside a given corridor-only policy, and computes each training's metrics from its bags.
+# the held-out benchmark's selection range (scripts/benchmark.sh) beside a given corridor-only
+# policy, and computes each training's metrics from its bags. The test range is not flown here:
+# choose on the selection range, commit the choice (scripts/selection.py record), then fly it with
+# benchmark.sh --range test --selection RECORD (docs/evaluation.md).
 #   bash scripts/generalize.sh --out DIR [--algorithms "improved"] [--seeds "0"] [--iterations 150000]
-#                              [--worlds SET] [--compare NAME=CHECKPOINT]... [--test] [--results DIR]
+#                              [--worlds SET] [--compare NAME=CHECKPOINT]... [--results DIR]
 #                              [--torch-threads 1] [--precision float32] [--suite FILE] [--camera pedra]
 # An algorithm is a preset's or an ablation's name (config/algorithms, config/algorithms/ablations) or a YAML path (named by its file's stem).
 # A stopped training continues from its checkpoint when the same command runs again (resume:=true;
 # a bag left .active is reindexed); finished trainings and flights are kept. --results DIR copies
 # what is worth committing (commands, timings, metrics CSVs and plots, the benchmark reports and
-# flights.csv files; no bags, no checkpoints) into DIR. The test range is flown only with --test:
-# choose on the selection range first. --camera trains and flies with that camera preset (d435: the
+# flights.csv files; no bags, no checkpoints) into DIR. --camera trains and flies with that camera preset (d435: the
 # depth camera model, drawn per episode in training, nominal in the flights).
 set -euo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,7 +23,6 @@ SEEDS="0"
 ITERATIONS=150000
 WORLDS="rooms:0-899999 corridor:0-899999 hall:0-899999 office:0-899999 long_corridor compact_living_room"
 COMPARE=()
-TEST=0
 RESULTS=""
 TORCH_THREADS=1
 PRECISION=float32
@@ -36,7 +36,8 @@ while [ $# -gt 0 ]; do
     --iterations) ITERATIONS="$2"; shift 2 ;;
     --worlds) WORLDS="$2"; shift 2 ;;
     --compare) COMPARE+=("$2"); shift 2 ;;
-    --test) TEST=1; shift ;;
+    --test) echo "generalize.sh: --test is gone: the test range is flown once, after the choice is committed" \
+                 "(scripts/selection.py record, then benchmark.sh --range test --selection RECORD)" >&2; exit 2 ;;
     --results) RESULTS="$2"; shift 2 ;;
     --torch-threads) TORCH_THREADS="$2"; shift 2 ;;
     --precision) PRECISION="$2"; shift 2 ;;
@@ -60,7 +61,7 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 echo "$(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?') bash scripts/generalize.sh" \
      "--algorithms \"$ALGORITHMS\" --seeds \"$SEEDS\" --iterations $ITERATIONS --worlds \"$WORLDS\" --camera $CAMERA" \
-     "$([ "$TEST" = 1 ] && echo --test) --out $OUT" >> "$OUT/commands.txt"
+     "--out $OUT" >> "$OUT/commands.txt"
 MACHINE="$(lscpu | sed -nE 's/^Model name: +//p' | head -n 1) / $(nproc) cores / $(grep -qE 'avx512_bf16|amx_bf16' /proc/cpuinfo && echo 'bfloat16 units' || echo 'no bfloat16 units')"
 [ -f "$OUT/timings.csv" ] || echo "phase,algorithm,seed,milliseconds,machine" > "$OUT/timings.csv"
 
@@ -97,7 +98,7 @@ done; done
 for c in ${COMPARE[@]+"${COMPARE[@]}"}; do POLICIES+=(--policy "$c"); done
 [ "$STATUS" = 0 ] || { echo "generalize.sh: not every training is done: no benchmark flights yet" >&2; exit 1; }
 
-for range in selection $([ "$TEST" = 1 ] && echo test); do
+for range in selection; do
   t0=$(date +%s%N)
   bash "$ROOT/scripts/benchmark.sh" --out "$OUT/benchmark" --range "$range" --suite "$SUITE" --camera "$CAMERA" "${POLICIES[@]}" || STATUS=1
   echo "benchmark_$range,-,-,$(( ($(date +%s%N) - t0) / 1000000 )),$MACHINE" >> "$OUT/timings.csv"
