@@ -66,8 +66,8 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   // retries or watchdog resets came before, and flight i starts at the same pose for every policy.
   // false: the sim's own draw per reset (its episode counter). A start_index >= 0 overrides both.
   drawn_starts_ = p.flag("drawn_starts", true);
-  expected_width_ = p.integer("image_width_px", 0, 0, 8192);
-  expected_height_ = p.integer("image_height_px", 0, 0, 8192);
+  expected_width_ = p.integer("image_width_px", 0, 0, sim::CameraModel::kMaxPixels);
+  expected_height_ = p.integer("image_height_px", 0, 0, sim::CameraModel::kMaxPixels);
   const int seed = p.integer("seed", 0, 0, std::numeric_limits<int>::max());
   if (kind_ == PolicyKind::kNetwork && checkpoint.empty() && p.flag("require_checkpoint", false))
     throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (checkpoint:=RUN/"

@@ -11,8 +11,8 @@
 namespace uav_dqn::sim {
 
 void CameraModel::validate() const {
-  if (width < 1 || width > 8192 || height < 1 || height > 8192)
-    throw std::invalid_argument("camera: width_px and height_px must be in [1, 8192], got " + std::to_string(width) +
+  if (width < 1 || width > kMaxPixels || height < 1 || height > kMaxPixels)
+    throw std::invalid_argument("camera: width_px and height_px must be in [1, " + std::to_string(kMaxPixels) + "], got " + std::to_string(width) +
                                 " x " + std::to_string(height));
   if (!(hfov_rad > 0.01 && hfov_rad < M_PI - 0.01))
     throw std::invalid_argument("camera: hfov_deg must be in (0.6, 179.4) degrees");

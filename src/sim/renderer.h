@@ -24,6 +24,7 @@ struct CameraModel {
   double hfov_rad = 80.0 * M_PI / 180.0;
   double max_range_m = 30.0;
   int supersample = 1;  // RGB rays per pixel along each axis: 1 or 2 (depth is always the centre ray)
+  static constexpr int kMaxPixels = 8192;  // width_px and height_px at most (validate, and the sim node's reader)
 
   double fx() const { return 0.5 * width / std::tan(0.5 * hfov_rad); }
   double fy() const { return fx(); }

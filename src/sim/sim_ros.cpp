@@ -65,8 +65,8 @@ std::string prefixed(const std::string& ns, const std::string& frame) {
 SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   const Params p(pnh);
   sim::SimConfig cfg;
-  cfg.camera.width = p.integer("camera/width_px", cfg.camera.width, 1, 4096);
-  cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, 4096);
+  cfg.camera.width = p.integer("camera/width_px", cfg.camera.width, 1, sim::CameraModel::kMaxPixels);
+  cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, sim::CameraModel::kMaxPixels);
   cfg.camera.hfov_rad = p.number("camera/hfov_deg", cfg.camera.hfov_rad * 180.0 / M_PI, 1.0, 179.0) * M_PI / 180.0;
   cfg.camera.max_range_m = p.number("camera/max_range_m", cfg.camera.max_range_m, 0.1, 1000.0);
   cfg.camera.supersample = p.integer("camera/supersample", cfg.camera.supersample, 1, 2);
