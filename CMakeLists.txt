@@ -215,7 +215,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_evaluation test/test_evaluation.cpp)
   target_link_libraries(test_evaluation uav_dqn_learner ${catkin_LIBRARIES} gtest_main)
-  add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder
+  add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder world_tool bag_eval
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   # evaluate.launch in a rostest, with a tiny untrained checkpoint written at build time.

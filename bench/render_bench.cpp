@@ -53,12 +53,10 @@ double rendererFps(const Renderer& r, const std::vector<Eigen::Isometry3d>& ps, 
   return frames / seconds(t0);
 }
 
-// Simulator::render, the renderer plus the look's image effects as the sim node runs them, on a
-// flight like poses()'s (the steps' own cost is small beside the frame's).
-double cameraFps(Simulator& sim, double min_s) {
-  const CameraModel& cam = sim.config().camera;
-  std::vector<float> depth(cam.width * cam.height);
-  std::vector<uint8_t> rgb(cam.width * cam.height * 3);
+// Frames/s of `frame` (one frame of the sim's camera from where the drone is) on a flight like
+// poses()'s (the steps' own cost is small beside the frame's).
+template <typename Frame>
+double flightFps(Simulator& sim, double min_s, Frame frame) {
   std::mt19937 rng(7);
   size_t frames = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -66,10 +64,18 @@ double cameraFps(Simulator& sim, double min_s) {
     sim.reset(-1);
     for (int s = 0; s < 40; ++s, ++frames) {
       if (sim.step(std::uniform_int_distribution<int>(0, sim.config().actions.size() - 1)(rng)).collision) break;
-      sim.render(depth.data(), rgb.data());
+      frame();
     }
   }
   return frames / seconds(t0);
+}
+
+// Simulator::render, the renderer plus the look's image effects as the sim node runs them.
+double cameraFps(Simulator& sim, double min_s) {
+  const CameraModel& cam = sim.config().camera;
+  std::vector<float> depth(cam.width * cam.height);
+  std::vector<uint8_t> rgb(cam.width * cam.height * 3);
+  return flightFps(sim, min_s, [&] { sim.render(depth.data(), rgb.data()); });
 }
 
 // The d435 preset's depth frame: true depth alone (sensor false) or through the depth camera model
@@ -78,20 +84,12 @@ double depthCameraFps(Simulator& sim, bool sensor, double min_s) {
   const CameraModel& cam = sim.config().camera;
   std::vector<float> depth(cam.width * cam.height);
   std::vector<uint16_t> mm(cam.width * cam.height);
-  std::mt19937 rng(7);
-  size_t frames = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  while (seconds(t0) < min_s) {
-    sim.reset(-1);
-    for (int s = 0; s < 40; ++s, ++frames) {
-      if (sim.step(std::uniform_int_distribution<int>(0, sim.config().actions.size() - 1)(rng)).collision) break;
-      if (sensor)
-        sim.renderSensor(mm.data(), depth.data());
-      else
-        sim.render(depth.data(), nullptr);
-    }
-  }
-  return frames / seconds(t0);
+  return flightFps(sim, min_s, [&] {
+    if (sensor)
+      sim.renderSensor(mm.data(), depth.data());
+    else
+      sim.render(depth.data(), nullptr);
+  });
 }
 
 double castRayFps(const octomap::ColorOcTree& tree, const std::vector<Eigen::Isometry3d>& ps, const CameraModel& cam,

@@ -21,6 +21,7 @@
 
 #include "learner/dqn.h"
 #include "roslaunch.h"
+#include "run_command.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/EpisodeWorld.h"
 #include "uav_dqn/Experience.h"
@@ -238,15 +239,6 @@ TEST_F(Evaluation, BadInputsAreClearErrors) {
 }
 
 namespace {
-
-std::pair<int, std::string> runCommand(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = p ? pclose(p) : -1;
-  return {status, out};
-}
 
 // world_tool digest SET: what a benchmark suite pins.
 std::string digest(const std::string& set) {

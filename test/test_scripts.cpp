@@ -3,21 +3,10 @@
 // seeds and their shared starts, the ratio's delta method, Holm, the verdict's edges).
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <string>
 
-namespace {
+#include "run_command.h"
 
-std::pair<int, std::string> runCommand(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = p ? pclose(p) : -1;
-  return {status, out};
-}
-
-}  // namespace
 
 TEST(Stats, TheStatisticsMatchHandComputedValues) {
   const auto [status, log] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/test/test_stats.py");
