@@ -46,15 +46,30 @@ class FlightReport {
                                      "flights_" + uav_dqn::timestamp() + "_" + label_);
     fs::create_directories(dir_);
     pnh.setParam("active_run_dir", p.text("run_token", "") + "|" + dir_);
-    sub_ = nh.subscribe("episode_stats", 100, &FlightReport::onEpisode, this);
-    // Which world each flight flew in and how far its start lets it get (a set of worlds).
+    // Which world each flight flew in and how far its start lets it get (a set of worlds). The
+    // flights are listened to only once this link to the sim stands (and half a second more): the
+    // actor starts flying when every episode_stats listener is there, and a latched topic gives a
+    // late subscriber only its last message, so an earlier start would lose the first flights' worlds.
     world_sub_ = nh.subscribe<uav_dqn::EpisodeWorld>("episode_world", 100, [this](const uav_dqn::EpisodeWorld::ConstPtr& w) {
       worlds_[w->episode] = {w->world, w->reach_m};
     });
+    nh_ = nh;
+    started_ = ros::WallTime::now();
     // Every flight is written with its world: after the last flight the report waits up to
     // world_wait_s for the worlds still on their way (a loaded machine), then fails naming them.
     world_wait_s_ = p.number("world_wait_s", 30.0, 0.0, 3600.0);
-    timer_ = nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { tryFinish(); });
+    timer_ = nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) {
+      if (!sub_) {
+        const ros::WallTime now = ros::WallTime::now();
+        if (world_sub_.getNumPublishers() > 0 && linked_.isZero()) linked_ = now;
+        const bool linked = !linked_.isZero() && (now - linked_).toSec() >= 0.5;
+        if (linked || (now - started_).toSec() >= world_wait_s_) {
+          if (!linked) ROS_WARN("flight_report: no episode_world publisher after %.0f s: listening to the flights anyway", world_wait_s_);
+          sub_ = nh_.subscribe("episode_stats", 100, &FlightReport::onEpisode, this);
+        }
+      }
+      tryFinish();
+    });
     ROS_INFO("flight_report: %d validation flights of %s into %s", flights_, label_.c_str(), dir_.c_str());
   }
 
@@ -135,8 +150,9 @@ class FlightReport {
   int flights_ = 5;
   bool done_ = false, failed_ = false;
   double world_wait_s_ = 30.0;
-  ros::WallTime last_flight_;
+  ros::WallTime last_flight_, linked_, started_;
   ros::WallTimer timer_;
+  ros::NodeHandle nh_;
   std::string label_, dir_;
   std::vector<EpisodeRecord> flights_seen_;
   std::map<uint32_t, std::pair<std::string, double>> worlds_;  // episode: world argument, reach_m
