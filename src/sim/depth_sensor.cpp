@@ -57,9 +57,11 @@ DepthSensorConfig drawDepthSensor(const DepthSensorConfig& nominal, const DepthS
 
 void senseDepth(const float* depth, const PixelHit* hits, int width, int height, const DepthSensorConfig& c,
                 double voxel_m, uint64_t world_salt, uint64_t frame_seed, uint16_t* out) {
-  const size_t n = static_cast<size_t>(width) * height;
   const double voxels_per_patch = std::max(1e-9, c.surface_patch_m / voxel_m);
-  detail::Rng rng(detail::splitmix64(frame_seed ^ 0xde9750ull));
+  // Counter-based draws: pixel i's from a hash of (frame, i), so that a pixel's noise does not
+  // depend on its neighbours and no-data pixels cost no draws.
+  const uint64_t frame = detail::splitmix64(frame_seed ^ 0xde9750ull);
+  auto unit = [](uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); };
   auto isEdge = [&](int u, int v) {
     const float d = depth[static_cast<size_t>(v) * width + u];
     auto jump = [&](int uu, int vv) {
@@ -73,13 +75,11 @@ void senseDepth(const float* depth, const PixelHit* hits, int width, int height,
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u) {
       const size_t i = static_cast<size_t>(v) * width + u;
-      // One draw per pixel for the edge and two for the noise, whether used or not: a pixel's
-      // noise does not depend on what its neighbours did.
-      const double edge_draw = rng.uniform(0.0, 1.0);
-      const double u1 = std::max(rng.uniform(0.0, 1.0), 1e-300), u2 = rng.uniform(0.0, 1.0);
       const float d = depth[i];
       out[i] = 0;
       if (!std::isfinite(d) || d < c.min_range_m || d > c.max_range_m) continue;
+      const uint64_t h1 = detail::splitmix64(frame + 2 * i), h2 = detail::splitmix64(frame + 2 * i + 1);
+      const double edge_draw = unit(h1), u1 = std::max(unit(h2), 1e-300), u2 = unit(detail::mix64(h1 ^ h2));
       if (c.surface_dropout > 0.0 && hits && hits[i].hit) {
         const auto& g = hits[i].voxel;
         const auto cell = [&](int k) { return static_cast<int64_t>(std::floor(g[k] / voxels_per_patch)); };
