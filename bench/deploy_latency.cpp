@@ -2,11 +2,13 @@
 // velocity setpoint that carries it, per encoding and image size (deploy_latency.launch runs it
 // beside deploy.launch). Images go one at a time at ~rate_hz: each waits for its action on
 // /policy_node/action (one per image taken), so every action is paired with its image. The
-// setpoint latency adds the wait for policy_node's next setpoint tick after the action (its
-// rate_hz timer), as a flight controller sees it. Prints one line per configuration and then
+// setpoint latency is the arrival of the first velocity setpoint stamped once the action was
+// decided, as a flight controller sees it. Prints one line per configuration and then
 //   deploy_latency: ENCODING_WxH_p50_ms=... ENCODING_WxH_p99_ms=... setpoint_..._p50_ms=... ...
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <mutex>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -52,9 +54,30 @@ int main(int argc, char** argv) {
   pnh.getParam("sizes", sizes);
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::atomic<int> actions{0}, setpoints{0};
+  std::atomic<int> actions{0};
+  // Every setpoint's stamp (when policy_node streamed it) and when it arrived here.
+  std::mutex m;
+  std::vector<std::pair<double, double>> setpoints;
   ros::Subscriber a = nh.subscribe<std_msgs::Int32>("/policy_node/action", 100, [&](const auto&) { ++actions; });
-  ros::Subscriber c = nh.subscribe<geometry_msgs::TwistStamped>("/bench/cmd_vel", 100, [&](const auto&) { ++setpoints; });
+  ros::Subscriber c = nh.subscribe<geometry_msgs::TwistStamped>("/bench/cmd_vel", 100, [&](const auto& t) {
+    const std::lock_guard<std::mutex> lock(m);
+    setpoints.emplace_back(t->header.stamp.toSec(), ros::WallTime::now().toSec());
+  });
+  // The first setpoint streamed once the action was decided (stamped after `decided_s`, less 1 ms
+  // for the action's own transport), as wall seconds of its arrival; NaN before `until_s`.
+  auto firstSetpointAfter = [&](double decided_s, double until_s) {
+    for (;;) {
+      {
+        const std::lock_guard<std::mutex> lock(m);
+        double best = NAN;
+        for (const auto& [stamp, arrived] : setpoints)
+          if (stamp >= decided_s - 1e-3 && (std::isnan(best) || arrived < best)) best = arrived;
+        if (!std::isnan(best)) return best;
+      }
+      if (ros::WallTime::now().toSec() > until_s) return static_cast<double>(NAN);
+      ros::WallDuration(0.0002).sleep();
+    }
+  };
   ros::Publisher pub = nh.advertise<sensor_msgs::Image>("/bench/image", 2);
   ros::ServiceClient enable = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
   if (!enable.waitForExistence(ros::Duration(60.0))) {
@@ -81,10 +104,9 @@ int main(int argc, char** argv) {
         const ros::WallTime deadline = sent + ros::WallDuration(2.0);
         while (actions.load() == before && ros::WallTime::now() < deadline) ros::WallDuration(0.0002).sleep();
         if (actions.load() == before) continue;  // dropped (a full queue): not a latency
-        const double decided = (ros::WallTime::now() - sent).toSec() * 1e3;
-        const int sp = setpoints.load();
-        while (setpoints.load() == sp && ros::WallTime::now() < deadline) ros::WallDuration(0.0002).sleep();
-        const double set = (ros::WallTime::now() - sent).toSec() * 1e3;
+        const ros::WallTime decided_at = ros::WallTime::now();
+        const double decided = (decided_at - sent).toSec() * 1e3;
+        const double set = (firstSetpointAfter(decided_at.toSec(), deadline.toSec()) - sent.toSec()) * 1e3;
         if (f >= 10) decide_ms.push_back(decided), setpoint_ms.push_back(set);
         ros::WallDuration(std::max(0.0, 1.0 / rate - (ros::WallTime::now() - sent).toSec())).sleep();
       }

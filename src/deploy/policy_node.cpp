@@ -201,6 +201,7 @@ class PolicyNode {
     std_msgs::Float32MultiArray q;
     q.data = r.q;
     q_pub_.publish(q);
+    stream();  // the new action's setpoint at once, not at the timer's next tick (up to 1 / rate_hz later)
   }
 
   void onDepth(const sensor_msgs::ImageConstPtr& img) {
