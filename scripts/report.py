@@ -174,8 +174,9 @@ def verdict_lines(lines, found, goal, exploratory=False):
         c = Comparison(f.by_flight, ref.by_flight[0])
         v = verdict(c.overall, c.flights)
         ratio, (rlo, rhi) = c.ratio()
-        across = (f"across {f.seeds()} seeds and their {c.overall[2]} shared starts, "
-                  f"{c.df:.1f} df" if c.level == "seeds and starts" else f"across the {c.overall[2]} paired flights of one seed")
+        across = (f"across {f.seeds()} seeds and their {c.overall[2]} shared starts"
+                  + (f", {c.df:.1f} df" if c.df is not None else "")
+                  if c.level == "seeds and starts" else f"across the {c.overall[2]} paired flights of one seed")
         text = (f"- {name}: {d[0]:.2f} m against the reactive policy's {rd[0]:.2f} m, success {ok}/{n} against "
                 f"{rok}/{rn}; paired difference {interval_text(c.overall)} (95 %, {across})"
                 + (f", {ratio:.2f}x the reactive rule" if ratio is not None else "")
@@ -197,9 +198,10 @@ def algorithm_lines(lines, found, a="traditional", b="improved"):
     fa, fb = found[a], found[b]
     flights = min(len(x) for f in (fa, fb) for x in f.by_flight)
     if fa.seeds() >= 2 and fb.seeds() >= 2:
-        m, h, df = across_seeds(fa.by_flight, fb.by_flight)
+        both = across_seeds(fa.by_flight, fb.by_flight)
+        m, h, df = both if both is not None else (None, None, None)
         stat, how = (m, h, fa.seeds() + fb.seeds()), (f"95 % interval across {fa.seeds()} and {fb.seeds()} seeds and "
-                                                      f"their shared starts, {df:.1f} df")
+                                                      f"their shared starts" + (f", {df:.1f} df" if df is not None else ""))
     else:
         stat = Comparison(fb.by_flight[:1], fa.by_flight[0]).overall
         single = [x for x, f in ((a, fa), (b, fb)) if f.seeds() == 1]

@@ -111,8 +111,10 @@ def mean_over_seeds(seeds):
     """A policy's mean flight over its seeds ({flight: distance} each, the same starts) with the
     two-level interval (crossed()): (mean, half-width, starts). One seed: over its flights."""
     keys, rows = _table(seeds)
-    if len(rows) == 1 or len(keys) < 2:
-        return mean_ci(rows[0]) if len(rows) == 1 else (None, None, 0)
+    if len(rows) == 1:
+        return mean_ci(rows[0])
+    if len(keys) < 2:  # too few shared starts for two levels: over the seeds' means alone
+        return mean_ci([sum(r) / len(r) for r in rows if r])
     m, v, df = crossed(rows)
     return (*_interval(m, v, df), len(keys))
 

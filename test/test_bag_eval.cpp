@@ -473,30 +473,39 @@ TEST(Report, TablesIntervalsAndVerdicts) {
                         "that fly here has finished.\n\n## w\n"),
             std::string::npos) << report;
   EXPECT_EQ(report.find("Commands"), std::string::npos) << report;
-  EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.40 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
-  EXPECT_NE(report.find("| improved | 3 | 17.00 ± 0.00 (n=3) | 3/150 (2 %) | 17.00 ± 0.80 (n=150) | 0.0100 ± 0.0000 (n=150) | "
+  // 6 and 16 alternating: sd 5.0508 (n - 1), t(0.975; 49) = 2.0096: 2.0096 x 5.0508 / sqrt(50) = 1.44.
+  EXPECT_NE(report.find("| reactive (reference) | - | 11.00 ± 1.44 (n=50) | 0/50 (0 %) |"), std::string::npos) << report;
+  // improved's three seeds fly the same (12 and 22 alternating): no seed-to-seed spread, but the
+  // starts' is there: MS_start = 3 x 25.51, Var = 76.53 / 150 = 0.5102 with 49 df (Satterthwaite):
+  // +- 2.0096 x 0.7143 = 1.44 over the 50 shared starts; pooled over 150 flights t(149) x 5.0168 / sqrt(150) = 0.81.
+  EXPECT_NE(report.find("| improved | 3 | 17.00 ± 1.44 (n=50) | 3/150 (2 %) | 17.00 ± 0.81 (n=150) | 0.0100 ± 0.0000 (n=150) | "
                         "seed0 17.00 (1/50), seed1 17.00 (1/50), seed2 17.00 (1/50) |"), std::string::npos)
       << report;
-  // Across seeds: -5, -2, +1 -> -2 +- 4.303 * 3 / sqrt(3) = 7.45: no difference shown.
+  // Across seeds and starts: -5, -2, +1 on every start -> MS_seed = 450, nothing from the starts:
+  // -2 +- 4.303 x sqrt(450 / 150) = 7.45: no difference shown. The ratio 1 - 2/11 with the reactive
+  // mean's error: Var = 3/121 + 4 x 0.5102/11^4, +- 4.303 x 0.1579 -> [0.14, 1.50].
   EXPECT_NE(report.find("- traditional: 9.00 m against the reactive policy's 11.00 m, success 0/150 against 0/50; paired "
-                        "difference -2.00 ± 7.45 m (95 %, across 3 seeds, each seed's mean over its 50 or more paired "
-                        "flights one value), 0.82x the reactive rule [0.14, 1.50]: **undecided (no difference shown: "
-                        "within -9.45 .. +5.45 m)**. Goal (1.5x, interval above 1.0x, more successes): not met."),
+                        "difference -2.00 ± 7.45 m (95 %, across 3 seeds and their 50 shared starts, 2.0 df), 0.82x the "
+                        "reactive rule [0.14, 1.50]: **undecided (no difference shown: within -9.45 .. +5.45 m)**. Goal "
+                        "(1.5x, interval above 1.0x, more successes): not met."),
             std::string::npos) << report;
+  // +6 on every start of every seed: no spread in the difference; the ratio 17/11 still carries the
+  // reactive mean's error: +- 4.303 x 6 x 0.7143 / 121 = 0.152 -> [1.39, 1.70].
   EXPECT_NE(report.find("- improved: 17.00 m against the reactive policy's 11.00 m, success 3/150 against 0/50; paired "
-                        "difference +6.00 ± 0.00 m (95 %, across 3 seeds, each seed's mean over its 50 or more paired "
-                        "flights one value), 1.55x the reactive rule [1.55, 1.55]: **beats**. Goal (1.5x, interval "
-                        "above 1.0x, more successes): met."),
+                        "difference +6.00 ± 0.00 m (95 %, across 3 seeds and their 50 shared starts, 2.0 df), 1.55x the "
+                        "reactive rule [1.39, 1.70]: **beats**. Goal (1.5x, interval above 1.0x, more successes): met."),
             std::string::npos) << report;
   // One seed: paired over its flights. Unpaired, 13.00 +- 1.40 and 11.00 +- 1.40 overlap; paired, +2
   // on every start.
   EXPECT_NE(report.find("- tuned: 13.00 m against the reactive policy's 11.00 m, success 0/50 against 0/50; paired "
                         "difference +2.00 ± 0.00 m (95 %, across the 50 paired flights of one seed), 1.18x the reactive "
-                        "rule [1.18, 1.18]: **beats**. Goal (1.5x, interval above 1.0x, more successes): not met."),
+                        "rule [1.16, 1.21]: **beats**. Goal (1.5x, interval above 1.0x, more successes): not met."),
             std::string::npos) << report;
-  // Welch across seeds: means 6, 9, 12 against 17, 17, 17 -> +8 +- 4.303 * sqrt(9 / 3) = 7.45.
-  EXPECT_NE(report.find("- improved - traditional flight distance: +8.00 ± 7.45 m (95 % Welch interval across 3 and 3 "
-                        "seeds): **beats**."), std::string::npos) << report;
+  // Each algorithm's mean with its wider interval (traditional: seeds, Var 3 with 2 df; improved:
+  // starts, 0.5102 with 49 df), the variances added: 3.5102 with Satterthwaite's 2.73 df ->
+  // +8 +- t(0.975; 2.73) x 1.8736 = 6.30.
+  EXPECT_NE(report.find("- improved - traditional flight distance: +8.00 ± 6.30 m (95 % interval across 3 and 3 seeds and "
+                        "their shared starts, 2.7 df): **beats**."), std::string::npos) << report;
   EXPECT_NE(report.find("What the starts allow: a policy that never crashes flies 40.00 m on average from these 2 starts "
                         "(min(50 m, the world's reach from each), every flight a success); of that, the mean flight "
                         "distance is: traditional 22 %, improved 42 %, tuned 32 %, reactive 28 %."),
