@@ -153,10 +153,13 @@ class Comparison:
         self.flights = min((n for _, _, n in self.by_seed), default=0)
         ref = _finite(reference.values())
         self.reference_mean = sum(ref) / len(ref) if ref else None
-        self._seeds, self._reference = seeds, reference
         self.variance = None
+        # The starts every seed and the reference flew, and each seed's paired differences on them
+        # (the two-level interval and ratio() use the same table).
+        self._keys, self._rows = _table(seeds, reference) if seeds else ([], [])
+        self._reference = reference
+        keys, rows = self._keys, self._rows
         if len(seeds) >= 2:
-            keys, rows = _table(seeds, reference)
             self.level = "seeds and starts"
             if len(keys) >= 2:
                 m, self.variance, self.df = crossed(rows)
@@ -193,7 +196,7 @@ class Comparison:
         r = self.reference_mean
         if m is None or not r or self.variance is None or self.df is None:
             return (None if m is None or not r else 1 + m / r), (None, None)
-        keys, rows = _table(self._seeds, self._reference)
+        keys, rows = self._keys, self._rows
         ref = [self._reference[k] for k in keys]
         n = len(keys)
         r_mean = sum(ref) / n
