@@ -19,6 +19,12 @@
 //                                      seeded SEED; evaluate.launch's jitter 0.5 m and 20 deg by
 //                                      default) as CSV: pose and reach_m, how far the world lets a
 //                                      flight get from there (0: it has no end)
+//   world_tool reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG]
+//                                      a map-aware reference (sim/reach_planner.h) flies the N
+//                                      validation flights of `starts` under a flight's end rules
+//                                      (collision, the reward's crash) up to the cap (100 m): as
+//                                      CSV, then how far it got (`reach: ...`). Whether long
+//                                      flights exist in a world, not a policy a drone could fly.
 // WORLD: an embedded name, random:<seed>, a .yaml, .bt or .ot file. POSE: start:I (the world's
 // start I) or x,y,z,yaw_deg (map frame, metres and degrees).
 #include <algorithm>
@@ -34,6 +40,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sim/camera_preset.h"
+#include "sim/reach_planner.h"
 #include "sim/simulator.h"
 
 using namespace uav_dqn::sim;
@@ -191,6 +198,34 @@ int starts(const std::string& world, const std::string& dir, uint64_t seed, int 
   return 0;
 }
 
+int reach(const std::string& world, const std::string& dir, uint64_t seed, int flights, const std::string& camera,
+          double jitter_m, double jitter_yaw_deg, PlannerConfig planner) {
+  SimConfig cfg;  // the sim node's defaults, as evaluate.launch starts it, with the camera preset
+  cfg.camera = loadCameraPreset(cameraPresetPath(camera)).camera;  // the reward judges true depth
+  cfg.seed = seed;
+  cfg.start_jitter_m = jitter_m;
+  cfg.start_jitter_yaw_deg = jitter_yaw_deg;
+  ReachPlanner plan(loadWorld(world, dir), cfg, planner);
+  std::printf("flight,x_m,y_m,z_m,yaw_deg,planned_steps,distance_m,spread_m,end\n");
+  double sum = 0.0, spread = 0.0;
+  int successes = 0;
+  for (int i = 0; i < flights; ++i) {
+    const StartPose p = plan.flightSim().drawStart(static_cast<uint64_t>(i));
+    const PlannedFlight f = plan.fly(p);
+    std::printf("%d,%.6f,%.6f,%.6f,%.6f,%d,%.3f,%.3f,%s\n", i, p.position.x(), p.position.y(), p.position.z(),
+                p.yaw_rad * 180.0 / M_PI, f.planned_steps, f.distance_m, f.spread_m, f.end.c_str());
+    std::fflush(stdout);
+    sum += f.distance_m;
+    spread += f.spread_m;
+    successes += f.end == "distance cap";
+  }
+  std::printf("reach: world=%s camera=%s seed=%llu flights=%d mean_m=%.2f successes=%d mean_spread_m=%.2f cap_m=%.1f beam=%d\n",
+              world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flights, sum / flights, successes,
+              spread / flights,
+              planner.distance_cap_m, planner.beam_width);
+  return 0;
+}
+
 double nonNegative(const char* what, const char* text) {
   char* end = nullptr;
   const double v = std::strtod(text, &end);
@@ -205,13 +240,15 @@ int main(int argc, char** argv) {
   const std::string usage =
       "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | check SET | digest SET | generate [FAMILY:]SEED OUT.yaml |\n"
       "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--camera PRESET] [--small] [--looks N] |\n"
-      "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
+      "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG] |\n"
+      "       reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
   bool small = false;
   std::string camera = "pedra";  // config/camera (snapshot)
   int looks = 0;
   const char *jitter = "0.5", *yaw_jitter = "20";  // evaluate.launch's start_jitter_m, start_jitter_yaw_deg
+  const char *cap = "100", *beam = "64";            // evaluate.launch's distance_cap_m; PlannerConfig's beam
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
     else if (std::string(argv[i]) == "--small") small = true;
@@ -219,6 +256,8 @@ int main(int argc, char** argv) {
     else if (std::string(argv[i]) == "--looks" && i + 1 < argc) looks = std::atoi(argv[++i]);
     else if (std::string(argv[i]) == "--jitter" && i + 1 < argc) jitter = argv[++i];
     else if (std::string(argv[i]) == "--yaw-jitter" && i + 1 < argc) yaw_jitter = argv[++i];
+    else if (std::string(argv[i]) == "--cap" && i + 1 < argc) cap = argv[++i];
+    else if (std::string(argv[i]) == "--beam" && i + 1 < argc) beam = argv[++i];
     else args.push_back(argv[i]);
   }
   try {
@@ -229,6 +268,19 @@ int main(int argc, char** argv) {
       if (n != std::floor(n) || n < 1 || n > 1e6) throw std::invalid_argument("N '" + args[3] + "' is not a count of flights");
       return starts(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(n), small,
                     nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter));
+    }
+    if (args.size() == 4 && args[0] == "reach") {
+      const double seed = nonNegative("SEED", args[2].c_str()), n = nonNegative("N", args[3].c_str());
+      if (seed != std::floor(seed) || seed > 2147483647)
+        throw std::invalid_argument("SEED '" + args[2] + "' is not an integer seed in [0, 2147483647]");
+      if (n != std::floor(n) || n < 1 || n > 1e6) throw std::invalid_argument("N '" + args[3] + "' is not a count of flights");
+      PlannerConfig planner;
+      planner.distance_cap_m = nonNegative("--cap", cap);
+      const double b = nonNegative("--beam", beam);
+      if (b != std::floor(b)) throw std::invalid_argument(std::string("--beam '") + beam + "' is not a whole number");
+      planner.beam_width = static_cast<int>(std::min(b, 1e6));
+      return reach(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(n), camera,
+                   nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter), planner);
     }
     if (args.size() == 4 && args[0] == "snapshot") {
       if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
