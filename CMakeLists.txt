@@ -249,6 +249,7 @@ if(CATKIN_ENABLE_TESTING)
   add_custom_target(tiny_depth_checkpoint DEPENDS ${TINY_DEPTH_RUN}/checkpoint.pt)
   add_rostest(test/deploy_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_local.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
+  add_rostest(test/deploy_fov.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/evaluate_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt
     run_dir:=${TINY_DEPTH_RUN}/flights_rostest DEPENDENCIES test_evaluate_live)
   add_dependencies(test_deploy tiny_checkpoint tiny_depth_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

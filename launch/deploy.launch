@@ -30,6 +30,7 @@
   <arg name="image_timeout_s" default="0.5" doc="zero twist (hover) while the newest image is older than this"/>
   <arg name="frame_id" default="base_link" doc="the body frame's name (REP 103), the frame of setpoint_frame:=body twists"/>
   <arg name="reward_config" default="$(find uav_dqn)/config/reward.yaml" doc="the reward's thresholds, the depth stop's (the file the reward node reads in training)"/>
+  <arg name="trained_camera" default="" doc="the camera preset the policy was trained with (config/camera: pedra, small, d435); empty: training.yaml's beside the checkpoint. Images wider than its field of view (from their camera_info) are cropped to it"/>
   <arg name="enabled" default="false" doc="start enabled (only for simulation: a real vehicle should be enabled by hand)"/>
   <arg name="checkpoint_path" default="$(eval arg('checkpoint') if arg('checkpoint').startswith('/') else optenv('PWD', '.') + '/' + arg('checkpoint'))" doc="derived: checkpoint as an absolute path (leave as is)"/>
 
@@ -49,6 +50,7 @@
     <param name="image_timeout_s" value="$(arg image_timeout_s)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="enabled" value="$(arg enabled)"/>
+    <param name="trained_camera" value="$(arg trained_camera)"/>
     <param name="image_transport" value="$(arg image_transport)"/>
     <remap from="image" to="$(arg image)"/>
     <remap from="depth" to="$(eval arg('depth') if arg('depth') != '' else 'depth')"/>

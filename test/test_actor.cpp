@@ -263,6 +263,44 @@ TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {
 
 // An action as a position setpoint: the next step's pose from the odometry pose, in the odometry
 // frame (heading 90 deg: forward is +y), and the heading read back from a quaternion.
+TEST(Deploy, TrainedViewCropsAWiderCameraToTheTrainingsFieldOfView) {
+  using uav_dqn::deploy::trainedView;
+  const double deg = M_PI / 180;
+  // The same camera as in training (pedra: 320x180, 80 deg): all of it, at any resolution.
+  const double f320 = 160 / std::tan(40 * deg);
+  auto c = trainedView(320, 180, f320, f320, 159.5, 89.5, 80 * deg, 320, 180);
+  EXPECT_EQ(c.x, 0);
+  EXPECT_EQ(c.y, 0);
+  EXPECT_EQ(c.width, 320);
+  EXPECT_EQ(c.height, 180);
+  EXPECT_FALSE(c.narrower);
+  EXPECT_NEAR(c.hfov_rad, 80 * deg, 1e-9);
+  c = trainedView(640, 360, 2 * f320, 2 * f320, 319.5, 179.5, 80 * deg, 320, 180);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.height, 360);
+  // A 120 deg camera of 1280x720: the central 80 deg, and the training's 16:9 of it.
+  const double f = 640 / std::tan(60 * deg);
+  c = trainedView(1280, 720, f, f, 639.5, 359.5, 80 * deg, 320, 180);
+  const int w = static_cast<int>(std::lround(2 * f * std::tan(40 * deg)));
+  EXPECT_EQ(c.width, w);
+  EXPECT_EQ(c.height, static_cast<int>(std::lround(w * 180.0 / 320)));
+  EXPECT_NEAR(c.x + 0.5 * c.width, 640.0, 0.51);  // centred on the principal point (within half a pixel)
+  EXPECT_NEAR(c.y + 0.5 * c.height, 360.0, 0.51);
+  EXPECT_FALSE(c.narrower);
+  EXPECT_NEAR(c.hfov_rad, 120 * deg, 1e-9);
+  // Centred on the principal point, kept inside the image.
+  EXPECT_EQ(trainedView(1280, 720, f, f, 739.5, 359.5, 80 * deg, 320, 180).x, c.x + 100);
+  EXPECT_EQ(trainedView(1280, 720, f, f, 1200.0, 359.5, 80 * deg, 320, 180).x, 1280 - w);
+  // A narrower camera (a D435's 69 deg colour camera for an 87 deg training): all of it, flagged.
+  const double f69 = 320 / std::tan(34.5 * deg);
+  c = trainedView(640, 480, f69, f69, 319.5, 239.5, 87 * deg, 424, 240);
+  EXPECT_TRUE(c.narrower);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_THROW(trainedView(640, 480, 0.0, f69, 319.5, 239.5, 87 * deg, 424, 240), std::invalid_argument);
+  EXPECT_THROW(trainedView(640, 480, NAN, f69, 319.5, 239.5, 87 * deg, 424, 240), std::invalid_argument);
+  EXPECT_THROW(trainedView(0, 480, f69, f69, 319.5, 239.5, 87 * deg, 424, 240), std::invalid_argument);
+}
+
 TEST(Deploy, PositionSetpointIsTheNextStepsPose) {
   uav_dqn::sim::ActionModel grid;  // 5 x 5, 0.4 m steps
   const Eigen::Vector3d p(1.0, 2.0, 1.5);

@@ -5,6 +5,7 @@
 // it does not fly (and when the odometry stops), the next step's pose (0.4 m on) while it flies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <geometry_msgs/TwistStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/Bool.h>
 #include <std_srvs/SetBool.h>
@@ -333,6 +335,50 @@ TEST(DeployLocal, TheDocumentedCommandsWorkAsTyped) {
     enabled_seen |= on;
   }
   EXPECT_TRUE(enabled_seen);
+}
+
+// A camera wider than the training's (120 deg against pedra's 80): with its camera_info the node
+// flies the central 80 deg (16:9) of each image; without one, the whole image.
+TEST(DeployFov, AWiderCameraIsCroppedToTheTrainedView) {
+  ros::NodeHandle nh;
+  const int W = 1280, H = 720;
+  const double f = 0.5 * W / std::tan(60 * M_PI / 180);  // 120 deg across
+  const int cw = static_cast<int>(std::lround(2 * f * std::tan(40 * M_PI / 180)));
+  const int ch = static_cast<int>(std::lround(cw * 180.0 / 320));
+  // White outside the trained view, black inside (3 px more on every side: the crop's rounding).
+  sensor_msgs::Image img;
+  img.encoding = "rgb8", img.width = W, img.height = H, img.step = W * 3;
+  img.data.assign(static_cast<size_t>(img.step) * H, 255);
+  for (int r = (H - ch) / 2 - 3; r < (H + ch) / 2 + 3; ++r)
+    std::memset(&img.data[static_cast<size_t>(r) * img.step + 3 * ((W - cw) / 2 - 3)], 0, 3 * (cw + 6));
+  sensor_msgs::CameraInfo info;
+  info.width = W, info.height = H;
+  info.K = {f, 0, 0.5 * (W - 1), 0, f, 0.5 * (H - 1), 0, 0, 1};
+  int brightest = -1, inputs = 0;  // of the newest ~input
+  ros::Subscriber input = nh.subscribe<sensor_msgs::Image>("/policy_node/input", 10, [&](const auto& in) {
+    brightest = *std::max_element(in->data.begin(), in->data.end());
+    ++inputs;
+  });
+  ros::Publisher images = nh.advertise<sensor_msgs::Image>("/test/image", 2);
+  ros::Publisher infos = nh.advertise<sensor_msgs::CameraInfo>("/test/camera_info", 2);
+  auto send = [&](bool with_info) {
+    img.header.stamp = info.header.stamp = ros::Time::now();
+    if (with_info) infos.publish(info);
+    ros::WallDuration(0.02).sleep();
+    images.publish(img);
+  };
+  // Without camera_info: the whole image, white borders and all.
+  bool ok = waitSpinning([&] {
+    send(false);
+    return inputs > 0 && brightest > 200;
+  }, 30.0);
+  EXPECT_TRUE(ok) << "no input with the image's white borders (brightest " << brightest << ")";
+  // With it: the central 80 deg, all black.
+  ok = waitSpinning([&] {
+    send(true);
+    return brightest == 0;
+  }, 30.0);
+  EXPECT_TRUE(ok) << "the input still shows what lies outside the trained view (brightest " << brightest << ")";
 }
 
 int main(int argc, char** argv) {

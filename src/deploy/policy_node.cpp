@@ -14,6 +14,10 @@
 // With ~position_setpoint it also streams geometry_msgs/PoseStamped position setpoints in the
 // odometry frame (MAVROS setpoint_position/local): the next step's pose from the newest odometry
 // while flying, and the pose where it stopped flying (hold) otherwise.
+// The field of view comes from each camera's camera_info (beside its image topic): an image wider
+// than the training camera's (~trained_camera, else training.yaml's beside the checkpoint) is
+// cropped to its view before preprocessing (deploy::trainedView); a narrower one is flown whole,
+// with a warning. ~input shows what the network sees.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -24,16 +28,19 @@
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <image_transport/camera_common.h>
 #include <image_transport/image_transport.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/package.h>
 #include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Float32MultiArray.h>
 #include <std_msgs/Int32.h>
 #include <std_srvs/SetBool.h>
 #include <visualization_msgs/Marker.h>
+#include <yaml-cpp/yaml.h>
 
 #include "actor/episode.h"
 #include "common/depth_image.h"
@@ -43,6 +50,7 @@
 #include "learner/dqn.h"
 #include "reward/reward.h"
 #include "reward/reward_params.h"
+#include "sim/camera_preset.h"
 
 namespace fs = std::filesystem;
 using namespace uav_dqn;
@@ -105,11 +113,18 @@ class PolicyNode {
     local_frame_ = frame == "local";
     policy_ = std::make_unique<learner::Policy>(cfg.network, 0);
     policy_->loadCheckpointWeights(checkpoint);  // throws CheckpointError naming the file
+    loadTrainedCamera(p.text("trained_camera", ""), checkpoint);
 
     const bool sees_depth = net_.input != "rgb";
     if (sees_depth && !p.flag("depth_stop", false))
       throw ParamError("the policy sees depth (network.input " + net_.input + "): give its depth image topic (deploy.launch depth:=TOPIC)");
-    if (net_.input != "depth") image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
+    if (net_.input != "depth") {
+      image_sub_ = it_.subscribe("image", 2, &PolicyNode::onImage, this);
+      image_view_.name = image_sub_.getTopic();
+      image_info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>(
+          image_transport::getCameraInfoTopic(image_sub_.getTopic()), 2,
+          [this](const sensor_msgs::CameraInfo::ConstPtr& m) { onInfo(*m, image_view_); });
+    }
     if (p.flag("depth_stop", false)) {
       // The reward's thresholds, from the file the reward node reads (deploy.launch loads it into ~reward).
       const reward::RewardConfig rc = readRewardConfig(Params(ros::NodeHandle(pnh, "reward")));
@@ -117,6 +132,10 @@ class PolicyNode {
       ROS_INFO("policy_node: depth stop with the reward's window %.2f x %.2f, thresh %.2f m, lambda %.3f, crash below %.4f",
                rc.window_width_fraction, rc.window_height_fraction, rc.thresh_m, rc.trim_fraction, rc.crash_threshold);
       depth_sub_ = it_.subscribe("depth", 2, &PolicyNode::onDepth, this);
+      depth_view_.name = depth_sub_.getTopic();
+      depth_info_sub_ = nh_.subscribe<sensor_msgs::CameraInfo>(
+          image_transport::getCameraInfoTopic(depth_sub_.getTopic()), 2,
+          [this](const sensor_msgs::CameraInfo::ConstPtr& m) { onInfo(*m, depth_view_); });
     }
     cmd_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("cmd_vel", 10);
     const bool position = p.flag("position_setpoint", false);
@@ -125,6 +144,7 @@ class PolicyNode {
     action_pub_ = pnh.advertise<std_msgs::Int32>("action", 10);
     q_pub_ = pnh.advertise<std_msgs::Float32MultiArray>("q_values", 10);
     marker_pub_ = pnh.advertise<visualization_msgs::Marker>("direction", 10);
+    input_pub_ = pnh.advertise<sensor_msgs::Image>("input", 1);
     enable_sub_ = pnh.subscribe<std_msgs::Bool>("enable", 10, [this](const std_msgs::Bool::ConstPtr& m) { setEnabled(m->data); });
     enable_srv_ = pnh.advertiseService("set_enabled", &PolicyNode::onSetEnabled, this);
     timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) { stream(); });
@@ -138,6 +158,98 @@ class PolicyNode {
   }
 
  private:
+  // The view the policy was trained on: its camera preset beside the checkpoint (export_policy
+  // copies it as camera_NAME.yaml), else the package's config/camera/NAME.yaml.
+  void loadTrainedCamera(std::string name, const std::string& checkpoint) {
+    const fs::path dir = fs::path(checkpoint).parent_path();
+    if (name.empty() && fs::exists(dir / "training.yaml")) {
+      try {
+        const YAML::Node t = YAML::LoadFile((dir / "training.yaml").string());
+        if (t["camera"]) name = t["camera"].as<std::string>();
+      } catch (const YAML::Exception& e) {
+        throw ParamError((dir / "training.yaml").string() + " is not readable: " + e.what());
+      }
+    }
+    if (name.empty()) {
+      ROS_WARN("policy_node: the camera this policy was trained with is not known (no ~trained_camera, no training.yaml "
+               "beside %s): images are flown whole, whatever their field of view", checkpoint.c_str());
+      return;
+    }
+    fs::path preset = dir / ("camera_" + name + ".yaml");
+    if (!fs::exists(preset)) preset = fs::path(ros::package::getPath("uav_dqn")) / "config" / "camera" / (name + ".yaml");
+    if (!fs::exists(preset))
+      throw ParamError("the policy's training camera '" + name + "' has no preset (" + preset.string() + ")");
+    try {
+      trained_ = sim::loadCameraPreset(preset.string()).camera;
+    } catch (const std::exception& e) {
+      throw ParamError(preset.string() + ": " + e.what());
+    }
+    have_trained_ = true;
+    ROS_INFO("policy_node: trained with camera %s (%.1f deg, %dx%d, %s): wider images are cropped to that view",
+             name.c_str(), trained_.hfov_rad * 180.0 / M_PI, trained_.width, trained_.height, preset.c_str());
+  }
+
+  // One camera stream's view: its camera_info's size and the crop of it the policy sees.
+  struct StreamView {
+    std::string name;
+    bool known = false;      // a usable camera_info has arrived
+    uint32_t width = 0, height = 0;
+    deploy::ImageCrop crop;
+    std::string said;        // the last thing logged about it
+    bool warned_no_info = false;
+  };
+
+  void say(StreamView& v, const std::string& what, bool warn) {
+    if (v.said == what) return;
+    v.said = what;
+    if (warn) ROS_WARN("policy_node: %s", what.c_str());
+    else ROS_INFO("policy_node: %s", what.c_str());
+  }
+
+  void onInfo(const sensor_msgs::CameraInfo& m, StreamView& v) {
+    if (!have_trained_) return;
+    char text[400];
+    try {
+      v.crop = deploy::trainedView(static_cast<int>(m.width), static_cast<int>(m.height), m.K[0], m.K[4], m.K[2], m.K[5],
+                                   trained_.hfov_rad, trained_.width, trained_.height);
+    } catch (const std::exception& e) {
+      v.known = false;
+      std::snprintf(text, sizeof text, "%s's camera_info refused (%s): its images are flown whole", v.name.c_str(), e.what());
+      say(v, text, true);
+      return;
+    }
+    v.known = true, v.width = m.width, v.height = m.height;
+    const double cam = v.crop.hfov_rad * 180.0 / M_PI, trained = trained_.hfov_rad * 180.0 / M_PI;
+    if (v.crop.narrower)
+      std::snprintf(text, sizeof text, "%s sees %.1f deg (camera_info, %ux%u): narrower than the %.1f deg this policy was "
+                    "trained with; flown whole, it sees less than it learned from", v.name.c_str(), cam, m.width, m.height, trained);
+    else if (v.crop.width == static_cast<int>(m.width) && v.crop.height == static_cast<int>(m.height))
+      std::snprintf(text, sizeof text, "%s sees %.1f deg (camera_info, %ux%u), as trained: the whole image", v.name.c_str(), cam,
+                    m.width, m.height);
+    else
+      std::snprintf(text, sizeof text, "%s sees %.1f deg (camera_info, %ux%u): cropped to %dx%d at (%d, %d), the %.1f deg "
+                    "this policy was trained with", v.name.c_str(), cam, m.width, m.height, v.crop.width, v.crop.height,
+                    v.crop.x, v.crop.y, trained);
+    say(v, text, v.crop.narrower);
+  }
+
+  // The crop of an image of this size (its camera_info's), or the whole image.
+  deploy::ImageCrop cropOf(StreamView& v, uint32_t width, uint32_t height) {
+    if (have_trained_ && !v.known && !v.warned_no_info) {
+      v.warned_no_info = true;
+      ROS_WARN("policy_node: no camera_info on %s yet: its field of view is not checked (the whole image is flown)",
+               image_transport::getCameraInfoTopic(v.name).c_str());
+    }
+    if (v.known && (width != v.width || height != v.height)) {
+      say(v, v.name + ": the image's size differs from its camera_info's: the whole image is flown", true);
+      v.known = false;
+    }
+    if (v.known) return v.crop;
+    deploy::ImageCrop whole;
+    whole.width = static_cast<int>(width), whole.height = static_cast<int>(height);
+    return whole;
+  }
+
   void setEnabled(bool on) {
     if (on && !enabled_) {  // a new flight: the LSTM from zeros, and no action until a new image
       state_h_ = learner::RecurrentState{};
@@ -164,8 +276,13 @@ class PolicyNode {
     have_image_ = true;
     if (!enabled_) return;
     try {
-      actor::toNetworkInput(img->encoding, img->data.data(), img->data.size(), static_cast<int>(img->width),
-                            static_cast<int>(img->height), static_cast<int>(img->step), input_size_, rgb_);
+      const deploy::ImageCrop c = cropOf(image_view_, img->width, img->height);
+      const size_t offset = static_cast<size_t>(c.y) * img->step +
+                            static_cast<size_t>(c.x) * sensor_msgs::image_encodings::numChannels(img->encoding) *
+                                (sensor_msgs::image_encodings::bitDepth(img->encoding) / 8);
+      if (offset > img->data.size()) throw std::invalid_argument("the image's buffer is smaller than its size says");
+      actor::toNetworkInput(img->encoding, img->data.data() + offset, img->data.size() - offset, c.width, c.height,
+                            static_cast<int>(img->step), input_size_, rgb_);
       if (net_.input == "rgbd" && (depth_.empty() || std::abs((last_image_ - last_depth_).toSec()) > timeout_s_))
         throw std::invalid_argument("no depth image within image_timeout_s of it (the policy sees rgbd)");
       actor::networkInput(net_, {rgb_.data(), rgb_.size(), input_size_, input_size_, input_size_ * 3}, depthView(), pixels_);
@@ -188,6 +305,17 @@ class PolicyNode {
   // The policy's step on pixels_ (the network's input): its action, and what it published.
   void act() {
     const learner::ActResult r = policy_->act(pixels_.data(), state_h_, 1.0, false);
+    if (input_pub_.getNumSubscribers() > 0) {  // what the network sees: the camera's (rgb8), or its depth (mono8)
+      sensor_msgs::Image in;
+      in.header.stamp = last_image_;
+      in.header.frame_id = "camera_optical_frame";
+      in.width = in.height = static_cast<uint32_t>(input_size_);
+      const bool depth = net_.input == "depth";
+      in.encoding = depth ? "mono8" : "rgb8";
+      in.step = in.width * (depth ? 1 : 3);
+      in.data = depth ? pixels_ : rgb_;
+      input_pub_.publish(in);
+    }
     action_ = r.action;
     image_ok_ = true;
     if (pose_pub_ && odomFresh()) {  // the next step's pose from where the drone is now
@@ -205,7 +333,7 @@ class PolicyNode {
   }
 
   void onDepth(const sensor_msgs::ImageConstPtr& img) {
-    const int w = static_cast<int>(img->width), h = static_cast<int>(img->height);
+    int w = static_cast<int>(img->width), h = static_cast<int>(img->height);
     std::vector<float> depth;
     const std::string why = depthInMetres(*img, depth);  // 16UC1: 0 (no data) reads as NaN
     if (!why.empty()) {
@@ -218,6 +346,14 @@ class PolicyNode {
         if (enabled_) refuse("a depth image refused: " + why);
       }
       return;
+    }
+    const deploy::ImageCrop c = cropOf(depth_view_, img->width, img->height);
+    if (c.width != w || c.height != h) {  // the training camera's view of it
+      std::vector<float> view(static_cast<size_t>(c.width) * c.height);
+      for (int r = 0; r < c.height; ++r)
+        std::copy_n(depth.begin() + static_cast<size_t>(c.y + r) * w + c.x, c.width, view.begin() + static_cast<size_t>(r) * c.width);
+      depth.swap(view);
+      w = c.width, h = c.height;
     }
     depth_stop_ = reward_->compute(depth.data(), w, h, w).crash;
     depth_.swap(depth);
@@ -317,8 +453,11 @@ class PolicyNode {
   ros::NodeHandle nh_;
   image_transport::ImageTransport it_;
   image_transport::Subscriber image_sub_, depth_sub_;
-  ros::Publisher cmd_pub_, pose_pub_, action_pub_, q_pub_, marker_pub_;
-  ros::Subscriber enable_sub_, odom_sub_;
+  ros::Publisher cmd_pub_, pose_pub_, action_pub_, q_pub_, marker_pub_, input_pub_;
+  ros::Subscriber enable_sub_, odom_sub_, image_info_sub_, depth_info_sub_;
+  sim::CameraModel trained_;  // the training camera (have_trained_)
+  bool have_trained_ = false;
+  StreamView image_view_, depth_view_;
   ros::ServiceServer enable_srv_;
   ros::Timer timer_;
   std::unique_ptr<learner::Policy> policy_;

@@ -42,4 +42,30 @@ double yawOf(const Eigen::Quaterniond& orientation) {
   return std::atan2(x.y(), x.x());
 }
 
+ImageCrop trainedView(int width, int height, double fx, double fy, double cx, double cy, double trained_hfov_rad,
+                      int trained_width, int trained_height) {
+  if (width <= 0 || height <= 0 || !(fx > 0) || !(fy > 0) || !std::isfinite(fx + fy + cx + cy))
+    throw std::invalid_argument("camera intrinsics: a positive size and focal lengths, a finite principal point");
+  if (!(trained_hfov_rad > 0 && trained_hfov_rad < M_PI) || trained_width <= 0 || trained_height <= 0)
+    throw std::invalid_argument("the training camera: a field of view in (0, 180) deg and a positive size");
+  ImageCrop c;
+  c.hfov_rad = 2.0 * std::atan(0.5 * width / fx);
+  const double half_w = fx * std::tan(0.5 * trained_hfov_rad);  // the trained view's half width, pixels
+  const double half_h = fy * std::tan(0.5 * trained_hfov_rad) * trained_height / trained_width;
+  // One axis: the trained view's extent around the principal point, kept inside the image.
+  auto axis = [&c](double centre, double half, int size, int& start, int& extent) {
+    extent = static_cast<int>(std::lround(2.0 * half));
+    if (extent >= size - 1) {  // as wide as the image (within a pixel) or wider: all of it
+      c.narrower = c.narrower || extent > size + 1;
+      start = 0, extent = size;
+      return;
+    }
+    extent = std::max(1, extent);
+    start = std::clamp(static_cast<int>(std::lround(centre + 0.5 - half)), 0, size - extent);
+  };
+  axis(cx, half_w, width, c.x, c.width);
+  axis(cy, half_h, height, c.y, c.height);
+  return c;
+}
+
 }  // namespace uav_dqn::deploy

@@ -49,4 +49,18 @@ PoseTarget poseTargetFor(const sim::ActionModel& actions, int action, const Eige
 // direction its x axis points to (well defined while the body is not pointing straight up or down).
 double yawOf(const Eigen::Quaterniond& orientation);
 
+// The part of a camera's image that shows what the policy's training camera showed: the training
+// camera's field of view (hfov, and its aspect: square pixels) centred on the principal point, from
+// the camera's intrinsics (sensor_msgs/CameraInfo K: fx, fy, cx, cy). A wider camera is cropped to
+// it; where the camera is narrower (on an axis) the whole image is kept on that axis and
+// `narrower` says so: the policy then sees less than it was trained on. Throws
+// std::invalid_argument for a size or intrinsics that are not a camera's.
+struct ImageCrop {
+  int x = 0, y = 0, width = 0, height = 0;  // pixels
+  bool narrower = false;
+  double hfov_rad = 0.0;  // the camera's, from width and fx
+};
+ImageCrop trainedView(int width, int height, double fx, double fy, double cx, double cy, double trained_hfov_rad,
+                      int trained_width, int trained_height);
+
 }  // namespace uav_dqn::deploy
