@@ -258,6 +258,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_closed_loop ${catkin_LIBRARIES})
   add_dependencies(test_closed_loop sim_node reward_node policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  add_rostest_gtest(test_camera_latency test/camera_latency.test test/test_camera_latency.cpp)
+  target_link_libraries(test_camera_latency ${catkin_LIBRARIES})
+  add_dependencies(test_camera_latency sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})
   add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -16,6 +16,7 @@
   <arg name="world" default="long_corridor" doc="the world (as sim.launch's)"/>
   <arg name="camera" default="pedra" doc="the camera preset the policy was trained with"/>
   <arg name="camera_rate_hz" default="15" doc="camera frames per second of sim time"/>
+  <arg name="camera_latency_s" default="0.0" doc="the camera's latency (sim time from taking an image to its arrival)"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames)"/>
   <arg name="depth" default="" doc="the sim's depth topic for policy_node (e.g. /uav0/camera/depth/image_raw): needed by a policy that sees depth, and turns on the depth stop; empty: none"/>
   <arg name="speed_mps" default="1.0" doc="policy_node's speed along the action's path (m/s)"/>
@@ -36,6 +37,7 @@
     <arg name="start_jitter_m" value="$(arg start_jitter_m)"/>
     <arg name="start_jitter_yaw_deg" value="$(arg start_jitter_yaw_deg)"/>
     <arg name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
+    <arg name="camera_latency_s" value="$(arg camera_latency_s)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="cmd_frame" value="$(arg setpoint_frame)"/>
   </include>

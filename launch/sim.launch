@@ -25,6 +25,7 @@
   <arg name="world_order" default="random" doc="a set of worlds: random (each block of episodes in a world drawn from the seed) or cycle (block b in the set's world b, as the benchmark flies)"/>
   <arg name="mode" default="lockstep" doc="lockstep (an Action moves the drone one step: training, evaluation) or continuous (it follows velocity setpoints on cmd_vel, the camera at camera_rate_hz: deploy.launch's closed loop)"/>
   <arg name="camera_rate_hz" default="15" doc="continuous mode: camera frames per second of sim time"/>
+  <arg name="camera_latency_s" default="0.0" doc="continuous mode: the camera's latency: its images (stamped when taken) leave this much sim time later; the ground truth at once"/>
   <arg name="cmd_frame" default="local" doc="continuous mode: how cmd_vel's twist is read, as MAVROS's setpoint_velocity reads it: local (its default: the local frame's axes) or body (mav_frame BODY_NED: base_link's)"/>
   <arg name="real_time_factor" default="1.0" doc="continuous mode: sim seconds per wall second"/>
   <arg name="start_draw" default="0" doc="continuous mode: the flight starts at the start of this draw (as evaluate.launch's flight START_DRAW)"/>
@@ -48,6 +49,7 @@
       <param name="world_order" value="$(arg world_order)"/>
       <param name="mode" value="$(arg mode)"/>
       <param name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
+      <param name="camera_latency_s" value="$(arg camera_latency_s)"/>
       <param name="cmd_frame" value="$(arg cmd_frame)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
       <param name="start_draw" value="$(arg start_draw)"/>

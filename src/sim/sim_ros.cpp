@@ -231,6 +231,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     tau_s_ = p.number("velocity_time_constant_s", 0.3, 0.001, 10.0);
     max_accel_ = p.number("max_acceleration_mps2", 2.0, 0.01, 100.0);
     setpoint_timeout_s_ = p.number("setpoint_timeout_s", 0.5, 0.01, 60.0);
+    camera_latency_s_ = p.number("camera_latency_s", 0.0, 0.0, 1.0);
     // How cmd_vel's twist is read, as MAVROS's setpoint_velocity reads it: local (its default: the
     // linear velocity in the local frame, odom/map axes) or body (mav_frame BODY_NED: base_link).
     const std::string cmd_frame = p.text("cmd_frame", "local");
@@ -251,9 +252,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     });
     start_draw_ = p.integer("start_draw", 0, 0, std::numeric_limits<int>::max());
     ROS_INFO("sim: continuous mode: physics at %.0f Hz, camera at %.1f Hz of sim time, %.2fx real time, time constant "
-             "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint; cmd_vel read in the %s frame",
+             "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint; cmd_vel read in the %s frame; "
+             "camera latency %.0f ms",
              1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_,
-             cmd_local_ ? "local (MAVROS's default)" : "body");
+             cmd_local_ ? "local (MAVROS's default)" : "body", 1e3 * camera_latency_s_);
   } else {
     action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   }
@@ -423,6 +425,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   }
   afterWorldChange();
   velocity_.setZero();
+  delayed_.clear();  // what the camera took before the reset never arrives
   frame_ = 0;
   next_frame_s_ = sim_->simTime() + frame_period_s_;
   collided_since_frame_ = out_of_bounds_since_frame_ = false;
@@ -473,11 +476,21 @@ void SimRos::physicsTick() {
   if (sim_->simTime() + 1e-9 >= next_frame_s_) {
     ++frame_;
     next_frame_s_ += frame_period_s_;
-    publishObservation();
+    publishObservation();  // the clock first, then the frames
   } else if (publish_clock_) {
     rosgraph_msgs::Clock clock;
     clock.clock = ros::Time(sim_->simTime());
     clock_pub_.publish(clock);
+  }
+  publishDelayed();  // after the clock: a delayed frame arrives at its due time
+}
+
+void SimRos::publishDelayed() {
+  while (!delayed_.empty() && delayed_.front().due_s <= sim_->simTime() + 1e-9) {
+    const DelayedFrame& f = delayed_.front();
+    if (f.depth) depth_pub_.publish(*f.depth, f.info);
+    if (f.rgb) rgb_pub_.publish(*f.rgb, f.info);
+    delayed_.pop_front();
   }
 }
 
@@ -545,8 +558,14 @@ void SimRos::publishObservation() {
     // The depth images first: the reward node answers while the RGB image travels.
     camera_info_.header.stamp = stamp;
     if (truth && truth_pub_.getNumSubscribers() > 0) truth_pub_.publish(*truth, camera_info_);
-    if (want_camera_depth) depth_pub_.publish(sensed ? *sensed : *truth, camera_info_);
-    if (rgb) rgb_pub_.publish(*rgb, camera_info_);
+    sensor_msgs::ImagePtr depth = want_camera_depth ? (sensed ? sensed : truth) : nullptr;
+    if (continuous_ && camera_latency_s_ > 0.0) {
+      delayed_.push_back({sim_->simTime() + camera_latency_s_, depth, rgb, camera_info_});
+      publishDelayed();
+    } else {
+      if (depth) depth_pub_.publish(*depth, camera_info_);
+      if (rgb) rgb_pub_.publish(*rgb, camera_info_);
+    }
   }
 
   nav_msgs::Odometry odom;

@@ -3,6 +3,7 @@
 // observation is rendered and published; sim time advances by a fixed step and goes out on /clock.
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <string>
 
@@ -72,6 +73,16 @@ class SimRos {
   int start_draw_ = 0;  // the draw the continuous mode starts its flight at
   ros::Subscriber cmd_sub_;
   ros::WallTimer physics_timer_;
+  // The camera's latency (camera_latency_s of sim time): its images, stamped when they were taken,
+  // leave that much later; the ground truth (the reward's) leaves at once.
+  struct DelayedFrame {
+    double due_s = 0.0;
+    sensor_msgs::ImagePtr depth, rgb;
+    sensor_msgs::CameraInfo info;
+  };
+  double camera_latency_s_ = 0.0;
+  std::deque<DelayedFrame> delayed_;
+  void publishDelayed();  // the frames that are due
   double last_yaw_change_ = 0.0;                                  // of the last step, radians
 };
 
