@@ -50,11 +50,13 @@ PlannedFlight ReachPlanner::replay(const StartPose& start, const std::vector<int
   out.planned_steps = static_cast<int>(actions.size());
   const CameraModel& cam = flight_.config().camera;
   flight_.resetTo(start);  // throws for a start that is not free
+  out.path.push_back(start.position);
   for (const int a : actions) {
     const DroneState& s = flight_.step(a);
     out.actions.push_back(a);
     out.distance_m = s.distance_m;
     out.spread_m = std::max(out.spread_m, (s.position - start.position).norm());
+    out.path.push_back(s.position);
     if (s.collision || s.out_of_bounds) return out.end = "collision", out;
     flight_.render(flight_depth_.data(), nullptr);
     if (reward_.compute(flight_depth_.data(), cam.width, cam.height, cam.width).crash) return out.end = "crash", out;

@@ -37,6 +37,7 @@ struct PlannedFlight {
   int planned_steps = 0;     // how far the plan got (before it was flown with the flight camera)
   double distance_m = 0.0;   // flown with the flight camera and the exact rule
   double spread_m = 0.0;     // the farthest it got from its start (straight line): circling in one place or a tour
+  std::vector<Eigen::Vector3d> path;  // the start, then the position after each action (world frame)
   std::string end;           // "distance cap", "crash", "collision", "timeout" or "no action" (the plan ended first)
 };
 

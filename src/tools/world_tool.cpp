@@ -19,12 +19,13 @@
 //                                      seeded SEED; evaluate.launch's jitter 0.5 m and 20 deg by
 //                                      default) as CSV: pose and reach_m, how far the world lets a
 //                                      flight get from there (0: it has no end)
-//   world_tool reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG]
+//   world_tool reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]
 //                                      a map-aware reference (sim/reach_planner.h) flies the N
 //                                      validation flights of `starts` under a flight's end rules
 //                                      (collision, the reward's crash) up to the cap (100 m): as
 //                                      CSV, then how far it got (`reach: ...`). Whether long
-//                                      flights exist in a world, not a policy a drone could fly.
+//                                      flights exist in a world, not a policy a drone could fly;
+//                                      --top draws the flights from above.
 // WORLD: an embedded name, random:<seed>, a .yaml, .bt or .ot file. POSE: start:I (the world's
 // start I) or x,y,z,yaw_deg (map frame, metres and degrees).
 #include <algorithm>
@@ -137,25 +138,35 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
 // A top view: every column of the world drawn from above at `px_per_m`, the floor light, what
 // stands in the flight band (0.3 m up to 0.3 m under the ceiling) dark by its height, the starts
 // as red dots with a line along their heading.
-int topview(const std::string& world, const std::string& dir, const std::string& out) {
-  SimConfig cfg;
-  cfg.camera.width = 320, cfg.camera.height = 180;
-  const Simulator sim(loadWorld(world, dir), cfg);
+struct TopView {
+  cv::Mat image;
+  Eigen::AlignedBox3d bounds;
+  double px_per_m = 0.0;
+  cv::Point pixel(double x, double y) const {
+    return cv::Point(static_cast<int>(std::lround((x - bounds.min().x()) * px_per_m)),
+                     image.rows - 1 - static_cast<int>(std::lround((y - bounds.min().y()) * px_per_m)));
+  }
+};
+
+TopView drawTopView(const Simulator& sim) {
   const Eigen::AlignedBox3d& b = sim.world().bounds;
-  const double px_per_m = std::clamp(1200.0 / std::max(b.sizes().x(), b.sizes().y()), 4.0, 20.0);
+  const double px_per_m = std::clamp(1200.0 / std::max(b.sizes().x(), b.sizes().y()), 4.0, 60.0);
   const int W = static_cast<int>(b.sizes().x() * px_per_m) + 1, H = static_cast<int>(b.sizes().y() * px_per_m) + 1;
   cv::Mat image(H, W, CV_8UC3, cv::Scalar(40, 40, 40));
   auto pixel = [&](double x, double y) {
-    return cv::Point(static_cast<int>((x - b.min().x()) * px_per_m), H - 1 - static_cast<int>((y - b.min().y()) * px_per_m));
+    // Rounded, not truncated: two leaves' shared edge (computed from either centre) is one pixel.
+    return cv::Point(static_cast<int>(std::lround((x - b.min().x()) * px_per_m)),
+                     H - 1 - static_cast<int>(std::lround((y - b.min().y()) * px_per_m)));
   };
   const octomap::ColorOcTree& tree = *sim.world().tree;
-  const double top = b.max().z() - 0.3, res = tree.getResolution();
+  const double top = b.max().z() - 0.3;
   cv::Mat floor_seen(H, W, CV_8UC1, cv::Scalar(0)), height(H, W, CV_32FC1, cv::Scalar(0));
   for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const double size = it.getSize(), z = it.getZ();
-    const cv::Point p0 = pixel(it.getX() - size / 2, it.getY() + size / 2), p1 = pixel(it.getX() + size / 2 - res / 4, it.getY() - size / 2 + res / 4);
-    const cv::Rect r = cv::Rect(p0, p1 + cv::Point(1, 1)) & cv::Rect(0, 0, W, H);
+    // The leaf's square, its far edges exclusive (the next leaf's), at least a pixel.
+    const cv::Point p0 = pixel(it.getX() - size / 2, it.getY() + size / 2), p1 = pixel(it.getX() + size / 2, it.getY() - size / 2);
+    const cv::Rect r = cv::Rect(p0, cv::Point(std::max(p1.x, p0.x + 1), std::max(p1.y, p0.y + 1))) & cv::Rect(0, 0, W, H);
     if (z < 0.3) floor_seen(r).setTo(255);
     else if (z < top) height(r).setTo(cv::Scalar(std::max<double>(z, 0.0)), height(r) < z);
   }
@@ -172,12 +183,25 @@ int topview(const std::string& world, const std::string& dir, const std::string&
     cv::circle(image, p, 4, cv::Scalar(0, 0, 220), cv::FILLED);
   }
   cv::putText(image, sim.world().name, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 2);
+  return TopView{image, b, px_per_m};
+}
+
+void writePng(const cv::Mat& image, const std::string& out) {
   const std::string tmp = out + ".tmp.png";
   if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw std::runtime_error(out + ": cannot write the image");
   }
-  std::printf("wrote %s (%dx%d, %.1f px/m, %zu starts)\n", out.c_str(), W, H, px_per_m, sim.starts().size());
+}
+
+int topview(const std::string& world, const std::string& dir, const std::string& out) {
+  SimConfig cfg;
+  cfg.camera.width = 320, cfg.camera.height = 180;
+  const Simulator sim(loadWorld(world, dir), cfg);
+  const TopView view = drawTopView(sim);
+  writePng(view.image, out);
+  std::printf("wrote %s (%dx%d, %.1f px/m, %zu starts)\n", out.c_str(), view.image.cols, view.image.rows, view.px_per_m,
+              sim.starts().size());
   return 0;
 }
 
@@ -199,13 +223,15 @@ int starts(const std::string& world, const std::string& dir, uint64_t seed, int 
 }
 
 int reach(const std::string& world, const std::string& dir, uint64_t seed, int flights, const std::string& camera,
-          double jitter_m, double jitter_yaw_deg, PlannerConfig planner) {
+          double jitter_m, double jitter_yaw_deg, PlannerConfig planner, const std::string& top_png) {
   SimConfig cfg;  // the sim node's defaults, as evaluate.launch starts it, with the camera preset
   cfg.camera = loadCameraPreset(cameraPresetPath(camera)).camera;  // the reward judges true depth
   cfg.seed = seed;
   cfg.start_jitter_m = jitter_m;
   cfg.start_jitter_yaw_deg = jitter_yaw_deg;
   ReachPlanner plan(loadWorld(world, dir), cfg, planner);
+  TopView view;
+  if (!top_png.empty()) view = drawTopView(plan.flightSim());
   std::printf("flight,x_m,y_m,z_m,yaw_deg,planned_steps,distance_m,spread_m,end\n");
   double sum = 0.0, spread = 0.0;
   int successes = 0;
@@ -217,12 +243,25 @@ int reach(const std::string& world, const std::string& dir, uint64_t seed, int f
     std::fflush(stdout);
     sum += f.distance_m;
     spread += f.spread_m;
+    if (!top_png.empty()) {  // the flight's path, a colour per flight, and its end
+      cv::Mat hue(1, 1, CV_8UC3, cv::Scalar((i * 37) % 180, 220, 200)), bgr;
+      cv::cvtColor(hue, bgr, cv::COLOR_HSV2BGR);
+      const cv::Scalar colour(bgr.data[0], bgr.data[1], bgr.data[2]);
+      std::vector<cv::Point> line;
+      for (const Eigen::Vector3d& q : f.path) line.push_back(view.pixel(q.x(), q.y()));
+      cv::polylines(view.image, line, false, colour, 1, cv::LINE_AA);
+      if (f.end != "distance cap") cv::drawMarker(view.image, line.back(), colour, cv::MARKER_TILTED_CROSS, 10, 2);
+    }
     successes += f.end == "distance cap";
   }
   std::printf("reach: world=%s camera=%s seed=%llu flights=%d mean_m=%.2f successes=%d mean_spread_m=%.2f cap_m=%.1f beam=%d\n",
               world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flights, sum / flights, successes,
               spread / flights,
               planner.distance_cap_m, planner.beam_width);
+  if (!top_png.empty()) {
+    writePng(view.image, top_png);
+    std::fprintf(stderr, "wrote %s: the flights from above (a cross: a flight that ended before the cap)\n", top_png.c_str());
+  }
   return 0;
 }
 
@@ -241,13 +280,14 @@ int main(int argc, char** argv) {
       "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | check SET | digest SET | generate [FAMILY:]SEED OUT.yaml |\n"
       "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--camera PRESET] [--small] [--looks N] |\n"
       "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG] |\n"
-      "       reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG]   [--worlds DIR]\n";
+      "       reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
   bool small = false;
   std::string camera = "pedra";  // config/camera (snapshot)
   int looks = 0;
   const char *jitter = "0.5", *yaw_jitter = "20";  // evaluate.launch's start_jitter_m, start_jitter_yaw_deg
+  std::string top_png;                              // reach --top: the flights drawn from above
   const char *cap = "100", *beam = "64";            // evaluate.launch's distance_cap_m; PlannerConfig's beam
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
@@ -258,6 +298,7 @@ int main(int argc, char** argv) {
     else if (std::string(argv[i]) == "--yaw-jitter" && i + 1 < argc) yaw_jitter = argv[++i];
     else if (std::string(argv[i]) == "--cap" && i + 1 < argc) cap = argv[++i];
     else if (std::string(argv[i]) == "--beam" && i + 1 < argc) beam = argv[++i];
+    else if (std::string(argv[i]) == "--top" && i + 1 < argc) top_png = argv[++i];
     else args.push_back(argv[i]);
   }
   try {
@@ -280,7 +321,7 @@ int main(int argc, char** argv) {
       if (b != std::floor(b)) throw std::invalid_argument(std::string("--beam '") + beam + "' is not a whole number");
       planner.beam_width = static_cast<int>(std::min(b, 1e6));
       return reach(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(n), camera,
-                   nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter), planner);
+                   nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter), planner, top_png);
     }
     if (args.size() == 4 && args[0] == "snapshot") {
       if (looks < 0 || looks > 16) throw std::invalid_argument("--looks must be in [0, 16]");
