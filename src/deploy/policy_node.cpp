@@ -194,6 +194,7 @@ class PolicyNode {
     std::string name;
     bool known = false;      // a usable camera_info has arrived
     uint32_t width = 0, height = 0;
+    boost::array<double, 9> K{};  // the intrinsics the crop was made from
     deploy::ImageCrop crop;
     std::string said;        // the last thing logged about it
     bool warned_no_info = false;
@@ -208,6 +209,9 @@ class PolicyNode {
 
   void onInfo(const sensor_msgs::CameraInfo& m, StreamView& v) {
     if (!have_trained_) return;
+    // A camera publishes the same camera_info with every frame: its crop only when it changes.
+    if (v.known && m.width == v.width && m.height == v.height && m.K == v.K) return;
+    v.K = m.K;
     char text[400];
     try {
       v.crop = deploy::trainedView(static_cast<int>(m.width), static_cast<int>(m.height), m.K[0], m.K[4], m.K[2], m.K[5],

@@ -125,9 +125,7 @@ PlannedFlight ReachPlanner::fly(const StartPose& start) {
     actions[l - 1] = levels[l][index].action;
     index = levels[l][index].parent;
   }
-  PlannedFlight out = replay(start, actions);
-  out.planned_steps = static_cast<int>(actions.size());
-  return out;
+  return replay(start, actions);  // its planned_steps: the line's length
 }
 
 }  // namespace uav_dqn::sim
