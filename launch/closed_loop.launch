@@ -2,7 +2,8 @@
      velocity setpoints, the camera at camera_rate_hz of sim time) and policy_node flying a trained
      policy from that camera; flight i starts where evaluate.launch's flight i of the same seed does,
      so the two loops compare flight by flight (docs/ros.md, "Flying a real drone").
-     roslaunch uav_dqn closed_loop.launch checkpoint:=results/policy/policy.pt flights:=50 run_dir:=/tmp/cl15
+     roslaunch uav_dqn closed_loop.launch checkpoint:=results/policy/policy.pt camera:=d435 depth:=/uav0/camera/depth/image_raw flights:=50 run_dir:=/tmp/cl
+     roslaunch uav_dqn closed_loop.launch checkpoint:=results/rgb_policy/policy.pt flights:=50 run_dir:=/tmp/cl_rgb   (an RGB policy)
      Ends by itself after the last flight: RUN_DIR/flights.csv. -->
 <launch>
   <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP

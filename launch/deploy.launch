@@ -4,7 +4,8 @@
      It starts disabled (zero twist); enable it once the setpoints stream and the vehicle is in
      offboard mode:
        rostopic pub -1 /policy_node/enable std_msgs/Bool true    (or: rosservice call /policy_node/set_enabled true)
-     roslaunch uav_dqn deploy.launch checkpoint:=results/policy/policy.pt image:=/camera/color/image_raw -->
+     roslaunch uav_dqn deploy.launch checkpoint:=results/policy/policy.pt depth:=/camera/depth/image_rect_raw    (the depth policy)
+     roslaunch uav_dqn deploy.launch checkpoint:=results/rgb_policy/policy.pt image:=/camera/color/image_raw  (an RGB policy) -->
 <launch>
   <!-- Nothing open to the network (docs/ros.md): the nodes listen on loopback only, or on ROS_IP
        where it names another address; ROS_HOSTNAME alone leaves them as roscpp binds them. -->

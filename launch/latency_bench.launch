@@ -9,7 +9,7 @@
   <env if="$(eval optenv('ROS_IP', '') != '' or optenv('ROS_HOSTNAME', '') == '')" name="LD_PRELOAD"
        value="$(eval find('uav_dqn').rsplit('/', 2)[0] + '/devel/lib/libuav_dqn_loopback.so' + (':' + optenv('LD_PRELOAD', '') if optenv('LD_PRELOAD', '') else ''))"/>
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
-  <arg name="checkpoint" default="$(find uav_dqn)/results/policy/policy.pt" doc="the policy to time (an RGB policy: it acts on each camera image)"/>
+  <arg name="checkpoint" default="$(find uav_dqn)/results/rgb_policy/policy.pt" doc="the policy to time (an RGB policy: it acts on each camera image)"/>
   <arg name="frames" default="200" doc="images per encoding and size"/>
   <include file="$(find uav_dqn)/launch/deploy.launch">
     <arg name="checkpoint" value="$(arg checkpoint)"/>

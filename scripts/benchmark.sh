@@ -8,7 +8,7 @@
 #   bash scripts/benchmark.sh --out DIR [--range selection|test] [--policy NAME=CHECKPOINT]...
 #                             [--references "random reactive gap"] [--suite FILE] [--camera PRESET]
 #                             [--selection RECORD.yaml [--force-reason TEXT]] [--clean-depth]
-#   bash scripts/benchmark.sh --out bench --policy shipped=results/policy/policy.pt
+#   bash scripts/benchmark.sh --out bench --camera d435 --policy shipped=results/policy/policy.pt
 # --range selection (default) is for choosing checkpoints and settings, as often as needed; test is
 # for the claims, flown once at the end: it needs --selection, a committed selection record of the
 # choice it tests (scripts/selection.py record), flies only the record's policies, marks the record

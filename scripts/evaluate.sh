@@ -4,7 +4,7 @@
 # the report node's normal end a death), then one last line: where the results are, or why there
 # are none. Exits 0 only when every flight was flown and reported (flights.csv holds them all).
 #   bash scripts/evaluate.sh [evaluate.launch ARGS...]
-#   bash scripts/evaluate.sh checkpoint:=results/policy/policy.pt flights:=50
+#   bash scripts/evaluate.sh checkpoint:=results/policy/policy.pt camera:=d435 flights:=50
 #   bash scripts/evaluate.sh policy:=reactive world:=compact_living_room flights:=50 run_dir:=flights/reactive
 set -uo pipefail
 ROOT="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

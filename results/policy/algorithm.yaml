@@ -1,9 +1,9 @@
-name: improved
-seed: 2
+name: improved_depth
+seed: 1
 torch_threads: 1
 network:
   input_size: 103
-  input: rgb
+  input: depth
   depth_max_m: 20
   num_actions: 25
   recurrent: true
@@ -14,7 +14,7 @@ network:
   noise_when_acting: false
   dueling: false
   backbone: c3f2
-  precision: float32
+  precision: auto
 replay:
   capacity: 10000
   prioritized: true
