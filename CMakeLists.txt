@@ -262,6 +262,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_camera_latency ${catkin_LIBRARIES})
   add_dependencies(test_camera_latency sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
+  add_rostest_gtest(test_sync_setpoints test/sync_setpoints.test test/test_sync_setpoints.cpp)
+  target_link_libraries(test_sync_setpoints ${catkin_LIBRARIES})
+  add_dependencies(test_sync_setpoints sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
   add_rostest_gtest(test_train_live test/train_live.test test/test_train_live.cpp)
   target_link_libraries(test_train_live ${catkin_LIBRARIES})
   add_dependencies(test_train_live sim_node reward_node actor_node learner_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -14,11 +14,12 @@
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="checkpoint" doc="a training run's checkpoint.pt or an exported policy; a relative path is taken from the directory roslaunch was started in"/>
   <arg name="run_dir" doc="where flights.csv goes (relative: from the directory roslaunch was started in)"/>
-  <arg name="world" default="long_corridor" doc="the world (as sim.launch's)"/>
+  <arg name="world" default="long_corridor" doc="the world (as sim.launch's; a set such as rooms:900000-900049 flies flight i in its world i, as evaluate.launch)"/>
   <arg name="camera" default="pedra" doc="the camera preset the policy was trained with"/>
   <arg name="camera_rate_hz" default="15" doc="camera frames per second of sim time"/>
   <arg name="camera_latency_s" default="0.0" doc="the camera's latency (sim time from taking an image to its arrival)"/>
-  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames)"/>
+  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames, unless sync_setpoints)"/>
+  <arg name="sync_setpoints" default="false" doc="the sim's clock waits for policy_node's setpoint after each frame: the loop's latency is camera_latency_s alone, the same on any machine and at any real_time_factor (for latency studies); false: policy_node's compute time adds to it, as on a drone"/>
   <arg name="depth" default="" doc="the sim's depth topic for policy_node (e.g. /uav0/camera/depth/image_raw): needed by a policy that sees depth, and turns on the depth stop; empty: none"/>
   <arg name="speed_mps" default="1.0" doc="policy_node's speed along the action's path (m/s)"/>
   <arg name="setpoint_frame" default="local" doc="local (MAVROS's default: the sim reads cmd_vel in the local frame, policy_node rotates by the odometry's heading) or body (both in base_link, as MAVROS with mav_frame BODY_NED)"/>
@@ -40,7 +41,10 @@
     <arg name="camera_rate_hz" value="$(arg camera_rate_hz)"/>
     <arg name="camera_latency_s" value="$(arg camera_latency_s)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="sync_setpoints" value="$(arg sync_setpoints)"/>
     <arg name="cmd_frame" value="$(arg setpoint_frame)"/>
+    <arg name="world_order" value="cycle"/>
+    <arg name="world_block_episodes" value="1"/>
   </include>
   <include file="$(find uav_dqn)/launch/deploy.launch">
     <arg name="checkpoint" value="$(arg checkpoint_path)"/>

@@ -28,6 +28,8 @@
   <arg name="camera_latency_s" default="0.0" doc="continuous mode: the camera's latency: its images (stamped when taken) leave this much sim time later; the ground truth at once"/>
   <arg name="cmd_frame" default="local" doc="continuous mode: how cmd_vel's twist is read, as MAVROS's setpoint_velocity reads it: local (its default: the local frame's axes) or body (mav_frame BODY_NED: base_link's)"/>
   <arg name="real_time_factor" default="1.0" doc="continuous mode: sim seconds per wall second"/>
+  <arg name="sync_setpoints" default="false" doc="continuous mode: after each camera frame the clock stands still until a setpoint arrives (at most sync_timeout_s of wall time), so the loop's latency is camera_latency_s alone, whatever the policy's compute time"/>
+  <arg name="sync_timeout_s" default="0.5" doc="continuous mode with sync_setpoints: wall seconds the clock waits for a setpoint before it goes on (a warning says how often)"/>
   <arg name="start_draw" default="0" doc="continuous mode: the flight starts at the start of this draw (as evaluate.launch's flight START_DRAW)"/>
   <arg name="world_block_episodes" default="20" doc="a set of worlds: episodes (draws) flown in one world before the next is drawn"/>
 
@@ -52,6 +54,8 @@
       <param name="camera_latency_s" value="$(arg camera_latency_s)"/>
       <param name="cmd_frame" value="$(arg cmd_frame)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="sync_setpoints" value="$(arg sync_setpoints)"/>
+      <param name="sync_timeout_s" value="$(arg sync_timeout_s)"/>
       <param name="start_draw" value="$(arg start_draw)"/>
       <param name="world_block_episodes" value="$(arg world_block_episodes)"/>
       <param name="depth_sensor/randomize" value="$(arg randomize_sensor)"/>

@@ -21,23 +21,37 @@ from uav_dqn.srv import ResetEpisode, ResetEpisodeRequest
 
 
 class Flights:
+    """The current flight's end, taken at the frame that ends it (not when the loop below next looks:
+    the sim may have flown on), from the sim's step_info and the reward node's crash flag."""
+
     def __init__(self):
-        self.info = None
-        self.crash = False
-        self.collision = False
-        self.episode = 0
+        self.start(0, 0.0)
         rospy.Subscriber("/uav0/step_info", StepInfo, self.on_info, queue_size=100)
         rospy.Subscriber("/uav0/reward", StepReward, self.on_reward, queue_size=100)
+
+    def start(self, episode, goal):
+        self.episode, self.goal = episode, goal
+        self.distance = {}  # frame -> distance flown (m)
+        self.last = (0, 0.0)  # the newest frame and its distance
+        self.end = None  # (reason, frame, distance)
+
+    def finish(self, reason, frame, distance):
+        if self.end is None:
+            self.end = (reason, frame, distance)
 
     def on_info(self, m):
         if m.episode != self.episode:
             return
-        self.info = m
-        self.collision |= m.collision
+        self.distance[m.step] = m.distance_m
+        self.last = (m.step, m.distance_m)
+        if m.collision:
+            self.finish("collision", m.step, m.distance_m)
+        elif m.distance_m >= self.goal:
+            self.finish("distance cap", m.step, m.distance_m)
 
     def on_reward(self, m):
-        if m.episode == self.episode and m.step > 0:
-            self.crash |= m.crash
+        if m.episode == self.episode and m.step > 0 and m.crash:
+            self.finish("crash", m.step, self.distance.get(m.step, self.last[1]))
 
 
 def main():
@@ -71,29 +85,19 @@ def main():
         if not r.success:
             rospy.logfatal("closed_loop_flights: reset to draw %d failed: %s", i, r.message)
             sys.exit(1)
-        f.episode, f.info, f.crash, f.collision = r.episode, None, False, False
-        goal = min(cap, r.reach_m) if r.reach_m > 0 else cap
+        f.start(r.episode, min(cap, r.reach_m) if r.reach_m > 0 else cap)
         t0 = rospy.Time.now()
         enable(True)
-        end = "timeout"
         rate = rospy.Rate(50)
-        while not rospy.is_shutdown():
-            d = f.info.distance_m if f.info else 0.0
-            if f.crash:
-                end = "crash"
-                break
-            if f.collision:
-                end = "collision"
-                break
-            if d >= goal:
-                end = "distance cap"
-                break
+        while not rospy.is_shutdown() and f.end is None:
             if (rospy.Time.now() - t0).to_sec() > max_s:
+                f.finish("timeout", *f.last)
                 break
             rate.sleep()
         enable(False)
-        d = f.info.distance_m if f.info else 0.0
-        steps = f.info.step if f.info else 0
+        if f.end is None:  # shut down mid-flight: nothing to write
+            sys.exit(1)
+        end, steps, d = f.end
         # No processing time per metre here (the loop runs on sim time) and no reward sum: NaN, 0.
         rows.append([i, "uav0", r.episode, steps, f"{d:.4f}", "nan", "0", end, r.world, f"{r.reach_m:.4f}"])
         rospy.loginfo("closed_loop_flights: flight %d/%d: %.2f m, ended by %s", i + 1, n, d, end)

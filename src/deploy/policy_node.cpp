@@ -4,7 +4,7 @@
 // the policy (a policy that sees depth, network.input depth, acts on each depth image instead,
 // and one that sees rgbd on each camera image with the newest depth image), its LSTM state carried from frame to frame (reset when the node is enabled); a timer
 // streams geometry_msgs/TwistStamped velocity setpoints in the body frame at ~rate_hz whatever the
-// camera's rate, as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them: in the
+// camera's rate (and each camera image gets one at once, whatever the state), as PX4's offboard mode (MAVROS setpoint_velocity/cmd_vel) wants them: in the
 // vehicle's local frame by default (~setpoint_frame local: MAVROS's default reading, the heading
 // from ~odom; zero twist without fresh odometry), or in the body frame (body: MAVROS's
 // setpoint_velocity/mav_frame must then be BODY_NED).
@@ -278,7 +278,7 @@ class PolicyNode {
   void onImage(const sensor_msgs::ImageConstPtr& img) {
     last_image_ = stampOf(img->header);
     have_image_ = true;
-    if (!enabled_) return;
+    if (!enabled_) return stream();  // every image answered at once (the sim's sync_setpoints waits for it)
     try {
       const deploy::ImageCrop c = cropOf(image_view_, img->width, img->height);
       const size_t offset = static_cast<size_t>(c.y) * img->step +
@@ -300,6 +300,7 @@ class PolicyNode {
     image_ok_ = false;
     if (bad_image_ != why) ROS_ERROR("policy_node: camera image refused: %s", why.c_str());
     bad_image_ = why;
+    stream();  // the hover at once
   }
 
   actor::ImageView depthView() const {
@@ -348,6 +349,7 @@ class PolicyNode {
         last_image_ = stampOf(img->header);
         have_image_ = true;
         if (enabled_) refuse("a depth image refused: " + why);
+        else stream();
       }
       return;
     }
@@ -366,7 +368,7 @@ class PolicyNode {
     if (net_.input != "depth") return;
     last_image_ = last_depth_;  // the depth image is the policy's camera
     have_image_ = true;
-    if (!enabled_) return;
+    if (!enabled_) return stream();
     try {
       actor::networkInput(net_, {}, depthView(), pixels_);
       act();

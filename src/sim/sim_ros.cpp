@@ -232,6 +232,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     max_accel_ = p.number("max_acceleration_mps2", 2.0, 0.01, 100.0);
     setpoint_timeout_s_ = p.number("setpoint_timeout_s", 0.5, 0.01, 60.0);
     camera_latency_s_ = p.number("camera_latency_s", 0.0, 0.0, 1.0);
+    sync_setpoints_ = p.flag("sync_setpoints", false);
+    sync_timeout_s_ = p.number("sync_timeout_s", 0.5, 0.001, 60.0);
     // How cmd_vel's twist is read, as MAVROS's setpoint_velocity reads it: local (its default: the
     // linear velocity in the local frame, odom/map axes) or body (mav_frame BODY_NED: base_link).
     const std::string cmd_frame = p.text("cmd_frame", "local");
@@ -246,6 +248,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
       }
       cmd_time_s_ = sim_->simTime();
       have_cmd_ = true;
+      awaiting_setpoint_ = false;
     });
     physics_timer_ = nh_.createWallTimer(ros::WallDuration(physics_dt_s_ / factor), [this](const ros::WallTimerEvent&) {
       physicsTick();
@@ -253,9 +256,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     start_draw_ = p.integer("start_draw", 0, 0, std::numeric_limits<int>::max());
     ROS_INFO("sim: continuous mode: physics at %.0f Hz, camera at %.1f Hz of sim time, %.2fx real time, time constant "
              "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint; cmd_vel read in the %s frame; "
-             "camera latency %.0f ms",
+             "camera latency %.0f ms%s",
              1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_,
-             cmd_local_ ? "local (MAVROS's default)" : "body", 1e3 * camera_latency_s_);
+             cmd_local_ ? "local (MAVROS's default)" : "body", 1e3 * camera_latency_s_,
+             sync_setpoints_ ? "; the clock waits for a setpoint after each frame (sync_setpoints)" : "");
   } else {
     action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   }
@@ -457,6 +461,13 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
 void SimRos::physicsTick() {
   const double now = sim_->simTime();
   if (sim_->state().episode == 0) return;  // nothing moves before the first reset
+  if (awaiting_setpoint_) {  // sync_setpoints: the clock stands still until the frame's setpoint
+    if ((ros::WallTime::now() - awaiting_since_).toSec() < sync_timeout_s_) return;
+    awaiting_setpoint_ = false;
+    ++sync_timeouts_;
+    ROS_WARN_THROTTLE(10.0, "sim: no setpoint within sync_timeout_s (%.2f s of wall time) after a camera frame: the clock "
+                      "goes on (%llu times so far)", sync_timeout_s_, static_cast<unsigned long long>(sync_timeouts_));
+  }
   const bool fresh = have_cmd_ && now - cmd_time_s_ <= setpoint_timeout_s_;
   Eigen::Vector4d target = fresh ? cmd_ : Eigen::Vector4d::Zero();
   if (cmd_local_)  // the local-frame command in the body frame at the current heading
@@ -488,9 +499,18 @@ void SimRos::physicsTick() {
 void SimRos::publishDelayed() {
   while (!delayed_.empty() && delayed_.front().due_s <= sim_->simTime() + 1e-9) {
     const DelayedFrame& f = delayed_.front();
-    if (f.depth) depth_pub_.publish(*f.depth, f.info);
-    if (f.rgb) rgb_pub_.publish(*f.rgb, f.info);
+    deliver(f.depth, f.rgb, f.info);
     delayed_.pop_front();
+  }
+}
+
+// A camera frame leaves; with sync_setpoints the clock then waits for the setpoint it causes.
+void SimRos::deliver(const sensor_msgs::ImagePtr& depth, const sensor_msgs::ImagePtr& rgb, const sensor_msgs::CameraInfo& info) {
+  if (depth) depth_pub_.publish(*depth, info);
+  if (rgb) rgb_pub_.publish(*rgb, info);
+  if (sync_setpoints_ && (depth || rgb)) {
+    awaiting_setpoint_ = true;
+    awaiting_since_ = ros::WallTime::now();
   }
 }
 
@@ -563,8 +583,7 @@ void SimRos::publishObservation() {
       delayed_.push_back({sim_->simTime() + camera_latency_s_, depth, rgb, camera_info_});
       publishDelayed();
     } else {
-      if (depth) depth_pub_.publish(*depth, camera_info_);
-      if (rgb) rgb_pub_.publish(*rgb, camera_info_);
+      deliver(depth, rgb, camera_info_);
     }
   }
 

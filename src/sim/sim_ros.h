@@ -83,6 +83,14 @@ class SimRos {
   double camera_latency_s_ = 0.0;
   std::deque<DelayedFrame> delayed_;
   void publishDelayed();  // the frames that are due
+  void deliver(const sensor_msgs::ImagePtr& depth, const sensor_msgs::ImagePtr& rgb, const sensor_msgs::CameraInfo& info);
+  // sync_setpoints: after each camera frame the sim's clock stands still until a setpoint arrives
+  // (or sync_timeout_s of wall time passes), so the loop's latency is camera_latency_s alone,
+  // whatever the policy's compute time and the machine's load.
+  bool sync_setpoints_ = false, awaiting_setpoint_ = false;
+  double sync_timeout_s_ = 0.5;
+  ros::WallTime awaiting_since_;
+  uint64_t sync_timeouts_ = 0;
   double last_yaw_change_ = 0.0;                                  // of the last step, radians
 };
 
