@@ -136,5 +136,6 @@ done
 if [ "$RANGE" = test ] && [ "$STATUS" = 0 ]; then  # flown: the record is marked (a second flight needs a reason)
   /usr/bin/python3 "$ROOT/scripts/selection.py" mark --record "$SELECTION" --force-reason "$FORCE_REASON" --out "$OUT" || STATUS=1
 fi
-/usr/bin/python3 "$ROOT/scripts/benchmark_report.py" --suite "$SUITE" --range "$RANGE" --camera "$CAMERA" --out "$OUT" || STATUS=1
+/usr/bin/python3 "$ROOT/scripts/benchmark_report.py" --suite "$SUITE" --range "$RANGE" --camera "$CAMERA" \
+  $([ "$CLEAN_DEPTH" = true ] && echo --clean-depth) --out "$OUT" || STATUS=1
 exit $STATUS
