@@ -35,7 +35,7 @@ include_directories(src ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_
 # ---- ROS-free cores ----------------------------------------------------------------------------
 add_library(uav_dqn_sim
   src/sim/world.cpp src/sim/voxelize.cpp src/sim/scan.cpp src/sim/generator.cpp src/sim/families.cpp src/sim/world_set.cpp src/sim/voxel_mesh.cpp src/sim/appearance.cpp src/sim/renderer.cpp src/sim/collision.cpp
-  src/sim/action_model.cpp src/sim/simulator.cpp src/sim/depth_sensor.cpp src/sim/camera_preset.cpp src/sim/reach_planner.cpp)
+  src/sim/action_model.cpp src/sim/simulator.cpp src/sim/depth_sensor.cpp src/sim/camera_preset.cpp src/sim/reach_planner.cpp src/sim/vehicle.cpp)
 target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${BULLET_LIBRARIES} yaml-cpp)
 
 add_library(uav_dqn_reward src/reward/reward.cpp)
@@ -157,6 +157,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_scripts test/test_scripts.cpp)
   target_link_libraries(test_scripts gtest_main)
   uav_dqn_core_test(test_collision uav_dqn_sim)
+  uav_dqn_core_test(test_vehicle uav_dqn_sim)
   uav_dqn_core_test(test_reward uav_dqn_reward)
   uav_dqn_core_test(test_replay uav_dqn_learner)
   # test_learner's learning cases take minutes of one core each: two runs of the one binary, the

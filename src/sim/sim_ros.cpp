@@ -228,9 +228,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     physics_dt_s_ = 1.0 / p.number("physics_rate_hz", 100.0, 10.0, 10000.0);
     frame_period_s_ = 1.0 / p.number("camera_rate_hz", 15.0, 0.5, 1000.0);
     const double factor = p.number("real_time_factor", 1.0, 0.01, 1000.0);
-    tau_s_ = p.number("velocity_time_constant_s", 0.3, 0.001, 10.0);
-    max_accel_ = p.number("max_acceleration_mps2", 2.0, 0.01, 100.0);
-    setpoint_timeout_s_ = p.number("setpoint_timeout_s", 0.5, 0.01, 60.0);
+    sim::VehicleConfig vehicle;
+    vehicle.time_constant_s = p.number("velocity_time_constant_s", vehicle.time_constant_s, 0.001, 10.0);
+    vehicle.max_acceleration_mps2 = p.number("max_acceleration_mps2", vehicle.max_acceleration_mps2, 0.01, 100.0);
+    vehicle.setpoint_timeout_s = p.number("setpoint_timeout_s", vehicle.setpoint_timeout_s, 0.01, 60.0);
     camera_latency_s_ = p.number("camera_latency_s", 0.0, 0.0, 1.0);
     sync_setpoints_ = p.flag("sync_setpoints", false);
     sync_timeout_s_ = p.number("sync_timeout_s", 0.5, 0.001, 60.0);
@@ -239,15 +240,11 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     const std::string cmd_frame = p.text("cmd_frame", "local");
     if (cmd_frame != "local" && cmd_frame != "body")
       throw ParamError("parameter " + p.fullName("cmd_frame") + " must be local or body, got '" + cmd_frame + "'");
-    cmd_local_ = cmd_frame == "local";
+    vehicle.local_frame = cmd_frame == "local";
+    vehicle_ = std::make_unique<sim::Vehicle>(vehicle);
     cmd_sub_ = nh_.subscribe<geometry_msgs::TwistStamped>("cmd_vel", 10, [this](const geometry_msgs::TwistStamped::ConstPtr& c) {
-      cmd_ = {c->twist.linear.x, c->twist.linear.y, c->twist.linear.z, c->twist.angular.z};
-      if (!cmd_.allFinite()) {
+      if (!vehicle_->setpoint({c->twist.linear.x, c->twist.linear.y, c->twist.linear.z, c->twist.angular.z}, sim_->simTime()))
         ROS_ERROR_WALL_THROTTLE(1.0, "sim: a setpoint that is not finite: hovering instead");
-        cmd_.setZero();
-      }
-      cmd_time_s_ = sim_->simTime();
-      have_cmd_ = true;
       awaiting_setpoint_ = false;
     });
     physics_timer_ = nh_.createWallTimer(ros::WallDuration(physics_dt_s_ / factor), [this](const ros::WallTimerEvent&) {
@@ -257,8 +254,8 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     ROS_INFO("sim: continuous mode: physics at %.0f Hz, camera at %.1f Hz of sim time, %.2fx real time, time constant "
              "%.2f s, acceleration up to %.1f m/s^2, hover %.2f s after the last setpoint; cmd_vel read in the %s frame; "
              "camera latency %.0f ms%s",
-             1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, tau_s_, max_accel_, setpoint_timeout_s_,
-             cmd_local_ ? "local (MAVROS's default)" : "body", 1e3 * camera_latency_s_,
+             1.0 / physics_dt_s_, 1.0 / frame_period_s_, factor, vehicle.time_constant_s, vehicle.max_acceleration_mps2,
+             vehicle.setpoint_timeout_s, vehicle.local_frame ? "local (MAVROS's default)" : "body", 1e3 * camera_latency_s_,
              sync_setpoints_ ? "; the clock waits for a setpoint after each frame (sync_setpoints)" : "");
   } else {
     action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
@@ -428,7 +425,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
     return true;
   }
   afterWorldChange();
-  velocity_.setZero();
+  if (vehicle_) vehicle_->stop();
   delayed_.clear();  // what the camera took before the reset never arrives
   frame_ = 0;
   next_frame_s_ = sim_->simTime() + frame_period_s_;
@@ -454,12 +451,9 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   return true;
 }
 
-// Continuous mode: one physics step of sim time. The body-frame velocity and yaw rate follow the
-// newest setpoint (zero when it is older than setpoint_timeout_s: a flight controller's hover)
-// with a first-order response and an acceleration limit; the motion is swept as a lock-step is; a
-// collision stops the drone. The camera's frames go out every frame_period_s_ of sim time.
+// Continuous mode: one physics step of sim time (the vehicle's, sim/vehicle.h: the newest setpoint
+// followed, swept as a lock-step is). The camera's frames go out every frame_period_s_ of sim time.
 void SimRos::physicsTick() {
-  const double now = sim_->simTime();
   if (sim_->state().episode == 0) return;  // nothing moves before the first reset
   if (awaiting_setpoint_) {  // sync_setpoints: the clock stands still until the frame's setpoint
     if ((ros::WallTime::now() - awaiting_since_).toSec() < sync_timeout_s_) return;
@@ -468,20 +462,9 @@ void SimRos::physicsTick() {
     ROS_WARN_THROTTLE(10.0, "sim: no setpoint within sync_timeout_s (%.2f s of wall time) after a camera frame: the clock "
                       "goes on (%llu times so far)", sync_timeout_s_, static_cast<unsigned long long>(sync_timeouts_));
   }
-  const bool fresh = have_cmd_ && now - cmd_time_s_ <= setpoint_timeout_s_;
-  Eigen::Vector4d target = fresh ? cmd_ : Eigen::Vector4d::Zero();
-  if (cmd_local_)  // the local-frame command in the body frame at the current heading
-    target.head<3>() = Eigen::AngleAxisd(-sim_->state().yaw_rad, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(target.head<3>());
-  const double gain = std::min(1.0, physics_dt_s_ / tau_s_);
-  Eigen::Vector4d change = (target - velocity_) * gain;
-  const double limit = max_accel_ * physics_dt_s_;
-  if (change.head<3>().norm() > limit) change.head<3>() *= limit / change.head<3>().norm();
-  velocity_ += change;
-  const double yaw = sim_->state().yaw_rad;
-  const Eigen::Vector3d world_v = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * velocity_.head<3>();
   const Eigen::Vector3d before = sim_->state().position;
-  sim_->move(world_v * physics_dt_s_, yaw + velocity_[3] * physics_dt_s_, physics_dt_s_);
-  if (sim_->state().collision) velocity_.setZero(), collided_since_frame_ = true;
+  vehicle_->step(*sim_, physics_dt_s_);
+  collided_since_frame_ |= sim_->state().collision;
   out_of_bounds_since_frame_ |= sim_->state().out_of_bounds;
   last_displacement_ = sim_->state().position - before;
   if (sim_->simTime() + 1e-9 >= next_frame_s_) {
@@ -595,10 +578,10 @@ void SimRos::publishObservation() {
   // Exact in simulation, but zeros would read as "unknown": a tiny variance on the diagonal
   // (1 mm, 0.06 degrees standard deviation).
   for (int i = 0; i < 6; ++i) odom.pose.covariance[i * 7] = odom.twist.covariance[i * 7] = 1e-6;
-  const Eigen::Vector3d v = continuous_ ? Eigen::Vector3d(velocity_.head<3>())
+  const Eigen::Vector3d v = continuous_ ? Eigen::Vector3d(vehicle_->velocity().head<3>())
                                         : base.linear().transpose() * last_displacement_ / sim_->config().step_duration_s;
   odom.twist.twist.linear.x = v.x(), odom.twist.twist.linear.y = v.y(), odom.twist.twist.linear.z = v.z();
-  odom.twist.twist.angular.z = continuous_ ? velocity_[3] : last_yaw_change_ / sim_->config().step_duration_s;
+  odom.twist.twist.angular.z = continuous_ ? vehicle_->velocity()[3] : last_yaw_change_ / sim_->config().step_duration_s;
   odom_pub_.publish(odom);
 }
 

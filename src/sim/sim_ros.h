@@ -14,6 +14,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "sim/simulator.h"
+#include "sim/vehicle.h"
 #include "uav_dqn/Action.h"
 #include "uav_dqn/ResetEpisode.h"
 
@@ -63,12 +64,9 @@ class SimRos {
   Eigen::Vector3d last_displacement_ = Eigen::Vector3d::Zero();  // of the last step, world frame
   // Continuous mode (mode: continuous): velocity setpoints in, camera frames at a rate of sim time.
   bool continuous_ = false;
-  bool cmd_local_ = true;  // continuous mode: cmd_vel in the local frame (MAVROS's default), else the body frame
-  double physics_dt_s_ = 0.01, frame_period_s_ = 1.0 / 15, tau_s_ = 0.3, max_accel_ = 2.0, setpoint_timeout_s_ = 0.5;
-  Eigen::Vector4d cmd_ = Eigen::Vector4d::Zero();       // body frame vx, vy, vz, yaw rate
-  Eigen::Vector4d velocity_ = Eigen::Vector4d::Zero();  // the drone's, same order
-  double cmd_time_s_ = 0.0, next_frame_s_ = 0.0;
-  bool have_cmd_ = false, collided_since_frame_ = false, out_of_bounds_since_frame_ = false;
+  std::unique_ptr<sim::Vehicle> vehicle_;  // continuous mode: the drone's velocity tracking (sim/vehicle.h)
+  double physics_dt_s_ = 0.01, frame_period_s_ = 1.0 / 15, next_frame_s_ = 0.0;
+  bool collided_since_frame_ = false, out_of_bounds_since_frame_ = false;
   uint32_t frame_ = 0;
   int start_draw_ = 0;  // the draw the continuous mode starts its flight at
   ros::Subscriber cmd_sub_;
