@@ -13,6 +13,7 @@
 #include "common/connections.h"
 #include "common/depth_image.h"
 #include "common/params.h"
+#include "common/run_dir.h"
 #include "common/wall_throttle.h"
 #include "sim/renderer.h"
 #include "common/process.h"
@@ -283,23 +284,18 @@ void ActorRos::onStepInfo(const StepInfo::ConstPtr& info) {
 // A policy flies what it learned from: a camera other than its training's (training.yaml beside
 // the checkpoint, written by the learner) changes every image it sees, so say so at the start.
 void ActorRos::warnOnAnotherCamera(const std::string& checkpoint, const std::string& camera) const {
-  const fs::path training = fs::path(checkpoint).parent_path() / "training.yaml";
   if (camera.empty()) return;
-  if (!fs::exists(training)) {
-    ROS_INFO("actor %s: %s has no training.yaml beside it: the camera it was trained with is not known", agent_.c_str(),
-             checkpoint.c_str());
-    return;
-  }
   try {
-    const YAML::Node t = YAML::LoadFile(training.string());
-    const std::string trained = t["camera"] ? t["camera"].as<std::string>() : "";
-    if (!trained.empty() && trained != camera)
+    const std::string trained = trainedCamera(checkpoint);
+    if (trained.empty())
+      ROS_INFO("actor %s: no training.yaml beside %s names its camera: the camera it was trained with is not known",
+               agent_.c_str(), checkpoint.c_str());
+    else if (trained != camera)
       ROS_WARN("actor %s: this policy was trained with camera:=%s and flies with camera:=%s: every image it sees "
                "differs from the ones it learned from (fly it with camera:=%s)",
                agent_.c_str(), trained.c_str(), camera.c_str(), trained.c_str());
-  } catch (const YAML::Exception& e) {
-    ROS_WARN("actor %s: %s is not readable (%s): the camera it was trained with is not known", agent_.c_str(),
-             training.c_str(), e.what());
+  } catch (const std::runtime_error& e) {
+    ROS_WARN("actor %s: %s: the camera it was trained with is not known", agent_.c_str(), e.what());
   }
 }
 

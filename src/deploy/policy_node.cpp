@@ -45,6 +45,7 @@
 #include "actor/episode.h"
 #include "common/depth_image.h"
 #include "common/params.h"
+#include "common/run_dir.h"
 #include "deploy/setpoint.h"
 #include "learner/config.h"
 #include "learner/dqn.h"
@@ -162,12 +163,11 @@ class PolicyNode {
   // copies it as camera_NAME.yaml), else the package's config/camera/NAME.yaml.
   void loadTrainedCamera(std::string name, const std::string& checkpoint) {
     const fs::path dir = fs::path(checkpoint).parent_path();
-    if (name.empty() && fs::exists(dir / "training.yaml")) {
+    if (name.empty()) {
       try {
-        const YAML::Node t = YAML::LoadFile((dir / "training.yaml").string());
-        if (t["camera"]) name = t["camera"].as<std::string>();
-      } catch (const YAML::Exception& e) {
-        throw ParamError((dir / "training.yaml").string() + " is not readable: " + e.what());
+        name = trainedCamera(checkpoint);
+      } catch (const std::runtime_error& e) {
+        throw ParamError(e.what());
       }
     }
     if (name.empty()) {
