@@ -40,10 +40,13 @@ target_link_libraries(uav_dqn_sim uav_dqn_reward ${OCTOMAP_LIBRARIES} embree ${B
 
 add_library(uav_dqn_reward src/reward/reward.cpp)
 
+# The acting policy (learner/policy.h: the network, its configuration and weight files), which the
+# actor, the deploy node, the evaluation and the tools use; the learner trains on top of it.
+add_library(uav_dqn_policy src/learner/config.cpp src/learner/network.cpp src/learner/lstm.cpp src/learner/policy.cpp)
+target_link_libraries(uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)
 add_library(uav_dqn_learner
-  src/learner/config.cpp src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/network.cpp src/learner/dqn.cpp
-  src/learner/progress.cpp src/learner/adam.cpp src/learner/lstm.cpp)
-target_link_libraries(uav_dqn_learner ${TORCH_LIBRARIES} yaml-cpp)
+  src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/dqn.cpp src/learner/progress.cpp src/learner/adam.cpp)
+target_link_libraries(uav_dqn_learner uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)
 # Adam's loop vectorises only where sqrt need not set errno (nothing reads it).
 set_source_files_properties(src/learner/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
@@ -51,12 +54,12 @@ add_library(uav_dqn_evaluation src/evaluation/metrics.cpp src/evaluation/plot.cp
 target_link_libraries(uav_dqn_evaluation ${OpenCV_LIBRARIES})
 
 add_library(uav_dqn_policy_replay src/evaluation/policy_replay.cpp)
-target_link_libraries(uav_dqn_policy_replay uav_dqn_learner)
+target_link_libraries(uav_dqn_policy_replay uav_dqn_policy)
 
 add_library(uav_dqn_actor src/actor/episode.cpp src/actor/reference_policy.cpp)
 target_link_libraries(uav_dqn_actor ${OpenCV_LIBRARIES})
 add_library(uav_dqn_actor_core src/actor/actor_core.cpp)
-target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_learner)
+target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_policy)
 
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 # One wrapper library per part, so that only the actor and the learner load LibTorch.
@@ -110,9 +113,9 @@ target_link_libraries(world_tool uav_dqn_sim ${OpenCV_LIBRARIES})
 add_library(uav_dqn_deploy src/deploy/setpoint.cpp)
 target_link_libraries(uav_dqn_deploy uav_dqn_sim)
 add_executable(policy_node src/deploy/policy_node.cpp)
-target_link_libraries(policy_node uav_dqn_deploy uav_dqn_actor uav_dqn_learner uav_dqn_reward_ros uav_dqn_params ${catkin_LIBRARIES})
+target_link_libraries(policy_node uav_dqn_deploy uav_dqn_actor uav_dqn_policy uav_dqn_reward_ros uav_dqn_params ${catkin_LIBRARIES})
 add_dependencies(policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
-target_link_libraries(export_policy uav_dqn_learner)
+target_link_libraries(export_policy uav_dqn_policy)
 
 # ---- Benchmarks (print figures; not tests) ------------------------------------------------------
 add_executable(render_bench bench/render_bench.cpp)
@@ -127,7 +130,7 @@ target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_co
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
-install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
+install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_policy uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
   uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback uav_dqn_deploy
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

@@ -15,7 +15,7 @@
 #include <Eigen/Core>
 
 #include "actor/episode.h"
-#include "learner/dqn.h"
+#include "learner/policy.h"
 
 namespace uav_dqn::actor {
 

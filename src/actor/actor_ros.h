@@ -23,7 +23,7 @@
 #include "actor/actor_core.h"
 #include "actor/reference_policy.h"
 #include "actor/reference_policy.h"
-#include "learner/dqn.h"
+#include "learner/policy.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/PolicyWeights.h"
 #include "uav_dqn/StepInfo.h"

@@ -48,7 +48,7 @@
 #include "common/run_dir.h"
 #include "deploy/setpoint.h"
 #include "learner/config.h"
-#include "learner/dqn.h"
+#include "learner/policy.h"
 #include "reward/reward.h"
 #include "reward/reward_params.h"
 #include "sim/camera_preset.h"

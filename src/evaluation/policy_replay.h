@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "learner/dqn.h"
+#include "learner/policy.h"
 
 namespace uav_dqn::evaluation {
 

@@ -1,5 +1,5 @@
-// Double DQN learner (traditional and improved) and the acting policy, free of ROS. The networks
-// and the optimizer stay in dqn.cpp (learner/network.h): a file that acts or trains through this
+// Double DQN learner (traditional and improved), free of ROS; what acts is learner/policy.h. The
+// networks and the optimizer stay in dqn.cpp (learner/network.h): a file that trains through this
 // header compiles without <torch/torch.h>.
 #pragma once
 
@@ -12,24 +12,10 @@
 
 #include "learner/backend.h"
 #include "learner/config.h"
+#include "learner/policy.h"
 #include "learner/replay.h"
 
 namespace uav_dqn::learner {
-
-class QNetwork;  // learner/network.h
-
-// Every failure to read a checkpoint or a policy (missing, corrupt, another architecture) is a
-// CheckpointError that says which; the learner or policy is unchanged when it is thrown.
-class CheckpointError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// Applies docs/design.md's performance rules to this process: glibc keeps LibTorch's large buffers
-// (M_MMAP_THRESHOLD, M_TRIM_THRESHOLD at 1 GiB, one arena for every thread) and torch uses
-// `threads` threads. Done once, at the load of this library, with one thread; call it again to
-// change the thread count.
-void tuneProcess(int threads);
 
 struct UpdateStats {
   double loss = 0, mean_q = 0, max_q = 0, mean_abs_td = 0, beta = 1;
@@ -90,35 +76,6 @@ class DqnLearner {
   std::mt19937_64 rng_;
   int64_t updates_ = 0, env_steps_ = 0;
   std::atomic<int64_t> episodes_{0};
-};
-
-struct ActResult {
-  int action = 0;
-  bool greedy = false;
-  float q_value = 0;          // Q of the chosen action (NaN when a feed-forward network acts randomly)
-  std::vector<float> q;       // all Q-values (empty when not computed)
-};
-
-class Policy {
- public:
-  Policy(const NetworkConfig& config, uint64_t seed);
-  ~Policy();
-
-  // Weights exported by DqnLearner::exportPolicy (or a checkpoint's); throws CheckpointError.
-  void loadWeights(const std::string& bytes);
-  void loadCheckpointWeights(const std::string& checkpoint_path);
-
-  // pixels: input_size^2 * 3 rgb8. Greedy with probability greedy_probability, else uniformly
-  // random. A recurrent network runs either way (its state advances); a feed-forward one only for
-  // a greedy action.
-  ActResult act(const uint8_t* pixels, RecurrentState& state, double greedy_probability, bool noise);
-
-  const NetworkConfig& config() const { return config_; }
-
- private:
-  NetworkConfig config_;
-  std::unique_ptr<QNetwork> net_;
-  std::mt19937_64 rng_;
 };
 
 }  // namespace uav_dqn::learner

@@ -13,7 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "common/atomic_file.h"
-#include "learner/dqn.h"
+#include "learner/policy.h"
 
 namespace fs = std::filesystem;
 using namespace uav_dqn::learner;
@@ -27,9 +27,9 @@ int main(int argc, char** argv) {
     const fs::path checkpoint = argv[1], out = fs::absolute(argv[2]);
     const fs::path algorithm = checkpoint.parent_path() / "algorithm.yaml";
     LearnerConfig config = loadLearnerConfig(algorithm.string());
-    DqnLearner learner(config);
-    learner.loadCheckpoint(checkpoint.string());
-    const std::string bytes = learner.exportPolicy(argc == 3);
+    Policy policy(config.network, 0);
+    policy.loadCheckpointWeights(checkpoint.string());  // the online network alone, not the replay
+    const std::string bytes = policy.exportWeights(config.name, argc == 3);
     fs::create_directories(out.parent_path());
     uav_dqn::writeFileAtomically(out.string(), bytes);
     // The run's side files beside the policy: its algorithm (required) and how it was trained
