@@ -126,7 +126,7 @@ add_executable(deploy_latency bench/deploy_latency.cpp)
 target_link_libraries(deploy_latency ${catkin_LIBRARIES})
 add_dependencies(deploy_latency ${${PROJECT_NAME}_EXPORTED_TARGETS})
 add_executable(pipeline_bench bench/pipeline_bench.cpp)
-target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core uav_dqn_evaluation ${catkin_LIBRARIES})
+target_link_libraries(pipeline_bench uav_dqn_sim uav_dqn_reward uav_dqn_actor_core uav_dqn_learner uav_dqn_evaluation ${catkin_LIBRARIES})
 add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
