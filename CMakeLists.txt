@@ -192,7 +192,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_bag_eval PRIVATE UAV_DQN_BAG_EVAL="$<TARGET_FILE:bag_eval>"
     UAV_DQN_FLIGHT_STEPS="$<TARGET_FILE:flight_steps>")
   uav_dqn_core_test(test_metrics uav_dqn_policy_replay)
-  target_link_libraries(test_metrics uav_dqn_evaluation)
+  target_link_libraries(test_metrics uav_dqn_evaluation uav_dqn_learner)
   catkin_add_gtest(test_fault_bench test/test_fault_bench.cpp)
   target_link_libraries(test_fault_bench gtest_main)
   add_dependencies(test_fault_bench uav_dqn_loopback sim_node reward_node actor_node learner_node run_recorder)

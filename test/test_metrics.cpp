@@ -14,6 +14,7 @@
 
 #include "evaluation/metrics.h"
 #include "evaluation/policy_replay.h"
+#include "learner/dqn.h"
 
 namespace fs = std::filesystem;
 using namespace uav_dqn;
