@@ -224,6 +224,38 @@ TEST(DepthInput, TheRewardsReadingOfTheDepthInEightBits) {
   EXPECT_THROW(uav_dqn::actor::depthToNetwork(shortened, 4, 20.0, out), std::invalid_argument);
 }
 
+// network.depth_hole_fill_px: a hole in a wall (no data, NaN) reads as the nearest surface around
+// it, not as an opening; a region without data wider than the fill (far space) stays far, less
+// its border; off (0), a hole is far, as before.
+TEST(DepthInput, HolesInAWallAreFilledFromTheNearestSurface) {
+  const int W = 16, H = 16;
+  std::vector<float> depth(W * H, 2.0f);  // a wall 2 m ahead on the left half
+  for (int v = 0; v < H; ++v)
+    for (int u = 8; u < W; ++u) depth[v * W + u] = NAN;  // no data on the right half (beyond range)
+  depth[3 * W + 4] = depth[3 * W + 5] = depth[4 * W + 4] = depth[4 * W + 5] = NAN;  // a 2 x 2 hole in the wall
+  depth[2 * W + 6] = 1.5f;                                                          // a nearer spot beside it
+  std::vector<float> filled = depth;
+  uav_dqn::actor::fillDepthHoles(filled.data(), W, H, 2);
+  EXPECT_FLOAT_EQ(filled[3 * W + 5], 1.5f) << "a hole takes the nearest (smallest) depth around it";
+  EXPECT_FLOAT_EQ(filled[4 * W + 4], 2.0f);
+  EXPECT_FLOAT_EQ(filled[0 * W + 8], 2.0f) << "the far region's border: the surface beside it";
+  EXPECT_FLOAT_EQ(filled[0 * W + 9], 2.0f);
+  EXPECT_TRUE(std::isnan(filled[0 * W + 10])) << "beyond fill_px of any surface: still no data";
+  EXPECT_TRUE(std::isnan(filled[15 * W + 15]));
+  const uav_dqn::actor::ImageView view{reinterpret_cast<const uint8_t*>(depth.data()), depth.size() * 4, W, H, W * 4};
+  std::vector<uint8_t> off, on;
+  uav_dqn::actor::depthToNetwork(view, W, 20.0, off, 0);
+  uav_dqn::actor::depthToNetwork(view, W, 20.0, on, 2);
+  EXPECT_EQ(off[3 * W + 4], 255) << "unfilled, a hole reads as far";
+  EXPECT_EQ(on[3 * W + 4], 26) << "filled, as the wall: round(2 / 20 * 255)";
+  EXPECT_EQ(on[5 * W + 12], 255) << "far space stays far";
+  uav_dqn::learner::NetworkConfig net;
+  net.input = "depth", net.input_size = W, net.depth_hole_fill_px = 2;
+  std::vector<uint8_t> through;
+  uav_dqn::actor::networkInput(net, {}, view, through);
+  EXPECT_EQ(through, on) << "networkInput applies the configuration's fill";
+}
+
 // An action as a velocity setpoint: the path it describes flown at speed_mps (the same curvature
 // at any speed), each component within its limit.
 TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {

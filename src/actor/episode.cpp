@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -63,7 +64,30 @@ void toNetworkInput(const std::string& encoding, const uint8_t* data, size_t byt
   resizeRgb(rgb.data, rgb.total() * 3, width, height, width * 3, size, out);
 }
 
-void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out) {
+void fillDepthHoles(float* depth, int w, int h, int fill_px) {
+  // fill_px passes of a 3 x 3 minimum over the valid neighbours, each pass filling only the pixels
+  // still without data: after pass k a hole pixel holds the nearest surface within k pixels.
+  std::vector<float> next(depth, depth + static_cast<size_t>(w) * h);
+  for (int pass = 0; pass < fill_px; ++pass) {
+    bool changed = false;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        if (!std::isnan(depth[i])) continue;
+        float best = std::numeric_limits<float>::quiet_NaN();
+        for (int dv = std::max(0, v - 1); dv <= std::min(h - 1, v + 1); ++dv)
+          for (int du = std::max(0, u - 1); du <= std::min(w - 1, u + 1); ++du) {
+            const float d = depth[static_cast<size_t>(dv) * w + du];
+            if (!std::isnan(d) && !(d >= best)) best = d;
+          }
+        if (!std::isnan(best)) next[i] = best, changed = true;
+      }
+    if (!changed) break;
+    std::copy(next.begin(), next.end(), depth);
+  }
+}
+
+void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out, int fill_px) {
   const int w = depth.width, h = depth.height;
   if (!depth.data || w <= 0 || h <= 0 || depth.step < w * 4 || depth.bytes < static_cast<size_t>(depth.step) * h)
     throw std::invalid_argument("depth buffer of " + std::to_string(depth.bytes) + " bytes does not hold " +
@@ -74,6 +98,10 @@ void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<
   for (int v = 0; v < h; ++v) {
     float* row = normalised.ptr<float>(v);
     std::memcpy(row, depth.data + static_cast<size_t>(v) * depth.step, static_cast<size_t>(w) * 4);
+  }
+  if (fill_px > 0) fillDepthHoles(normalised.ptr<float>(), w, h, fill_px);
+  for (int v = 0; v < h; ++v) {
+    float* row = normalised.ptr<float>(v);
     for (int u = 0; u < w; ++u) row[u] = std::isnan(row[u]) ? 1.0f : std::clamp(row[u], 0.0f, max) / max;
   }
   cv::Mat small;
@@ -88,10 +116,10 @@ void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const
                   std::vector<uint8_t>& out) {
   const int size = net.input_size;
   if (net.input == "rgb") return resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, out);
-  if (net.input == "depth") return depthToNetwork(depth, size, net.depth_max_m, out);
+  if (net.input == "depth") return depthToNetwork(depth, size, net.depth_max_m, out, net.depth_hole_fill_px);
   thread_local std::vector<uint8_t> colour, distance;
   resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, colour);
-  depthToNetwork(depth, size, net.depth_max_m, distance);
+  depthToNetwork(depth, size, net.depth_max_m, distance, net.depth_hole_fill_px);
   out.resize(static_cast<size_t>(size) * size * 4);
   for (size_t i = 0, n = distance.size(); i < n; ++i) {
     out[4 * i] = colour[3 * i], out[4 * i + 1] = colour[3 * i + 1], out[4 * i + 2] = colour[3 * i + 2];

@@ -23,6 +23,12 @@ struct NetworkConfig {
   // the distance).
   std::string input = "rgb";
   double depth_max_m = 20.0;  // the reward's thresh_m
+  // A depth camera's holes (no data: 0 in its 16UC1 image) within a wall read as depth_max_m, i.e.
+  // as an opening. N > 0 fills a pixel without data with the nearest surface around it (the smallest
+  // depth of the valid pixels within N pixels, Chebyshev distance, of the camera's image) before it
+  // is resized; a region without data wider than 2N (far space beyond the sensor's range) stays
+  // depth_max_m. 0: no filling (the shipped depth policy's).
+  int depth_hole_fill_px = 0;
   int channels() const { return input == "depth" ? 1 : input == "rgbd" ? 4 : 3; }
   int colourChannels() const { return input == "depth" ? 0 : 3; }  // the first ones, standardised
   // The Experience observation's encoding (sensor_msgs names): rgb8, mono8 (depth) or 8UC4 (rgbd).
