@@ -427,6 +427,7 @@ bool SimRos::onReset(ResetEpisode::Request& req, ResetEpisode::Response& res) {
   afterWorldChange();
   if (vehicle_) vehicle_->stop();
   delayed_.clear();  // what the camera took before the reset never arrives
+  awaiting_setpoint_ = false;  // nor is a setpoint owed for it
   frame_ = 0;
   next_frame_s_ = sim_->simTime() + frame_period_s_;
   collided_since_frame_ = out_of_bounds_since_frame_ = false;
