@@ -12,6 +12,7 @@ find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rosbag std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
   tf2 tf2_ros tf2_msgs image_transport message_filters message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(cv_bridge REQUIRED)  # depth images into cv::Mat (uav_dqn_params' depth_image.cpp only)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Bullet REQUIRED)
@@ -64,7 +65,8 @@ target_link_libraries(uav_dqn_actor_core uav_dqn_actor uav_dqn_policy)
 # ---- ROS wrappers and nodes --------------------------------------------------------------------
 # One wrapper library per part, so that only the actor and the learner load LibTorch.
 add_library(uav_dqn_params src/common/params.cpp src/common/connections.cpp src/common/depth_image.cpp)  # the ROS helpers
-target_link_libraries(uav_dqn_params ${catkin_LIBRARIES})
+target_include_directories(uav_dqn_params SYSTEM PRIVATE ${cv_bridge_INCLUDE_DIRS})
+target_link_libraries(uav_dqn_params ${cv_bridge_LIBRARIES} ${catkin_LIBRARIES})
 add_library(uav_dqn_reward_ros src/reward/reward_ros.cpp src/reward/reward_params.cpp)
 target_link_libraries(uav_dqn_reward_ros uav_dqn_reward uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_sim_ros src/sim/sim_ros.cpp src/sim/markers.cpp)

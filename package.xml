@@ -28,6 +28,7 @@
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
   <depend>image_transport</depend>
+  <depend>cv_bridge</depend>
   <depend>message_filters</depend>
   <depend>octomap</depend>
   <depend>eigen</depend>

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -23,6 +24,7 @@
 
 #include "file_text.h"
 #include "actor/actor_ros.h"
+#include "common/depth_image.h"
 #include "learner/dqn.h"
 #include "reward/reward_ros.h"
 #include "sim/simulator.h"
@@ -174,6 +176,18 @@ std::vector<Case> cases() {
     c.push_back({"image", "depth data too short", depthProblem(d), "fewer than step x height"});
     d = image("32FC1", 0, 0, 4);
     c.push_back({"image", "empty depth image", depthProblem(d), "is empty"});
+    // A depth camera's image as the actor and policy_node read it (common/depth_image.h).
+    auto sensorDepthProblem = [](sensor_msgs::Image img) {
+      return [img] { std::vector<float> m; expectProblem(depthInMetres(img, m)); };
+    };
+    d = image("mono8", 320, 180, 1);
+    c.push_back({"image", "sensor depth of a camera encoding", sensorDepthProblem(d), "'mono8' is not a depth encoding"});
+    d = image("16UC1", 320, 180, 2), d.data.resize(1000);
+    c.push_back({"image", "sensor depth data too short", sensorDepthProblem(d), "holds 1000 bytes at step 640"});
+    d = image("16UC1", 320, 180, 2), d.step = 300;
+    c.push_back({"image", "sensor depth step too small", sensorDepthProblem(d), "bytes at step 300"});
+    d = image("16UC1", 320, 180, 2), d.is_bigendian = 1;
+    c.push_back({"image", "sensor depth, big-endian", sensorDepthProblem(d), "big-endian"});
     sensor_msgs::Image r = rgb;
     r.encoding = "bgr8";
     c.push_back({"image", "RGB of another encoding", rgbProblem(r), "'bgr8' is not rgb8"});
@@ -345,4 +359,34 @@ TEST(BadInput, EveryCaseIsAClearErrorAndNothingIsLost) {
   std::printf("bad_input: cases=%zu clear_errors=%zu\n", all.size(), ok);
   EXPECT_GE(all.size(), 40u);
   fs::remove_all(scratch());
+}
+
+// A depth camera's image read into metres (REP 118): 16UC1 millimetres with 0 = no data (NaN),
+// 32FC1 metres as they are, rows taken at their step (a driver may pad them).
+TEST(DepthImage, ReadsMillimetresAndMetresRowByRow) {
+  sensor_msgs::Image mm = image("16UC1", 3, 2, 2);
+  mm.step = 8;  // 6 bytes of pixels, 2 of padding per row
+  mm.data.assign(16, 0xff);
+  const uint16_t rows[2][3] = {{1234, 0, 20000}, {1, 65535, 500}};
+  for (int v = 0; v < 2; ++v) std::memcpy(&mm.data[v * 8], rows[v], 6);
+  std::vector<float> m;
+  ASSERT_EQ(depthInMetres(mm, m), "");
+  ASSERT_EQ(m.size(), 6u);
+  EXPECT_FLOAT_EQ(m[0], 1.234f);
+  EXPECT_TRUE(std::isnan(m[1])) << m[1];
+  EXPECT_FLOAT_EQ(m[2], 20.0f);
+  EXPECT_FLOAT_EQ(m[3], 0.001f);
+  EXPECT_FLOAT_EQ(m[4], 65.535f);
+  EXPECT_FLOAT_EQ(m[5], 0.5f);
+  sensor_msgs::Image f = image("32FC1", 2, 2, 4);
+  f.step = 12;
+  f.data.assign(24, 0);
+  const float metres[2][2] = {{1.5f, NAN}, {7.25f, 0.2f}};
+  for (int v = 0; v < 2; ++v) std::memcpy(&f.data[v * 12], metres[v], 8);
+  ASSERT_EQ(depthInMetres(f, m), "");
+  ASSERT_EQ(m.size(), 4u);
+  EXPECT_EQ(m[0], 1.5f);
+  EXPECT_TRUE(std::isnan(m[1]));
+  EXPECT_EQ(m[2], 7.25f);
+  EXPECT_EQ(m[3], 0.2f);
 }
