@@ -142,7 +142,7 @@ install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz bench DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/rviz_screenshot.py scripts/free_port.py scripts/closed_loop_flights.py scripts/compare_flights.py
-  scripts/flight_ends.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  scripts/flight_ends.py scripts/learning_curves.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/xvfb.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- Tests -------------------------------------------------------------------------------------
@@ -289,6 +289,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_reward_node ${catkin_LIBRARIES})
   add_dependencies(test_reward_node reward_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_rostest(test/rviz_view.test DEPENDENCIES sim_node reward_node)  # rviz on a virtual display (Xvfb)
+  add_rostest(test/learning_curves.test)  # scripts/learning_curves.py from published episodes
   add_rostest_gtest(test_connections test/connections.test test/test_connections.cpp)
   target_link_libraries(test_connections uav_dqn_params ${catkin_LIBRARIES})
   add_dependencies(test_connections run_recorder ${${PROJECT_NAME}_EXPORTED_TARGETS})

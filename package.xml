@@ -37,6 +37,7 @@
 
   <exec_depend>rviz</exec_depend>
   <exec_depend>topic_tools</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>

@@ -37,7 +37,7 @@
   <arg name="listeners" default="0" doc="more subscribers of episode_stats to wait for before the first flight (tests, dashboards)"/>
   <arg name="checkpoint_path" default="$(eval arg('checkpoint') if arg('checkpoint') == '' or arg('checkpoint').startswith('/') else optenv('PWD', '.') + '/' + arg('checkpoint'))" doc="derived: checkpoint as an absolute path (leave as is)"/>
   <arg name="algorithm_file" default="$(eval (arg('algorithm') if arg('algorithm') == '' or arg('algorithm').startswith('/') else optenv('PWD', '.') + '/' + arg('algorithm')) if arg('algorithm') != '' else (arg('checkpoint_path').rpartition('/')[0] + '/algorithm.yaml' if arg('checkpoint_path') != '' else find('uav_dqn') + '/config/algorithms/improved.yaml'))" doc="derived: algorithm, or algorithm.yaml beside the checkpoint; set it to override both"/>
-  <arg name="label" default="$(arg policy)" doc="the policy's name in the report (reproduce.sh: the algorithm)"/>
+  <arg name="label" default="$(arg policy)" doc="the policy's name in the report (experiment.py reproduce: the algorithm)"/>
   <arg name="run_token" default="$(anon evaluation)" doc="derived: ties the recorder to this launch (leave as is)"/>
 
   <include file="$(find uav_dqn)/launch/sim.launch">

@@ -28,6 +28,7 @@
   <arg name="precision" default="" doc="auto | float32 | bfloat16 for the learner and the actors; empty: the algorithm file's (the presets: auto, bfloat16 where the CPU has bfloat16 matrix units)"/>
   <arg name="checkpoint_every_updates" default="1000" doc="the learner checkpoints every this many updates (and at the end)"/>
   <arg name="rviz" default="false" doc="open rviz with rviz/uav_dqn.rviz"/>
+  <arg name="curves" default="true" doc="draw the learning curves live into RUN_DIR/learning_curves.png (and .csv) every 20 s (scripts/learning_curves.py)"/>
   <arg name="end_with_learner" default="true" doc="the whole launch ends when the learner does"/>
   <arg name="with_learner" default="true" doc="start the learner and the run's recorder here; false: the agents only, for a learner on another host (docs/ros.md, Several hosts)"/>
   <arg name="with_agents" default="true" doc="start the agents here; false: the learner (and recorder) only, for agents on another host"/>
@@ -65,6 +66,10 @@
     <param name="checkpoint_every_updates" value="$(arg checkpoint_every_updates)"/>
     <param name="run_token" value="$(arg run_token)"/>
   </node>
+
+  <!-- The learning curves while the run goes on (not required: the training goes on without them). -->
+  <node if="$(eval arg('curves') and arg('with_learner'))" pkg="uav_dqn" type="learning_curves.py" name="learning_curves"
+        output="log"/>
 
   <!-- The recorder respawns: a new one continues in the next bag (train_N+1), the training goes on.
        Sim, reward, actor and learner are required: one dying ends the launch; resume:=true continues. -->

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The benchmark's report (scripts/benchmark.sh): OUT/benchmark_RANGE.md from the flights of
+"""The benchmark's report (scripts/experiment.py benchmark): OUT/benchmark_RANGE.md from the flights of
 OUT/RANGE/FAMILY/POLICY and OUT/worlds/WORLD/POLICY.
 
 Per world and overall (the generated families pooled, a flight keyed by (family, index)): each
@@ -108,8 +108,8 @@ def main():
     ap.add_argument("--suite", required=True)
     ap.add_argument("--range", required=True, choices=("selection", "test"))
     ap.add_argument("--out", required=True)
-    ap.add_argument("--camera", default=None, help="the camera the flights flew with (benchmark.sh --camera); default: the suite's")
-    ap.add_argument("--clean-depth", action="store_true", help="the flights saw the camera's true depth (benchmark.sh --clean-depth)")
+    ap.add_argument("--camera", default=None, help="the camera the flights flew with (experiment.py benchmark --camera); default: the suite's")
+    ap.add_argument("--clean-depth", action="store_true", help="the flights saw the camera's true depth (experiment.py benchmark --clean-depth)")
     a = ap.parse_args()
     suite = yaml.safe_load(open(a.suite))
     n, cap = suite["flights"], suite["distance_cap_m"]

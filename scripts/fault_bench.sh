@@ -2,7 +2,7 @@
 # Fault benchmark: TRIALS short training runs, each with one node killed by SIGKILL at a random
 # moment (learner, actor, sim, reward, recorder in turn), then continued the way the README says:
 # the recorder respawns; any other node ends the launch (they are required), and the run is
-# started again with resume:=true after its bags are reindexed (scripts/reindex_bags.sh). Each
+# started again with resume:=true after its bags are reindexed (scripts/experiment.py reindex). Each
 # trial checks that the run completes to max_iterations, that the resumed learner starts from the
 # last checkpoint written before the kill (nothing before it is lost), that every bag it wrote is
 # readable by rosbag info, and that no process of the run is left. Last line:
@@ -70,8 +70,8 @@ trial() {
   # Continued the README's way: reindex what the killed recorder left, resume until done.
   local resumed_at="" r resume
   for ((r = 1; r <= 3; r++)); do
-    bash "$ROOT/scripts/reindex_bags.sh" "$run" > /dev/null
-    training_done "$OUT/trial${t}_$((r - 1)).log" && break
+    /usr/bin/python3 "$ROOT/scripts/experiment.py" reindex "$run" > /dev/null
+    [ -f "$run/done" ] && break  # the learner's own sign of a finished training
     port="${ports_left[$r]}"
     ports="$ports $port"
     resume=true  # killed before its first checkpoint: nothing to resume, start again
@@ -81,8 +81,8 @@ trial() {
       resume:="$resume" bag_split_mb:=4 checkpoint_every_updates:=200 > "$OUT/trial${t}_$r.log" 2>&1
     [ -z "$resumed_at" ] && resumed_at=$(grep -oE "resumed .* at [0-9]+ updates" "$OUT/trial${t}_$r.log" | grep -oE "[0-9]+ updates" | grep -oE "[0-9]+")
   done
-  local done_log="" f
-  for f in "$OUT"/trial${t}_*.log; do training_done "$f" && { done_log=$f; break; }; done
+  local done_log=""
+  [ -f "$run/done" ] && done_log="$run/done"
   local lost=0
   [ -n "$resumed_at" ] && [ "$resumed_at" -lt "$saved" ] && lost=$((saved - resumed_at))
   local bad=0 b

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Writes OUT/report.md from the pieces scripts/reproduce.sh leaves in OUT: the training metrics of
+"""Writes OUT/report.md from the pieces scripts/experiment.py reproduce leaves in OUT: the training metrics of
 every run (bag_eval's *_metrics.csv), the validation flights of every policy (flights.csv), the
 plots and the wall times, for whatever worlds, algorithms and seeds OUT holds. Means come with 95 %
 confidence intervals (Student t): across seeds for trained policies (across the flights of the one
@@ -136,7 +136,7 @@ def flight_table(lines, world_dir_flights, ref_dir, see_commands):
 
 
 def ceiling_lines(lines, found, starts_path, cap):
-    """What the flights' starts allow (reproduce.sh: world_tool starts): a flight that never crashes
+    """What the flights' starts allow (experiment.py reproduce: world_tool starts): a flight that never crashes
     flies min(cap, reach) from its start, or the cap where the world has no end (reach 0)."""
     if not os.path.exists(starts_path):
         return
@@ -270,7 +270,7 @@ CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config"
 
 def preset_gamma(label):
     """The discount of the algorithm a policy's label names ("tuned", "plus_lstm", "tuned (trained on
-    long_corridor)"; found as reproduce.sh finds it): what its Q-values estimate; None where there is
+    long_corridor)"; found as experiment.py reproduce finds it): what its Q-values estimate; None where there is
     no such algorithm (the reference policies)."""
     algo = label.split(" (")[0]
     paths = [os.path.join(CONFIG, "algorithms", algo + ".yaml"),
@@ -539,5 +539,5 @@ def main(out):
 
 if __name__ == "__main__":
     if len(sys.argv) != 2 or not os.path.exists(os.path.join(sys.argv[1], "settings.txt")):
-        sys.exit("usage: report.py OUT  (OUT: a directory written by scripts/reproduce.sh, with settings.txt)")
+        sys.exit("usage: report.py OUT  (OUT: a directory written by scripts/experiment.py reproduce, with settings.txt)")
     main(sys.argv[1])

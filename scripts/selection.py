@@ -4,7 +4,7 @@
     selection.py record --report SELECTION.md --rule TEXT --policy NAME=CHECKPOINT... --out RECORD.yaml
         writes the selection record: each chosen policy's file digest, the selection report it was
         chosen from (its path and digest) and the rule it was chosen by. Commit it, then fly:
-    benchmark.sh --range test --selection RECORD.yaml --policy NAME=CHECKPOINT...
+    experiment.py benchmark --range test --selection RECORD.yaml --policy NAME=CHECKPOINT...
         which calls `selection.py check` first and `selection.py mark` after the flights.
 
 check refuses (exit 2, naming why) a record that is missing, not committed or changed since its

@@ -10,7 +10,7 @@ PACKAGES=(
   ros-core-dev catkin python3-rostest python3-rosbag rosbash python3-roslaunch
   python3-rostopic python3-rosservice python3-rosnode python3-rosmsg python3-tf2-ros tf2-tools
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs python3-visualization-msgs
-  python3-tf2-msgs python3-rosgraph-msgs python3-std-srvs python3-scipy
+  python3-tf2-msgs python3-rosgraph-msgs python3-std-srvs python3-scipy python3-matplotlib
   librosbag-dev libtf2-ros-dev libtf2-eigen-dev libcv-bridge-dev libimage-transport-dev
   libnodelet-dev libtopic-tools-dev topic-tools rviz catkin-lint
   libtorch-dev libopenblas0-openmp python3-torch

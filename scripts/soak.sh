@@ -4,7 +4,7 @@
 # filled (capacity frames received): the median of the last ten minutes against that of the first ten
 # (goal: under 5 %), and the bag's size per hour and per 150,000 iterations.
 #   bash scripts/soak.sh [--minutes 60] [--algorithm tuned] [--out DIR] [train.launch args ...]
-# Or watch a train.launch that is already running (a reproduce.sh training, say) instead of
+# Or watch a train.launch that is already running (an experiment.py reproduce training, say) instead of
 # starting one: its log is the roslaunch's stdout, its algorithm and run_dir its arguments; it is
 # left running at the end.
 #   bash scripts/soak.sh --attach ROSLAUNCH_PID [--minutes 60] [--out DIR]

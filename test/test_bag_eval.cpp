@@ -531,7 +531,7 @@ TEST(Report, TablesIntervalsAndVerdicts) {
   fs::remove_all(d);
 }
 
-// reproduce.sh --from: a new reproduction starts from a committed results folder; the seeds it
+// experiment.py reproduce --from: a new reproduction starts from a committed results folder; the seeds it
 // holds are kept (nothing trained or flown again here: every piece is there) and reported, a
 // results folder made with other settings or a folder that is none are refused.
 TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
@@ -564,7 +564,7 @@ TEST(Report, ReproduceFromResultsKeepsTheirSeeds) {
   }
   fs::create_directories(from / "policy");
   std::ofstream(from / "policy/policy.pt") << "not copied";
-  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/reproduce.sh";
+  const std::string script = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/experiment.py reproduce";
   const std::string settings_args = " --iterations 1000 --flights 2 --worlds long_corridor --algorithms tuned "
                                     "--unseen-world none";
   const std::string common = settings_args + " --from " + from.string();

@@ -181,7 +181,7 @@ TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
   }
   EXPECT_NE(starts["reactive"][0].position.x, starts["reactive"][1].position.x) << "flights share a start";
 
-  // world_tool starts gives the same starts without flying (reproduce.sh: what the starts allow),
+  // world_tool starts gives the same starts without flying (experiment.py reproduce: what the starts allow),
   // with the world's reach from each: the reactive flights capped at 10 m that succeeded got there.
   const fs::path csv = dir_ / "starts.csv";
   ASSERT_EQ(std::system(("rosrun uav_dqn world_tool starts long_corridor 1000 3 > " + csv.string()).c_str()), 0);
@@ -255,10 +255,10 @@ std::string readText(const fs::path& path) {
 
 }  // namespace
 
-// scripts/evaluate.sh: an exit status that says whether the flights ran, a last line that says
+// experiment.py evaluate: an exit status that says whether the flights ran, a last line that says
 // where the results are, and no line that calls the report node's normal end a death.
 TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
-  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/evaluate.sh ";
+  const std::string script = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/experiment.py evaluate ";
   const auto run = runCommand;
   const fs::path good = dir_ / "wrapped";
   const auto [ok_status, ok] = run(script + "policy:=reactive flights:=2 distance_cap_m:=4 record:=false run_dir:=" + good.string());
@@ -273,7 +273,7 @@ TEST_F(Evaluation, TheWrapperSaysWhetherTheFlightsRan) {
 }
 
 
-// scripts/benchmark.sh on a suite of two flights: every policy flies every world of the suite (a
+// experiment.py benchmark on a suite of two flights: every policy flies every world of the suite (a
 // generated family's flight i in its world FIRST + i), the report pairs them, finished flights
 // are kept, and a suite whose worlds the generator no longer makes is refused.
 TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
@@ -289,7 +289,7 @@ TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
                         << test_digests.first << "\", hall: \"" << test_digests.second << "\"}\n";
   };
   suite(dir_ / "suite.yaml", digest("hall:900000-900001"), corridor_file);
-  const std::string script = "bash " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/benchmark.sh --references 'reactive gap' ";
+  const std::string script = "/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/experiment.py benchmark --references 'reactive gap' ";
   const fs::path out = dir_ / "bench";
   const std::string args = "--suite " + (dir_ / "suite.yaml").string() + " --out " + out.string() +
                            " --policy tiny=" + (dir_ / "run/checkpoint.pt").string();
@@ -403,7 +403,7 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
   EXPECT_NE(cmp.find(": beats"), std::string::npos) << cmp;
 }
 
-// scripts/generalize.sh end to end on a tiny budget: a training over a set of worlds (which the
+// experiment.py generalize end to end on a tiny budget: a training over a set of worlds (which the
 // bag says episode by episode), its metrics, the benchmark of the trained policy beside the
 // references, the results copied; run again, it keeps all of it.
 TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
@@ -414,8 +414,8 @@ TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
                                      << digest("corridor:900000-900001") << "\"}\n  test: {corridor: x}\n";
   const fs::path out = dir_ / "gen", results = dir_ / "gen_results";
   // The algorithm as a path relative to where the command runs (the nodes run elsewhere, in ~/.ros).
-  const std::string cmd = "cd " + kTiny.parent_path().parent_path().string() + " && bash " + std::string(UAV_DQN_SOURCE_DIR) +
-                          "/scripts/generalize.sh --out " + out.string() + " --algorithms config/tiny.yaml"
+  const std::string cmd = "cd " + kTiny.parent_path().parent_path().string() + " && /usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) +
+                          "/scripts/experiment.py generalize --out " + out.string() + " --algorithms config/tiny.yaml"
                           " --iterations 300 --worlds 'corridor:0-3 long_corridor'"
                           " --suite " + (dir_ / "suite.yaml").string() + " --results " + results.string();
   const auto [status, log] = runCommand(cmd);

@@ -1,6 +1,6 @@
 // Whole training runs, each in its own roslaunch on a free port: a short run with two agents ends
 // by itself with a final checkpoint and a closed bag that holds every recorded topic; a resumed run
-// continues its counters; reproduce.sh trains two seeds at once, flies and reports them on a fresh folder.
+// continues its counters; experiment.py reproduce trains two seeds at once, flies and reports them on a fresh folder.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -75,8 +75,10 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
                   &log),
             0)
       << "the run did not end by itself in time";
-  // The line reproduce.sh takes as a finished training (roslaunch exits 0 when interrupted too).
-  EXPECT_TRUE(std::regex_search(log, std::regex("learner: [0-9]+ iterations and [0-9]+ updates: done"))) << log;
+  // The learner's own sign of a finished training (roslaunch exits 0 when interrupted too), which
+  // the experiment tool goes by: RUN/done with its figures, after the final checkpoint.
+  EXPECT_NE(fileText(run / "done").find("\niterations: 500\nmax_iterations: 500\nupdates: "), std::string::npos)
+      << fileText(run / "done") << log;
   EXPECT_TRUE(fs::exists(run / "checkpoint.pt"));
   EXPECT_TRUE(fs::exists(run / "algorithm.yaml"));
   // How it was trained, for the flights that come after (train.launch's camera, looks and world).
@@ -89,6 +91,9 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   EXPECT_FALSE(fs::exists(run / "train_0.bag"));
   ASSERT_TRUE(fs::exists(run / "train_0_0.bag"));
   ASSERT_TRUE(fs::exists(run / "train_0_1.bag")) << "the bag was not split";
+  // The learning curves drawn beside the run while it went, the last time at its end.
+  EXPECT_TRUE(fs::exists(run / "learning_curves.png"));
+  EXPECT_NE(fileText(run / "learning_curves.csv").find(",uav1,"), std::string::npos) << fileText(run / "learning_curves.csv");
   BagSummary a;
   for (int chunk = 0; fs::exists(run / ("train_0_" + std::to_string(chunk) + ".bag")); ++chunk) {
     EXPECT_FALSE(fs::exists(run / ("train_0_" + std::to_string(chunk) + ".bag.active")));
@@ -128,10 +133,17 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   EXPECT_GE(b.min_episode_iteration, a.last_env_steps) << "the resumed run's episodes did not continue the run's count";
   EXPECT_GT(b.last_updates, a.last_updates);
   EXPECT_EQ(b.last_env_steps, 800u);
+  EXPECT_NE(fileText(run / "done").find("\niterations: 800\nmax_iterations: 800\n"), std::string::npos) << fileText(run / "done");
+  // A run that goes on (here to a larger budget) is not done until it says so: a piece stopped
+  // before its end leaves no done behind, also where an earlier piece had finished.
+  EXPECT_EQ(train("agents:=1 max_iterations:=1000000 max_episode_steps:=60 bag_split_mb:=0 resume:=true run_dir:=" +
+                  run.string(), 25),
+            124);
+  EXPECT_FALSE(fs::exists(run / "done"));
   fs::remove_all(run);
 }
 
-// reproduce.sh end to end on a fresh folder, as a user starts it: two seeds of a preset trained at
+// experiment.py reproduce end to end on a fresh folder, as a user starts it: two seeds of a preset trained at
 // once (--jobs 2, one learner thread each, a few hundred iterations), flown beside the reference
 // policies, reported; called again, it keeps every finished piece (nothing trained or flown twice),
 // and a figure deleted by hand is read again from the bags.
@@ -143,8 +155,8 @@ TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   // may hold): a training of seed 0 from zero replaces it, so its time is no part of this report.
   std::ofstream(d / "out/timings.csv") << "phase,world,policy,seed,milliseconds,machine\n"
                                           "train,compact_living_room,tuned,0,123456789,Old CPU / 2 cores / gone\n";
-  const std::string cmd = "cd " + d.string() + " && timeout 500 bash " + UAV_DQN_SOURCE_DIR +
-                          "/scripts/reproduce.sh --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 "
+  const std::string cmd = "cd " + d.string() + " && timeout 500 /usr/bin/python3 " + UAV_DQN_SOURCE_DIR +
+                          "/scripts/experiment.py reproduce --iterations 300 --seeds '0 1' --jobs 2 --torch-threads 1 "
                           "--worlds compact_living_room --algorithms tuned --flights 1 --distance-cap 5 --unseen-world none --unseen-looks no "
                           "--camera small --out out > log.txt 2>&1";
   auto log = [&] { return fileText(d / "log.txt"); };

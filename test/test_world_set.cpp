@@ -178,7 +178,7 @@ TEST(WorldSet, EveryFamilyIsSeededAndItsWorldsPassTheChecks) {
 }
 
 // The benchmark suite pins its generated worlds: when the generator changes any of them, this
-// fails (and benchmark.sh refuses to fly), so that a figure never changes its meaning silently.
+// fails (and experiment.py benchmark refuses to fly), so that a figure never changes its meaning silently.
 TEST(WorldSet, TheBenchmarkSuitesWorldsAreTheGeneratorsWorlds) {
   const YAML::Node suite = YAML::LoadFile(std::string(UAV_DQN_SOURCE_DIR) + "/config/benchmark/suite.yaml");
   EXPECT_EQ(suite["generator_version"].as<int>(), kGeneratorVersion)

@@ -1,4 +1,4 @@
-# The held-out benchmark that scripts/benchmark.sh flies (docs/evaluation.md, "The benchmark").
+# The held-out benchmark that scripts/experiment.py benchmark flies (docs/evaluation.md, "The benchmark").
 # Fixed and versioned: the generated worlds of each range are pinned by their digest (world_tool
 # digest) and the paper's worlds by their file's, so a change to the generator or to a world fails
 # the benchmark (and test_world_set) instead of silently changing what a figure means; make a new

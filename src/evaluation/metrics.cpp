@@ -102,7 +102,7 @@ std::vector<std::string> runBags(const std::string& dir) {
     if (!std::regex_match(f, m, name)) continue;
     if (m[3].matched)
       throw std::runtime_error(dir + ": " + f + " was left by a stopped recorder: rosbag reindex it and drop "
-                               ".active (scripts/reproduce.sh does) before reading the run");
+                               ".active (scripts/experiment.py reproduce does) before reading the run");
     bags.emplace_back(std::stol(m[1]), m[2].matched ? std::stol(m[2]) : -1, e.path().string());
   }
   if (bags.empty()) throw std::runtime_error(dir + ": the run directory holds no train_0.bag");

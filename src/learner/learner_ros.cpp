@@ -74,7 +74,8 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   cfg.seed = static_cast<uint64_t>(p.integer("seed", static_cast<int>(cfg.seed), 0, std::numeric_limits<int>::max()));
   cfg.torch_threads = p.integer("torch_threads", cfg.torch_threads, 1, 64);
   learner::overridePrecision(cfg, p.text("precision", ""));
-  max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 150000, 0, 1e12));
+  // No limit unless given: the budget is train.launch's (its max_iterations), the one owner of it.
+  max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   weights_every_ = p.integer("weights_every_updates", 50, 1, 1 << 30);
   checkpoint_every_ = p.integer("checkpoint_every_updates", 1000, 1, 1 << 30);
   stats_period_s_ = p.number("stats_period_s", 0.5, 0.01, 3600);
@@ -93,6 +94,8 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (run_dir_.empty()) run_dir_ = runs_root + "/" + timestamp();
   fs::create_directories(run_dir_);
   checkpoint_path_ = run_dir_ + "/checkpoint.pt";
+  // A run that goes on (resumed, perhaps to a larger max_iterations) is not done until it says so.
+  fs::remove(run_dir_ + "/done");
 
   learner_ = std::make_unique<learner::DqnLearner>(cfg);
   if (resume) {
@@ -262,14 +265,30 @@ void LearnerRos::progress(double dt) {
     }
 }
 
-void LearnerRos::checkpoint(const char* why) {
+bool LearnerRos::checkpoint(const char* why) {
   try {
     learner_->saveCheckpoint(checkpoint_path_, save_replay_);
     save_message_ = "saved " + checkpoint_path_ + " at " + std::to_string(learner_->updates()) + " updates (" + why + ")";
     ROS_INFO("learner: %s", save_message_.c_str());
+    return true;
   } catch (const std::exception& e) {
     save_message_ = std::string("checkpoint failed: ") + e.what();
     ROS_ERROR("learner: %s", save_message_.c_str());
+    return false;
+  }
+}
+
+void LearnerRos::markDone() {
+  const std::string path = run_dir_ + "/done";
+  try {
+    writeFileAtomically(path, "# The learner wrote this after its final checkpoint: the training reached max_iterations.\n"
+                              "iterations: " + std::to_string(learner_->envSteps()) +
+                              "\nmax_iterations: " + std::to_string(max_iterations_) +
+                              "\nupdates: " + std::to_string(learner_->updates()) +
+                              "\nepisodes: " + std::to_string(learner_->episodes()) +
+                              "\ncheckpoint: '" + checkpoint_path_ + "'\n");
+  } catch (const std::exception& e) {
+    ROS_ERROR("learner: cannot write %s: %s", path.c_str(), e.what());
   }
 }
 
@@ -344,7 +363,7 @@ void LearnerRos::trainLoop() {
       break;
     }
   }
-  checkpoint(done_ ? "final" : "shutdown");
+  if (checkpoint(done_ ? "final" : "shutdown") && done_) markDone();
 }
 
 }  // namespace uav_dqn

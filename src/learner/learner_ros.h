@@ -2,7 +2,8 @@
 // DQN updates on a thread of their own at the configured replay ratio (wait_before_train,
 // train_interval), PolicyWeights (latched) every K updates, TrainStats every few seconds,
 // checkpoints every M updates, on the save_checkpoint service and on shutdown; resume from the
-// newest checkpoint.
+// newest checkpoint. A run that reached max_iterations ends with RUN/done (its figures, written
+// after the final checkpoint): the experiment tool's sign of a finished training.
 #pragma once
 
 #include <atomic>
@@ -59,7 +60,8 @@ class LearnerRos {
   void publishWeights();
   void publishStats(double dt);
   void progress(double dt);
-  void checkpoint(const char* why);
+  bool checkpoint(const char* why);  // false when it failed (logged)
+  void markDone();                    // RUN/done, after the final checkpoint
 
   ros::NodeHandle nh_;
   std::unique_ptr<learner::DqnLearner> learner_;
