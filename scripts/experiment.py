@@ -39,6 +39,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import free_port  # noqa: E402  (scripts/free_port.py)
 
 _ENV = None  # the ROS environment (scripts/ros_env.sh), read once
+_LAUNCHES = set()  # the roslaunch processes running now (trainings side by side: one per thread)
 
 
 def fail(message, status=2):
@@ -124,20 +125,10 @@ def flights_complete(directory, flights):
         return False
 
 
-def run_logged(cmd, log, env=None):
-    """Runs CMD, its output (stdout and stderr) into the file LOG; its exit status. A signal to this
-    process reaches the command as SIGINT (roslaunch then shuts its nodes down cleanly)."""
+def run_logged(cmd, log):
+    """Runs CMD in the ROS environment, its output (stdout and stderr) into the file LOG; its status."""
     with open(log, "w") as out:
-        p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env or ros_env())
-        try:
-            return p.wait()
-        except BaseException:
-            p.send_signal(signal.SIGINT)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                p.kill()
-            raise
+        return subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=ros_env()).returncode
 
 
 def roslaunch(launch_file, args, on_line):
@@ -148,6 +139,7 @@ def roslaunch(launch_file, args, on_line):
         env = dict(ros_env(), ROS_MASTER_URI=f"http://localhost:{port}")
         p = subprocess.Popen(["roslaunch", "-p", str(port), "uav_dqn", launch_file, *args], env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")
+        _LAUNCHES.add(p)
         taken = False
         try:
             for line in p.stdout:
@@ -155,12 +147,9 @@ def roslaunch(launch_file, args, on_line):
                 on_line(line)
             status = p.wait()
         except BaseException:
-            p.send_signal(signal.SIGINT)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                p.kill()
+            p.unread = True  # nobody reads its output now: stop_launches() drains it while it ends
             raise
+        _LAUNCHES.discard(p)
         if not taken:
             return status
         on_line(f"experiment: port {port} was taken before its master started; another\n")
@@ -828,8 +817,23 @@ def main():
     try:
         return SUBCOMMANDS[sys.argv[1]](sys.argv[2:])
     except KeyboardInterrupt:
+        stop_launches()
         print(f"experiment.py {sys.argv[1]}: stopped; the same command continues where it was", file=sys.stderr)
         return 130
+
+
+def stop_launches():
+    """Every launch still running (a training's final checkpoint included) ends as on Ctrl-C."""
+    running = list(_LAUNCHES)
+    for p in running:
+        p.send_signal(signal.SIGINT)
+        if getattr(p, "unread", False):
+            threading.Thread(target=p.stdout.read, daemon=True).start()
+    for p in running:
+        try:
+            p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
 
 
 if __name__ == "__main__":
