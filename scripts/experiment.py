@@ -221,9 +221,10 @@ def evaluate(args, out):
         args.append(f"run_dir:={run_dir}")
     run_dir = os.path.abspath(run_dir)
     wanted = launch_arg(args, "flights") or launch_default("evaluate.launch", "flights")
+    started = time.time()
     roslaunch("evaluate.launch", args, lambda line: _NOISE.search(line) or out.write(line))
     csv = os.path.join(run_dir, "flights.csv")
-    if not os.path.isfile(csv):
+    if not os.path.isfile(csv) or os.path.getmtime(csv) < started - 1:  # none, or one from before this call
         out.write(f"evaluate: failed: no flight was flown, {csv} was not written (the errors are above)\n")
         return False
     flown = sum(1 for _ in open(csv)) - 1
