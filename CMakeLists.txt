@@ -71,8 +71,10 @@ add_library(uav_dqn_reward_ros src/reward/reward_ros.cpp src/reward/reward_param
 target_link_libraries(uav_dqn_reward_ros uav_dqn_reward uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_sim_ros src/sim/sim_ros.cpp src/sim/markers.cpp)
 target_link_libraries(uav_dqn_sim_ros uav_dqn_sim uav_dqn_reward_ros uav_dqn_params ${catkin_LIBRARIES})
+add_library(uav_dqn_evaluation_ros src/evaluation/listeners.cpp)  # what an evaluation waits for before it flies
+target_link_libraries(uav_dqn_evaluation_ros uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_actor_ros src/actor/actor_ros.cpp)
-target_link_libraries(uav_dqn_actor_ros uav_dqn_actor_core uav_dqn_params ${catkin_LIBRARIES})
+target_link_libraries(uav_dqn_actor_ros uav_dqn_actor_core uav_dqn_evaluation_ros uav_dqn_params ${catkin_LIBRARIES})
 add_library(uav_dqn_learner_ros src/learner/learner_ros.cpp)
 target_link_libraries(uav_dqn_learner_ros uav_dqn_learner uav_dqn_params ${catkin_LIBRARIES})
 foreach(lib uav_dqn_params uav_dqn_sim_ros uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros)
@@ -133,7 +135,7 @@ add_dependencies(pipeline_bench ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # ---- Install -----------------------------------------------------------------------------------
 install(TARGETS uav_dqn_sim uav_dqn_reward uav_dqn_policy uav_dqn_learner uav_dqn_actor uav_dqn_actor_core uav_dqn_evaluation uav_dqn_policy_replay uav_dqn_params uav_dqn_sim_ros
-  uav_dqn_reward_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback uav_dqn_deploy
+  uav_dqn_reward_ros uav_dqn_evaluation_ros uav_dqn_actor_ros uav_dqn_learner_ros uav_dqn_loopback uav_dqn_deploy
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS sim_node reward_node scripted_actor actor_node learner_node run_recorder world_tool export_policy bag_eval flight_report flight_steps
@@ -221,7 +223,7 @@ if(CATKIN_ENABLE_TESTING)
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   catkin_add_gtest(test_evaluation test/test_evaluation.cpp)
-  target_link_libraries(test_evaluation uav_dqn_learner ${catkin_LIBRARIES} gtest_main)
+  target_link_libraries(test_evaluation uav_dqn_learner uav_dqn_evaluation_ros ${catkin_LIBRARIES} gtest_main)
   add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder world_tool bag_eval
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 

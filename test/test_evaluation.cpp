@@ -19,6 +19,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "evaluation/listeners.h"
 #include "learner/dqn.h"
 #include "roslaunch.h"
 #include "run_command.h"
@@ -69,6 +70,27 @@ class Evaluation : public ::testing::Test {
 fs::path Evaluation::dir_;
 
 }  // namespace
+
+// What a flight says about its policy's training camera (training.yaml beside the checkpoint).
+TEST(CameraNote, AWarningOnlyForAnotherCamera) {
+  const fs::path d = fs::temp_directory_path() / ("uav_dqn_camera_note_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const std::string checkpoint = (d / "checkpoint.pt").string();
+  using uav_dqn::evaluation::cameraNote;
+  EXPECT_EQ(cameraNote(checkpoint, "d435").text.find("no training.yaml beside"), 0u) << cameraNote(checkpoint, "d435").text;
+  EXPECT_FALSE(cameraNote(checkpoint, "d435").warning);
+  std::ofstream(d / "training.yaml") << "camera: 'd435'\nappearance: 'randomized'\n";
+  EXPECT_EQ(cameraNote(checkpoint, "d435").text, "");
+  EXPECT_EQ(cameraNote(checkpoint, "").text, "");  // no camera named: nothing to compare
+  const auto other = cameraNote(checkpoint, "pedra");
+  EXPECT_TRUE(other.warning);
+  EXPECT_EQ(other.text.find("this policy was trained with camera:=d435 and flies with camera:=pedra"), 0u) << other.text;
+  std::ofstream(d / "training.yaml") << "camera: [unclosed\n";
+  const auto broken = cameraNote(checkpoint, "pedra");
+  EXPECT_TRUE(broken.warning);
+  EXPECT_NE(broken.text.find("training.yaml is not readable"), std::string::npos) << broken.text;
+  fs::remove_all(d);
+}
 
 TEST_F(Evaluation, FlightsAreReportedAndReplayedStepByStep) {
   // Paths as people type them: relative to the directory roslaunch is started in.

@@ -13,8 +13,8 @@
 #include "common/connections.h"
 #include "common/depth_image.h"
 #include "common/params.h"
-#include "common/run_dir.h"
 #include "common/wall_throttle.h"
+#include "evaluation/listeners.h"
 #include "sim/renderer.h"
 #include "common/process.h"
 #include "uav_dqn/Action.h"
@@ -55,11 +55,8 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   max_lead_ = p.integer("max_lead_iterations", 200, 1, 100'000'000);
   max_episodes_ = p.integer("max_episodes", 0, 0, 100'000'000);
   exit_when_done_ = p.flag("exit_when_done", true);
-  // The node recording an evaluation (evaluate.launch: /run_recorder); empty: none to wait for.
-  recorder_ = p.text("recorder", "");
-  if (!recorder_.empty()) recorder_ = nh_.resolveName(recorder_);
-  // Subscribers of episode_stats to wait for besides the recorder (evaluate.launch: flight_report).
-  episode_stats_listeners_ = p.integer("episode_stats_listeners", 0, 0, 1000);
+  // An evaluation's recorder and report, waited for before the first flight (evaluate.launch).
+  listeners_ = evaluation::Listeners::fromParams(pnh, nh_);
   max_iterations_ = static_cast<int64_t>(p.number("max_iterations", 0, 0, 1e12));
   start_index_ = p.integer("start_index", ResetEpisode::Request::RANDOM_START, -1, 1 << 20);
   // Episode i (counting the episodes this actor finished) starts at the sim's draw i, a function of
@@ -105,7 +102,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (!checkpoint.empty()) {
     core_->loadCheckpoint(checkpoint);
     ROS_INFO("actor %s: acting with the weights of %s", agent_.c_str(), checkpoint.c_str());
-    warnOnAnotherCamera(checkpoint, p.text("camera_preset", ""));
+    // A policy flies what it learned from: a camera other than its training's, said at the start.
+    const evaluation::CameraNote note = evaluation::cameraNote(checkpoint, p.text("camera_preset", ""));
+    if (note.warning) ROS_WARN("actor %s: %s", agent_.c_str(), note.text.c_str());
+    else if (!note.text.empty()) ROS_INFO("actor %s: %s", agent_.c_str(), note.text.c_str());
   }
 
   action_pub_ = nh_.advertise<Action>("action", 10);
@@ -225,24 +225,12 @@ bool ActorRos::start() {
   const std::string me = ros::this_node::getName();
   if (!waitUntil(subscribers(action_pub_, 1)) || !waitUntil([&] { return missingConnection(me, inputs); }))
     return false;
-  // The recorder counts among episode_stats' subscribers when it records them: the listeners are
-  // waited for beside it (a flight that ends at once must reach flight_report, not only the bag).
-  uint32_t stats_subscribers = static_cast<uint32_t>(episode_stats_listeners_);
-  if (!recorder_.empty()) {
-    try {
-      std::vector<std::string> recorded;  // as of the last check, when nothing was missing
-      if (!waitUntil([&] {
-            recorded = recordedTopics(recorder_);
-            return missingConnection(recorder_, recorded);
-          }))
-        return false;
-      if (std::find(recorded.begin(), recorded.end(), stats_pub_.getTopic()) != recorded.end()) ++stats_subscribers;
-    } catch (const std::exception& e) {
-      ROS_FATAL("actor %s: parameter %s: %s", agent_.c_str(), ros::names::resolve("~recorder").c_str(), e.what());
-      return false;
-    }
+  try {
+    if (!waitUntil([&] { return listeners_.missing(stats_pub_); })) return false;
+  } catch (const std::exception& e) {
+    ROS_FATAL("actor %s: parameter %s: %s", agent_.c_str(), ros::names::resolve("~recorder").c_str(), e.what());
+    return false;
   }
-  if (!waitUntil(subscribers(stats_pub_, stats_subscribers))) return false;
   reset_ = nh_.serviceClient<ResetEpisode>("reset", true);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.25), [this](const ros::WallTimerEvent&) { onTimer(); });
   return reset();
@@ -281,23 +269,6 @@ void ActorRos::onStepInfo(const StepInfo::ConstPtr& info) {
                             info->message.c_str());
 }
 
-// A policy flies what it learned from: a camera other than its training's (training.yaml beside
-// the checkpoint, written by the learner) changes every image it sees, so say so at the start.
-void ActorRos::warnOnAnotherCamera(const std::string& checkpoint, const std::string& camera) const {
-  if (camera.empty()) return;
-  try {
-    const std::string trained = trainedCamera(checkpoint);
-    if (trained.empty())
-      ROS_INFO("actor %s: no training.yaml beside %s names its camera: the camera it was trained with is not known",
-               agent_.c_str(), checkpoint.c_str());
-    else if (trained != camera)
-      ROS_WARN("actor %s: this policy was trained with camera:=%s and flies with camera:=%s: every image it sees "
-               "differs from the ones it learned from (fly it with camera:=%s)",
-               agent_.c_str(), trained.c_str(), camera.c_str(), trained.c_str());
-  } catch (const std::runtime_error& e) {
-    ROS_WARN("actor %s: %s: the camera it was trained with is not known", agent_.c_str(), e.what());
-  }
-}
 
 void ActorRos::onTimer() {
   if (done_) return;

@@ -22,7 +22,7 @@
 
 #include "actor/actor_core.h"
 #include "actor/reference_policy.h"
-#include "actor/reference_policy.h"
+#include "evaluation/listeners.h"
 #include "learner/policy.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/PolicyWeights.h"
@@ -65,7 +65,6 @@ class ActorRos {
   void onTrainStats(const TrainStats::ConstPtr& msg);
   void onStepInfo(const StepInfo::ConstPtr& info);
   void onTimer();
-  void warnOnAnotherCamera(const std::string& checkpoint, const std::string& camera) const;
   bool reset();
   bool throttled() const;
 
@@ -85,10 +84,8 @@ class ActorRos {
   int max_episodes_ = 0;  // 0: no limit (evaluation flights stop after this many)
   bool drawn_starts_ = true;    // episode i starts at the sim's draw i (see the constructor)
   bool exit_when_done_ = true, done_ = false;  // after max_episodes: exit, or stay idle (evaluate.launch)
-  // Before the first episode, wait until this recorder node receives every topic it records, and
-  // for this many subscribers of episode_stats (an evaluation's report), so that they see it whole.
-  std::string recorder_;
-  int episode_stats_listeners_ = 0;
+  // Before the first episode: an evaluation's recorder and report (evaluation/listeners.h).
+  evaluation::Listeners listeners_;
   int64_t max_iterations_ = 0;  // the run's length: stop acting once the learner has received it
 
   uint32_t policy_version_ = 0;   // 0: this actor's own initial weights

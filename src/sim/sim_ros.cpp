@@ -62,8 +62,10 @@ std::string prefixed(const std::string& ns, const std::string& frame) {
 
 }  // namespace
 
-SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
-  const Params p(pnh);
+// The simulator's configuration from the node's parameters (sim.launch loads config/sim.yaml, the
+// camera preset and config/reward.yaml there): camera, looks and their randomisation, the depth
+// camera model, actions, body, starts, the world set's order; validated.
+sim::SimConfig SimRos::readConfig(const Params& p, const ros::NodeHandle& pnh) {
   sim::SimConfig cfg;
   cfg.camera.width = p.integer("camera/width_px", cfg.camera.width, 1, sim::CameraModel::kMaxPixels);
   cfg.camera.height = p.integer("camera/height_px", cfg.camera.height, 1, sim::CameraModel::kMaxPixels);
@@ -133,10 +135,18 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   const std::vector<double> offset = p.numbers("camera_offset_m", {0.1, 0.0, 0.0});
   if (offset.size() != 3) throw ParamError("parameter " + p.fullName("camera_offset_m") + " must be [x, y, z]");
   cfg.camera_offset_m = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+  cfg.world_block_episodes = p.integer("world_block_episodes", cfg.world_block_episodes, 1, 1000000);
+  cfg.world_cache = p.integer("world_cache", cfg.world_cache, 1, 64);
+  const std::string order = p.text("world_order", "random");
+  if (order != "random" && order != "cycle")
+    throw ParamError("parameter " + p.fullName("world_order") + " must be random or cycle, got '" + order + "'");
+  cfg.world_cycle = order == "cycle";
   cfg.validate();
+  return cfg;
+}
 
-  const std::string world = p.text("world", "long_corridor");
-  const std::string worlds_dir = p.text("worlds_dir", ros::package::getPath("uav_dqn") + "/config/worlds");
+// The frames and how time is kept: world_frame, markers, clock, the agent's frame names.
+void SimRos::readFrames(const Params& p, const ros::NodeHandle& nh) {
   world_frame_ = p.text("world_frame", "map");
   if (world_frame_.empty() || world_frame_.find_first_of(" \t") != std::string::npos)
     throw ParamError("parameter " + p.fullName("world_frame") + " must be a frame name, got '" + world_frame_ + "'");
@@ -160,18 +170,17 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   camera_frame_ = prefixed(ns, "camera_link");
   optical_frame_ = prefixed(ns, "camera_optical_frame");
   odom_frame_ = prefixed(ns, "odom");
+}
 
+// The world (or set of worlds) built, said and, when asked, saved as an octree.
+void SimRos::buildWorld(const Params& p, const sim::SimConfig& cfg) {
+  const std::string world = p.text("world", "long_corridor");
+  const std::string worlds_dir = p.text("worlds_dir", ros::package::getPath("uav_dqn") + "/config/worlds");
   const ros::WallTime t0 = ros::WallTime::now();
   // A scan's unknown space: occupied (default: not a start, not free to fly, seen as a surface) or free.
   const std::string unknown = p.text("unknown_space", "occupied");
   if (unknown != "occupied" && unknown != "free")
     throw ParamError("parameter " + p.fullName("unknown_space") + " must be occupied or free, got '" + unknown + "'");
-  cfg.world_block_episodes = p.integer("world_block_episodes", cfg.world_block_episodes, 1, 1000000);
-  cfg.world_cache = p.integer("world_cache", cfg.world_cache, 1, 64);
-  const std::string order = p.text("world_order", "random");
-  if (order != "random" && order != "cycle")
-    throw ParamError("parameter " + p.fullName("world_order") + " must be random or cycle, got '" + order + "'");
-  cfg.world_cycle = order == "cycle";
   const sim::UnknownSpace unknown_space = unknown == "free" ? sim::UnknownSpace::kFree : sim::UnknownSpace::kOccupied;
   const sim::WorldSet worlds(world);
   sim_ = std::make_unique<sim::Simulator>(
@@ -179,7 +188,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
       cfg);
   if (!worlds.single())
     ROS_INFO("sim: a set of %llu worlds (%s), in blocks of %d episodes (%s order), %d built worlds kept",
-             static_cast<unsigned long long>(worlds.size()), world.c_str(), cfg.world_block_episodes, order.c_str(),
+             static_cast<unsigned long long>(worlds.size()), world.c_str(), cfg.world_block_episodes, cfg.world_cycle ? "cycle" : "random",
              cfg.world_cache);
   world_changes_ = sim_->worldChanges();
   ROS_INFO("sim: world '%s' (%s): %zu face rectangles, %zu start poses, bounds [%.1f %.1f %.1f]..[%.1f %.1f %.1f] m, "
@@ -199,6 +208,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
     }
   }
 
+}
+
+// Camera, depth, ground truth, odometry, step info, markers, episode world and the clock.
+void SimRos::advertise(const sim::SimConfig& cfg) {
   camera_info_ = cameraInfo(cfg.camera, optical_frame_);
   rgb_pub_ = it_.advertiseCamera("camera/rgb/image_raw", 2);
   depth_pub_ = it_.advertiseCamera("camera/depth/image_raw", 2);
@@ -216,6 +229,10 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   // A queue, not 1: every episode's world must reach flight_report, also on a loaded machine.
   episode_world_pub_ = nh_.advertise<EpisodeWorld>("episode_world", 100, true);
   if (publish_clock_) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+}
+
+// How the drone moves: lock-step actions, or continuous velocity setpoints with its dynamics.
+void SimRos::setUpMotion(const Params& p) {
   // lockstep (training, evaluation): an Action moves the drone one step; continuous: it follows
   // velocity setpoints (cmd_vel, geometry_msgs/TwistStamped in the body frame) with a first-order
   // response, the camera at camera_rate_hz of sim time (deploy.launch's closed loop).
@@ -260,6 +277,15 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
   } else {
     action_sub_ = nh_.subscribe("action", 10, &SimRos::onAction, this, ros::TransportHints().tcpNoDelay());
   }
+}
+
+SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh) {
+  const Params p(pnh);
+  const sim::SimConfig cfg = readConfig(p, pnh);
+  readFrames(p, nh);
+  buildWorld(p, cfg);
+  advertise(cfg);
+  setUpMotion(p);
   reset_srv_ = nh_.advertiseService("reset", &SimRos::onReset, this);
 
   // The world's markers leave out the top layer (the ceiling) so that rviz sees the drone inside.

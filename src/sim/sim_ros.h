@@ -13,6 +13,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "common/params.h"
 #include "sim/simulator.h"
 #include "sim/vehicle.h"
 #include "uav_dqn/Action.h"
@@ -26,6 +27,12 @@ class SimRos {
   SimRos(ros::NodeHandle nh, ros::NodeHandle pnh);
 
  private:
+  // The constructor's parts, in its order.
+  static sim::SimConfig readConfig(const Params& p, const ros::NodeHandle& pnh);
+  void readFrames(const Params& p, const ros::NodeHandle& nh);
+  void buildWorld(const Params& p, const sim::SimConfig& cfg);
+  void advertise(const sim::SimConfig& cfg);
+  void setUpMotion(const Params& p);
   void onAction(const Action::ConstPtr& msg);
   // The answer to an action that does not step: a StepInfo with its status and why.
   void refuse(const Action& action, uint8_t status, const std::string& why);
