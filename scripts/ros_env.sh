@@ -26,16 +26,6 @@ source "$ROOT/catkin_ws/devel/setup.bash"
 [ "$nounset" = 0 ] || set -u  # as the caller had it (a shell sourcing this by hand keeps its own)
 unset nounset
 
-# An algorithm file from a preset's name (config/algorithms), an ablation's (config/algorithms/ablations)
-# or a path, made absolute: the nodes run in ~/.ros (reproduce.sh, generalize.sh).
-algorithm_file() {  # NAME-OR-PATH
-  case "$1" in
-    */*|*.yaml) realpath -m "$1" ;;
-    *) if [ -f "$ROOT/config/algorithms/ablations/$1.yaml" ]; then echo "$ROOT/config/algorithms/ablations/$1.yaml"
-       else echo "$ROOT/config/algorithms/$1.yaml"; fi ;;
-  esac
-}
-
 # The processes a launch started: PID and every process below it (fault_bench.sh, soak.sh).
 descendants() {  # PID: it and every process below it
   local pids="$1" next
@@ -47,13 +37,8 @@ descendants() {  # PID: it and every process below it
   echo "$pids"
 }
 
-# Whether the learner in a launch's LOG finished its run (max_iterations and the updates due);
-# roslaunch exits 0 when it is interrupted too, so its status does not tell.
-training_done() {  # LOG
-  grep -qE "learner: [0-9]+ iterations and [0-9]+ updates: done" "$1" 2>/dev/null
-}
-
-# The learner's last progress line's iteration in a launch's LOG (0 before the first).
+# The learner's last progress line's iteration in a launch's LOG (0 before the first), for watching
+# a training (soak.sh, fault_bench.sh); whether it finished is its RUN/done (the learner writes it).
 last_iteration() {  # LOG
   grep -oE "learner: it [0-9]+" "$1" 2>/dev/null | tail -n 1 | grep -oE "[0-9]+$" || echo 0
 }
@@ -62,9 +47,4 @@ last_iteration() {  # LOG
 # kernel's ephemeral range (scripts/free_port.py says why); with a PORT, whether that one is free.
 free_port() {  # [PORT]
   /usr/bin/python3 "$ROOT/scripts/free_port.py" "$@"
-}
-
-# Whether a launch's LOG failed because its master's port was taken meanwhile (nothing started).
-master_port_taken() {  # LOG
-  grep -qE "Unable to start XML-RPC server, port [0-9]+ is already in use" "$1" 2>/dev/null
 }

@@ -137,7 +137,7 @@ run_pair() {  # LABEL RUN_DIR LEARNER_NS LEARNER_IP AGENT_NS AGENT_IP: the learn
 }
 
 run_pair two_hosts "$OUT/run" "$LEARNER_NS" "$LEARNER_IP" "$AGENT_NS" "$AGENT_IP"
-bash "$ROOT/scripts/reindex_bags.sh" "$OUT/run" > /dev/null 2>&1 || true
+/usr/bin/python3 "$ROOT/scripts/experiment.py" reindex "$OUT/run" > /dev/null 2>&1 || true
 
 # What crossed: from the learner host's bag (recorded there) and the learner's own TrainStats.
 read -r ITER FROM TO RATE < <(/usr/bin/python3 - "$OUT/run" <<'EOF'
@@ -167,7 +167,7 @@ echo "two_hosts: experience recorded on the learner host from ${FROM} agents; up
 echo "two_hosts: iterations_per_s=$RATE across the veth pair (the learner's TrainStats, after the first fifth)"
 if [ "$COMPARE" = 1 ]; then  # the same training on one host: both sides in the learner's namespace, on loopback
   run_pair one_host "$OUT/one_host" "$LEARNER_NS" 127.0.0.1 "$LEARNER_NS" 127.0.0.1
-  bash "$ROOT/scripts/reindex_bags.sh" "$OUT/one_host" > /dev/null 2>&1 || true
+  /usr/bin/python3 "$ROOT/scripts/experiment.py" reindex "$OUT/one_host" > /dev/null 2>&1 || true
   ONE="$(/usr/bin/python3 -c '
 import glob, sys, rosbag
 s = [(m.header.stamp.to_sec(), m.env_steps) for p in sorted(glob.glob(sys.argv[1] + "/train_*.bag"))
