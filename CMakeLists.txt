@@ -219,12 +219,12 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_training test/test_training.cpp)
   target_link_libraries(test_training ${catkin_LIBRARIES} gtest_main)
-  add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder bag_eval flight_report flight_steps
+  add_dependencies(test_training sim_node reward_node actor_node learner_node run_recorder bag_eval flight_report flight_steps uav_dqn_loopback
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   catkin_add_gtest(test_evaluation test/test_evaluation.cpp)
   target_link_libraries(test_evaluation uav_dqn_learner uav_dqn_evaluation_ros ${catkin_LIBRARIES} gtest_main)
-  add_dependencies(test_evaluation sim_node reward_node actor_node flight_report replay_node run_recorder world_tool bag_eval
+  add_dependencies(test_evaluation sim_node reward_node actor_node learner_node flight_report replay_node run_recorder world_tool bag_eval uav_dqn_loopback
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   # evaluate.launch in a rostest, with a tiny untrained checkpoint written at build time.

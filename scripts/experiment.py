@@ -140,12 +140,17 @@ def roslaunch(launch_file, args, on_line):
         p = subprocess.Popen(["roslaunch", "-p", str(port), "uav_dqn", launch_file, *args], env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")
         _LAUNCHES.add(p)
-        taken = False
+        taken = unstarted = False
         try:
             for line in p.stdout:
                 taken |= re.search(r"Unable to start XML-RPC server, port [0-9]+ is already in use", line) is not None
                 on_line(line)
-            status = p.wait()
+                # roslaunch runs on without a node it could not start (a required one too): end it.
+                if not unstarted and "cannot launch node of type" in line:
+                    unstarted = True
+                    on_line("experiment: a node of the launch could not be started (above): the launch is ended\n")
+                    p.send_signal(signal.SIGINT)
+            status = p.wait() or (1 if unstarted else 0)
         except BaseException:
             p.unread = True  # nobody reads its output now: stop_launches() drains it while it ends
             raise
