@@ -45,6 +45,9 @@ add_library(uav_dqn_reward src/reward/reward.cpp)
 # actor, the deploy node, the evaluation and the tools use; the learner trains on top of it.
 add_library(uav_dqn_policy src/learner/config.cpp src/learner/network.cpp src/learner/lstm.cpp src/learner/policy.cpp)
 target_link_libraries(uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)
+# The LSTM's gate loops vectorise only when a comparison may not trap (no code here reads the
+# floating-point exception flags).
+set_source_files_properties(src/learner/lstm.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 add_library(uav_dqn_learner
   src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/dqn.cpp src/learner/progress.cpp src/learner/adam.cpp)
 target_link_libraries(uav_dqn_learner uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)

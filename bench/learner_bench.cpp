@@ -4,7 +4,8 @@
 // batch 1, baseline rows of the old padded float32 network (speedup_vs_baseline) and the ratio of
 // their work per update to the presets' (work_ratio: the speedup if every layer ran as fast in
 // both), the same float32 updates in Python (python3-torch, the same LibTorch), and matmuls for
-// the machine's reachable GFLOP/s in each precision. All on `threads` torch threads (default 1).
+// the machine's reachable GFLOP/s in each precision, and the LSTM's recurrence against the same
+// steps in LibTorch's operations. All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "args.h"
 #include "learner_rate.h"
 #include "learner/dqn.h"
+#include "learner/lstm.h"
 
 using namespace uav_dqn::learner;
 
@@ -74,6 +76,67 @@ double matmulGflops(double seconds, torch::ScalarType dtype = torch::kFloat32) {
 }
 
 }  // namespace
+
+// The LSTM's recurrence of one improved update at the preset's sizes (lstmRecurrence, its own
+// products and gate loops), against the same steps in LibTorch's operations differentiated by
+// autograd (linear, sigmoid, tanh: OpenBLAS and LibTorch's kernels), timed in turns: the online
+// network's 13 steps (4 burn-in, 8 with gradient, 1 after) with their backward, and the target's
+// 13 without. Milliseconds for both together.
+struct RecurrenceTimes {
+  double ours_ms, libtorch_ms;
+};
+
+RecurrenceTimes recurrenceTimes(const LearnerConfig& c, double seconds) {
+  const int64_t N = c.update.batch_size, U = c.network.lstm_units, B = c.replay.burn_in, L = c.replay.sequence_length;
+  const int64_t T = B + L + 1;
+  torch::manual_seed(1);
+  const torch::Tensor xp = torch::randn({T, N, 4 * U}).requires_grad_();
+  const torch::Tensor w = (1.0 / std::sqrt(static_cast<double>(U)) * torch::randn({4 * U, U})).requires_grad_();
+  const torch::Tensor b = torch::randn({4 * U}).requires_grad_();
+  const torch::Tensor zeros = torch::zeros({N, U}), reset = torch::zeros({T, N}, torch::kBool);
+  auto ours = [&] {
+    torch::Tensor h = zeros, c = zeros;
+    lstmRecurrence(xp, h, c, reset, zeros, zeros, w, b, B, B + L).sum().backward();
+    torch::NoGradGuard no_grad;
+    h = zeros, c = zeros;
+    lstmRecurrence(xp, h, c, reset, zeros, zeros, w, b, 0, 0);
+  };
+  auto libtorch = [&] {
+    auto steps = [&](int64_t t0, int64_t t1, torch::Tensor& h, torch::Tensor& c, std::vector<torch::Tensor>& out) {
+      for (int64_t t = t0; t < t1; ++t) {
+        const auto g = (xp[t] + torch::linear(h, w, b)).chunk(4, 1);
+        c = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
+        h = torch::sigmoid(g[3]) * torch::tanh(c);
+        out.push_back(h);
+      }
+    };
+    torch::Tensor h = zeros, c = zeros;
+    std::vector<torch::Tensor> out;
+    {
+      torch::NoGradGuard no_grad;
+      steps(0, B, h, c, out);
+    }
+    out.clear();
+    steps(B, B + L, h, c, out);
+    torch::stack(out).sum().backward();
+    torch::NoGradGuard no_grad;
+    h = zeros, c = zeros;
+    steps(0, T, h, c, out);
+  };
+  double spent[2] = {0, 0};
+  int runs[2] = {0, 0};
+  ours(), libtorch();  // warm
+  for (int round = 0; round < 3; ++round)
+    for (int which = 0; which < 2; ++which) {
+      const double t0 = now();
+      do {
+        which == 0 ? ours() : libtorch();
+        ++runs[which];
+      } while (now() - t0 < seconds / 6);
+      spent[which] += now() - t0;
+    }
+  return {1e3 * spent[0] / runs[0], 1e3 * spent[1] / runs[1]};
+}
 
 int main(int argc, char** argv) {
   const char* usage = "learner_bench [seconds_per_config] [threads]";
@@ -210,8 +273,12 @@ int main(int argc, char** argv) {
     min_fraction = std::min(min_fraction, fraction);
     if (k.name == "improved_L1") improved_ups = best.ups;
   }
+  const RecurrenceTimes rec = recurrenceTimes(configure(Case{"improved", "improved", -1, -1, ""}, "float32", true), seconds);
+  std::printf("recurrence of an improved update (online 13 steps with backward, target 13): %.2f ms, the same steps "
+              "in LibTorch's operations with autograd %.2f ms (x%.2f)\n",
+              rec.ours_ms, rec.libtorch_ms, rec.libtorch_ms / rec.ours_ms);
   std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
-              "speedup_vs_baseline=%.2f work_ratio=%.2f\n",
-              improved_ups, min_ratio, min_fraction, min_speedup, min_work);
+              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f\n",
+              improved_ups, min_ratio, min_fraction, min_speedup, min_work, rec.libtorch_ms / rec.ours_ms);
   return 0;
 }

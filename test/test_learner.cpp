@@ -181,13 +181,15 @@ TEST(Network, BackboneIsPedrasReluThenPoolInValuesAndGradients) {
   }
 }
 
-TEST(Network, RecurrenceMatchesAutogradOfLibTorchsCellWithResetsAndAGradientRange) {
-  // lstmRecurrence (its own backward) against the LSTM cell written in LibTorch's operations and
-  // differentiated by autograd: 7 steps of 3 sequences, a restart of sequence 1 at step 3 (inside
-  // the range with gradient) and of sequence 2 at step 1 (in the burn-in), gradient in [2, 5).
+// lstmRecurrence (its own backward) against the LSTM cell written in LibTorch's operations and
+// differentiated by autograd: 7 steps of N sequences, a restart of sequence 1 at step 3 (inside
+// the range with gradient) and of sequence 2 at step 1 (in the burn-in), gradient in [2, 5).
+void expectRecurrenceMatchesAutograd(int64_t N, int64_t U) {
+  SCOPED_TRACE("N = " + std::to_string(N) + ", U = " + std::to_string(U));
   torch::manual_seed(8);
-  const int64_t T = 7, N = 3, U = 5;
-  const torch::Tensor xp0 = torch::randn({T, N, 4 * U}), w0 = 0.5 * torch::randn({4 * U, U}), b0 = torch::randn({4 * U});
+  const int64_t T = 7;
+  const torch::Tensor xp0 = torch::randn({T, N, 4 * U}), w0 = std::min(0.5, 2.0 / std::sqrt(U)) * torch::randn({4 * U, U}),
+                      b0 = torch::randn({4 * U});
   const torch::Tensor h_start = torch::randn({N, U}), c_start = torch::randn({N, U});
   const torch::Tensor h0 = torch::randn({N, U}), c0 = torch::randn({N, U});
   torch::Tensor reset = torch::zeros({T, N}, torch::kBool);
@@ -225,6 +227,15 @@ TEST(Network, RecurrenceMatchesAutogradOfLibTorchsCellWithResetsAndAGradientRang
   EXPECT_EQ(ours[3].slice(0, 0, 2).abs().sum().item<float>(), 0.0f);  // the burn-in: no gradient
   EXPECT_EQ(ours[3].slice(0, 5).abs().sum().item<float>(), 0.0f);     // after the range: none
   EXPECT_GT(ours[3].slice(0, 2, 5).abs().min().item<float>(), 0.0f);
+}
+
+TEST(Network, RecurrenceMatchesAutogradOfLibTorchsCellWithResetsAndAGradientRange) {
+  // Small, and of the sizes where the recurrence's own products (4 rows by 64 columns at a time)
+  // have whole and partial blocks of both: 5 sequences (4 + 1), 4U = 160 gates (2 x 64 + 32), and
+  // U = 130 (2 x 64 + 2) for the backward's product.
+  expectRecurrenceMatchesAutograd(3, 5);
+  expectRecurrenceMatchesAutograd(5, 40);
+  expectRecurrenceMatchesAutograd(4, 130);
 }
 
 TEST(Network, PreprocessMatchesLibTorchStandardisation) {
