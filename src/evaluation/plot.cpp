@@ -159,8 +159,11 @@ std::vector<double> movingAverage(const std::vector<double>& v, size_t window) {
 }
 
 std::string pngBytes(const cv::Mat& image) {
+  // zlib level 6 with its default strategy: half to a quarter of the bytes of OpenCV's default
+  // (level 1, run-length strategy) for these plots, the same pixels, ~30 ms for a 960 x 774 one.
   std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes)) throw std::runtime_error("cannot encode the plot as a PNG");
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 6}))
+    throw std::runtime_error("cannot encode the plot as a PNG");
   return std::string(bytes.begin(), bytes.end());
 }
 
