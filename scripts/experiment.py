@@ -116,13 +116,18 @@ def append_locked(path, line):
             f.write(line)
 
 
+def flights_in(csv):
+    """How many flights the flight report's CSV holds (its rows less the header); -1 without one."""
+    try:
+        with open(csv) as f:
+            return sum(1 for _ in f) - 1
+    except OSError:
+        return -1
+
+
 def flights_complete(directory, flights):
     """Whether DIR holds a flight set of FLIGHTS flights: the flight report writes flights.csv last."""
-    try:
-        with open(os.path.join(directory, "flights.csv")) as f:
-            return sum(1 for _ in f) - 1 == flights
-    except OSError:
-        return False
+    return flights_in(os.path.join(directory, "flights.csv")) == int(flights)
 
 
 def run_logged(cmd, log):
@@ -188,6 +193,11 @@ def train(run, log, args):
     resume = os.path.isfile(os.path.join(run, "checkpoint.pt"))
     if resume:
         reindex_bags(run)
+    else:  # bags of an attempt that stopped before its first checkpoint: nothing this training continues
+        for name in sorted(os.listdir(run)):
+            if re.fullmatch(r"train_[0-9]+(_[0-9]+)?\.bag(\.active)?(\.broken)?", name):
+                print(f"   removing {os.path.join(run, name)} (an earlier attempt's, from before any checkpoint)", flush=True)
+                os.remove(os.path.join(run, name))
     with open(log, "w") as out:
         roslaunch("train.launch", [*args, f"run_dir:={run}", f"resume:={'true' if resume else 'false'}"], out.write)
     return os.path.isfile(os.path.join(run, "done"))
@@ -232,7 +242,7 @@ def evaluate(args, out):
     if not os.path.isfile(csv) or os.path.getmtime(csv) < started - 1:  # none, or one from before this call
         out.write(f"evaluate: failed: no flight was flown, {csv} was not written (the errors are above)\n")
         return False
-    flown = sum(1 for _ in open(csv)) - 1
+    flown = flights_in(csv)
     if str(flown) != str(wanted):
         out.write(f"evaluate: failed: {flown} of {wanted} flights in {csv}\n")
         return False
@@ -628,16 +638,13 @@ def cmd_reproduce(argv):
             "--appearance", a.appearance, "--agents", str(a.agents), "--jobs", str(a.jobs), "--torch-threads",
             str(a.torch_threads), "--precision", a.precision, *(["--from", from_dir] if from_dir else []), "--out", out,
             *(["--results", results] if results else [])]))
-    timings_lock = threading.Lock()
-
     def timed(phase, world, policy, seed, t0):
-        with timings_lock:
-            append_locked(timings, f"{phase},{world},{policy},{seed},{round((time.time() - t0) * 1000)},{where}\n")
+        append_locked(timings, f"{phase},{world},{policy},{seed},{round((time.time() - t0) * 1000)},{where}\n")
 
     def forget_training_time(world, algo, seed):
         """A training that starts over from zero replaces the one of that seed: the time timed for the
         old one (here, or in a folder copied by --from) leaves timings.csv."""
-        with timings_lock, open(timings + ".lock", "a") as lock:
+        with open(timings + ".lock", "a") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)
             lines = open(timings).readlines()
             keep = [l for l in lines if l.split(",")[:4] != ["train", world, algo, seed]]

@@ -440,9 +440,15 @@ TEST_F(Evaluation, TheGeneralizationStudyTrainsOnASetAndBenchmarksIt) {
                           "/scripts/experiment.py generalize --out " + out.string() + " --algorithms config/tiny.yaml"
                           " --iterations 300 --worlds 'corridor:0-3 long_corridor'"
                           " --suite " + (dir_ / "suite.yaml").string() + " --results " + results.string();
+  // An attempt that stopped before its first checkpoint left bags (one unreadable): the training
+  // from zero does not read them as part of its run.
+  fs::create_directories(out / "tiny/seed0");
+  std::ofstream(out / "tiny/seed0/train_0_0.bag") << "not a bag";
+  std::ofstream(out / "tiny/seed0/train_0_1.bag.active") << "not a bag";
   const auto [status, log] = runCommand(cmd);
   ASSERT_EQ(status, 0) << log;
   EXPECT_NE(log.find("== train tiny seed 0 on the set (from zero)"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out / "tiny/seed0/train_0_1.bag.active"));  // and every .bag there is read below
   EXPECT_TRUE(fs::exists(out / "tiny/seed0/done"));
   const std::string report = readText(results / "benchmark_selection.md");
   EXPECT_NE(report.find("| tiny_seed0 | 2 |"), std::string::npos) << report;
