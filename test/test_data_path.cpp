@@ -13,6 +13,7 @@
 #include "actor/actor_core.h"
 #include "actor/actor_ros.h"
 #include "learner/learner_ros.h"
+#include "uav_dqn/Action.h"
 
 using namespace uav_dqn;
 
@@ -227,4 +228,69 @@ TEST(DataPath, DepthObservationsReachTheReplayAsTheNetworkSeesThem) {
   actor::Observation o;
   o.episode = 1, o.step = 0, o.rgb = rgb.data(), o.rgb_bytes = rgb.size(), o.width = o.height = kCamera, o.row_bytes = kCamera * 3;
   EXPECT_THROW(blind.step(o), std::invalid_argument);
+}
+
+// Demonstrations (the algorithm's demonstrations section): an exploring network's episode is the
+// rule's with the configured share, each of its actions the rule's (while the network still sees
+// every frame), sent as SOURCE_SCRIPTED and marked in the replay as it happened; none after
+// `until` iterations, and a greedy actor (an evaluation) never demonstrates.
+TEST(DataPath, DemonstrationEpisodesFlyTheRuleAndReachTheReplayMarked) {
+  learner::LearnerConfig cfg = config();
+  cfg.demonstrations.episode_share = 0.5, cfg.demonstrations.until = 120;
+  learner::DqnLearner learner(cfg);
+  actor::ActorConfig ac;
+  ac.seed = 4, ac.limits.max_steps = 3;
+  actor::ActorConfig greedy = ac;
+  greedy.greedy = true;
+  actor::ActorCore core(cfg, ac), evaluation(cfg, greedy);
+  core.loadWeights(learner.exportPolicy(), 0);
+  evaluation.loadWeights(learner.exportPolicy(), 0);
+  std::map<uint32_t, bool> demonstrated;  // episode -> flown by the rule
+  for (uint32_t episode = 1; episode <= 80; ++episode) {
+    core.startEpisode(), evaluation.startEpisode();
+    EXPECT_FALSE(evaluation.demonstrating());
+    demonstrated[episode] = core.demonstrating();
+    for (uint32_t t = 0; t <= 3; ++t) {
+      const std::vector<uint8_t> px = cameraImage(0, episode, t);
+      actor::Observation o;
+      o.episode = episode, o.step = t, o.rgb = px.data(), o.rgb_bytes = px.size();
+      o.width = o.height = kCamera, o.row_bytes = kCamera * 3, o.reward = 0.1f;
+      o.position = Eigen::Vector3d(0.1 * t, 0, 1);
+      o.reference_action = static_cast<int>((7 * episode + t) % 25);  // the rule's, for this frame
+      const actor::Decision d = core.step(o);
+      ASSERT_TRUE(d.has_experience);
+      if (d.kind == actor::Decision::Kind::kAct) {
+        EXPECT_EQ(d.demonstration, demonstrated[episode]) << "episode " << episode;
+        if (d.demonstration) EXPECT_EQ(d.action, o.reference_action) << "episode " << episode << " step " << t;
+        EXPECT_EQ(ActorRos::actionSource(actor::PolicyKind::kNetwork, d) == Action::SOURCE_SCRIPTED, d.demonstration);
+        EXPECT_FALSE(evaluation.step(o).demonstration);
+      }
+      StepReward r;
+      r.episode = episode, r.step = t;
+      Experience msg = ActorRos::experienceOf(d, r, sensor_msgs::Image(), "uav0", cfg.network, 0);
+      msg.action_source = ActorRos::actionSource(actor::PolicyKind::kNetwork, d);  // as the node sends it
+      learner.observe(LearnerRos::recordOf(0, msg));
+    }
+  }
+  // Episodes of 3 actions: the first 40 start before iteration 120, about half of them the rule's.
+  int before = 0, after = 0;
+  for (const auto& [episode, rule] : demonstrated) (episode <= 40 ? before : after) += rule;
+  EXPECT_GE(before, 12);
+  EXPECT_LE(before, 28);
+  EXPECT_EQ(after, 0);
+  EXPECT_EQ(ActorRos::actionSource(actor::PolicyKind::kReference, actor::Decision{}), Action::SOURCE_SCRIPTED);
+  // The replay marks exactly the rule's transitions (the frame's second colour names the episode).
+  std::mt19937_64 rng(3);
+  int marked = 0;
+  const size_t frame_bytes = static_cast<size_t>(kInput) * kInput * 3;
+  for (int draw = 0; draw < 100; ++draw) {
+    const learner::SequenceBatch b = learner.replay().sample(8, 1.0, rng);
+    for (int i = 0; i < b.n; ++i) {
+      const uint32_t episode = b.frames[static_cast<size_t>(i) * frame_bytes + 1];
+      ASSERT_TRUE(demonstrated.count(episode));
+      EXPECT_EQ(b.demonstrations[i] > 0, demonstrated[episode]) << "episode " << episode;
+      marked += b.demonstrations[i] > 0;
+    }
+  }
+  EXPECT_GT(marked, 0);
 }

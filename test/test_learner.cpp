@@ -585,6 +585,72 @@ TEST(Loss, ImportanceWeightsScaleEachSample) {
   EXPECT_NEAR(weightedLoss(q2, y2, valid2, torch::ones({2}), false).item<float>(), (4.0f / 2 + 1.0f) / 2, 1e-6);
 }
 
+TEST(Loss, MarginLossIsDqfdsOnDemonstratedStepsOnly) {
+  // q [2 steps, 2 samples, 3 actions]. Sample 0: step 0 (rule's action 0) max(1, 2 + 0.8, 0.5 + 0.8)
+  // - 1 = 1.8; step 1 (action 0 leads by more than the margin) 0; mean over its 2 steps 0.9.
+  // Sample 1: step 0 is not a demonstration, step 1 is masked: 0 over its 1 valid step.
+  const torch::Tensor q = torch::tensor({1.0f, 2.0f, 0.5f, 0.0f, 0.0f, 0.0f, 3.0f, 1.0f, 2.0f, 1.0f, 1.0f, 5.0f})
+                              .view({2, 2, 3})
+                              .requires_grad_();
+  const torch::Tensor actions = torch::tensor({{0, 2}, {0, 1}}, torch::kInt64);
+  const torch::Tensor demonstrations = torch::tensor({{1.0f, 0.0f}, {1.0f, 1.0f}});
+  const torch::Tensor valid = torch::tensor({{1.0f, 1.0f}, {1.0f, 0.0f}}), w = torch::tensor({0.5f, 1.0f});
+  const torch::Tensor loss = marginLoss(q, actions, demonstrations, valid, w, 0.8);
+  EXPECT_NEAR(loss.item<float>(), (0.5f * 0.9f + 0.0f) / 2, 1e-6);
+  // It pushes the rule's action up and the leading other one down (weight 0.5, 2 steps, 2 samples).
+  loss.backward();
+  EXPECT_NEAR(q.grad()[0][0][0].item<float>(), -0.125f, 1e-6);
+  EXPECT_NEAR(q.grad()[0][0][1].item<float>(), 0.125f, 1e-6);
+  EXPECT_EQ(q.grad()[0][1].abs().sum().item<float>(), 0.0f);  // not a demonstration
+  EXPECT_EQ(q.grad()[1][1].abs().sum().item<float>(), 0.0f);  // masked
+  // Sample 1's first step as a demonstration: 0.8 over its valid step.
+  const torch::Tensor all = torch::tensor({{1.0f, 1.0f}, {1.0f, 1.0f}});
+  EXPECT_NEAR(marginLoss(q, actions, all, valid, w, 0.8).item<float>(), (0.5f * 0.9f + 0.8f) / 2, 1e-6);
+}
+
+// Rewards that say nothing (0 for every action), and frames whose transitions are half the rule's
+// (action k on frame k, marked) and half another actor's (action k + 1, unmarked): only the margin
+// loss on the marked ones can make the greedy action the rule's, and only if it leaves the others
+// alone. Both variants, through the update as a training runs it.
+TEST(Demonstrations, TheMarginLossTeachesTheRulesChoiceWhereRewardsSayNothing) {
+  for (bool improved : {false, true}) {
+    LearnerConfig c = small(improved);
+    c.demonstrations.episode_share = 0.5;
+    DqnLearner learner(c);
+    std::mt19937_64 rng(11);
+    uint32_t episode = 0;
+    for (int i = 0; i < 600; ++i) {
+      const int k = static_cast<int>(rng() % 3);
+      const bool rule = rng() % 2 == 0;
+      const auto px0 = image(k, kSize, rng), px1 = image(3, kSize, rng);
+      ObservationRecord o;
+      o.episode = ++episode, o.step = 0, o.pixels = px0.data(), o.action = rule ? k : (k + 1) % 3;
+      o.demonstration = rule;
+      learner.observe(o);
+      o.step = 1, o.pixels = px1.data(), o.action = -1, o.demonstration = false, o.reward = 0.0f, o.terminal = true;
+      learner.observe(o);
+    }
+    double share = 0, margin = 0;
+    for (int u = 0; u < 200; ++u) {
+      const UpdateStats s = learner.update();
+      share += s.demonstration_share / 200, margin += s.margin_loss;
+    }
+    EXPECT_NEAR(share, 0.5, 0.1) << "improved " << improved;
+    EXPECT_GT(margin, 0) << "improved " << improved;
+    Policy policy(learner.config().network, 1);
+    policy.loadWeights(learner.exportPolicy());
+    int right = 0;
+    for (int i = 0; i < 300; ++i) {
+      const int k = static_cast<int>(rng() % 3);
+      RecurrentState s;
+      right += policy.act(image(k, kSize, rng).data(), s, 1.0, false).action == k;
+    }
+    std::printf("demonstrations, %s: the rule's action greedy on %.3f of the frames\n",
+                improved ? "improved" : "traditional", right / 300.0);
+    EXPECT_GE(right / 300.0, 0.9) << "improved " << improved;
+  }
+}
+
 TEST(Priorities, AnUpdateSetsThePrioritiesOfTheSampledSlotsOnly) {
   for (bool improved : {false, true}) {
     LearnerConfig c = small(true);

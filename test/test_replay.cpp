@@ -151,6 +151,38 @@ TEST(Config, PresetsLoadAndTyposAreErrors) {
   EXPECT_THROW(loadLearnerConfig("/nonexistent.yaml"), ConfigError);
 }
 
+TEST(Config, DemonstrationsAreOffInThePapersPresetsAndReadStrictly) {
+  const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/";
+  for (const char* preset : {"improved", "traditional", "tuned", "ablations/improved_depth"})
+    EXPECT_FALSE(loadLearnerConfig(dir + preset + ".yaml").demonstrations.on()) << preset;
+  const LearnerConfig d = loadLearnerConfig(dir + "ablations/improved_depth_dqfd.yaml");
+  EXPECT_TRUE(d.demonstrations.on());
+  // improved_depth with demonstrations and nothing else.
+  LearnerConfig same = d;
+  same.name = "improved_depth", same.demonstrations = DemonstrationConfig{};
+  EXPECT_EQ(toYaml(same), toYaml(loadLearnerConfig(dir + "ablations/improved_depth.yaml")));
+  const LearnerConfig c = parseLearnerConfig("demonstrations: {episode_share: 0.25, until: 1000, margin: 0.5, weight: 2}", "x");
+  EXPECT_DOUBLE_EQ(c.demonstrations.episode_share, 0.25);
+  EXPECT_EQ(c.demonstrations.until, 1000);
+  EXPECT_DOUBLE_EQ(c.demonstrations.margin, 0.5);
+  EXPECT_DOUBLE_EQ(c.demonstrations.weight, 2.0);
+  EXPECT_EQ(toYaml(parseLearnerConfig(toYaml(c), "x")), toYaml(c));
+  auto error = [](const std::string& yaml) {
+    try {
+      parseLearnerConfig(yaml, "a.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error("demonstrations: {share: 0.2}").find("unknown key 'share'"), std::string::npos);
+  EXPECT_NE(error("demonstrations: {episode_share: 1.5}").find("demonstrations.episode_share"), std::string::npos);
+  EXPECT_NE(error("demonstrations: {episode_share: -0.1}").find("demonstrations.episode_share"), std::string::npos);
+  EXPECT_NE(error("demonstrations: {margin: -1}").find("demonstrations.margin"), std::string::npos);
+  EXPECT_NE(error("demonstrations: {weight: .nan}").find("demonstrations.weight"), std::string::npos);
+  EXPECT_NE(error("demonstrations: {until: -5}").find("demonstrations.until"), std::string::npos);
+}
+
 namespace {
 
 // Frames that say where they come from: pixel 0 = agent, 1 = episode, 2 = step.
@@ -300,6 +332,51 @@ TEST(Replay, OverwriteCutsLinksAndUniformWeightsAreOne) {
   EXPECT_THROW(wrong.deserialize("garbage"), std::runtime_error);
 }
 
+// A demonstration's mark goes with its transition through sampling and a checkpoint; replay data
+// saved before the mark existed loads with no transition marked.
+TEST(Replay, DemonstrationsAreMarkedPerTransitionAndKeptInCheckpoints) {
+  ReplayConfig c;
+  c.capacity = 64, c.sequence_length = 3, c.burn_in = 1, c.prioritized = false, c.stored_state = false;
+  ReplayBuffer r(c, 12, 0);
+  Source s;
+  // Episodes of 6 steps; odd episodes are demonstrations.
+  for (uint32_t e = 1; e <= 8; ++e)
+    for (uint32_t t = 0; t < 6; ++t) {
+      ObservationRecord o = s.record(0, e, t, t == 5 ? -1 : 1, 0.1f, false, t == 5);
+      o.demonstration = e % 2 == 1 && t < 5;
+      r.add(o);
+    }
+  auto check = [](const ReplayBuffer& buffer, bool marks) {
+    std::mt19937_64 rng(2);
+    int marked = 0, unmarked = 0;
+    for (int draw = 0; draw < 50; ++draw) {
+      const SequenceBatch b = buffer.sample(8, 1.0, rng);
+      for (int i = 0; i < b.n; ++i)
+        for (int k = 0; k < b.length; ++k) {
+          const size_t idx = static_cast<size_t>(k) * b.n + i;
+          const int episode = b.frames[(static_cast<size_t>(b.burn_in + k) * b.n + i) * 12 + 1];
+          if (b.mask[idx] == 0) {
+            EXPECT_EQ(b.demonstrations[idx], 0.0f);
+            continue;
+          }
+          EXPECT_EQ(b.demonstrations[idx], marks && episode % 2 == 1 ? 1.0f : 0.0f) << "episode " << episode;
+          (b.demonstrations[idx] > 0 ? marked : unmarked)++;
+        }
+    }
+    EXPECT_GT(unmarked, 0);
+    if (marks) EXPECT_GT(marked, 0);
+  };
+  check(r, true);
+  const std::string data = r.serialize();
+  ReplayBuffer loaded(c, 12, 0);
+  loaded.deserialize(data);
+  check(loaded, true);
+  // The same data without its last section (the marks: a count and one byte per slot).
+  ReplayBuffer old(c, 12, 0);
+  old.deserialize(data.substr(0, data.size() - sizeof(uint64_t) - 64));
+  check(old, false);
+}
+
 TEST(Progress, FiguresWithoutAValueArePrintedAsADashNeverNan) {
   // The random phase: steps at a few hundred per second, no episode ended yet, no update.
   Progress p;
@@ -321,6 +398,12 @@ TEST(Progress, FiguresWithoutAValueArePrintedAsADashNeverNan) {
   EXPECT_EQ(line,
             "it 1000/150000 | episodes 7 | return last 1.50 mean4 0.25 | distance mean 3.0 m | greedy p 0.50 | "
             "loss 0.0500 | 20.0 steps/s | 10.00 updates/s | target features reused 90 % | ETA 02:04:10");
+  // With demonstrations: their share of the batches and the margin loss, means over the window.
+  p.demonstrations = true, p.demonstration_share_sum = 10, p.margin_loss_sum = 4;
+  EXPECT_NE(progressLine(p).find("target features reused 90 % | demonstrations 25 % of the batch, margin loss 0.1000 | ETA"),
+            std::string::npos)
+      << progressLine(p);
+  p.demonstrations = false;
   p.max_iterations = 0;  // no limit: no ETA
   EXPECT_EQ(progressLine(p).substr(progressLine(p).size() - 6), " ETA -");
   EXPECT_EQ(hms(-1), "--:--:--");

@@ -20,6 +20,7 @@
 #include "file_text.h"
 #include "roslaunch.h"
 
+#include "uav_dqn/Action.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
 #include "uav_dqn/TrainStats.h"
@@ -147,6 +148,33 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 // once (--jobs 2, one learner thread each, a few hundred iterations), flown beside the reference
 // policies, reported; called again, it keeps every finished piece (nothing trained or flown twice),
 // and a figure deleted by hand is read again from the bags.
+// A training with demonstrations (test/config/tiny_dqfd.yaml: half of the exploring episodes the
+// gap rule's): the actor says so and flies them with the rule's actions (SOURCE_SCRIPTED in the
+// bag, beside its own), the learner's batches hold them and its margin loss is on.
+TEST(TrainingRun, DemonstrationEpisodesReachTheLearner) {
+  const fs::path run = fs::temp_directory_path() / ("uav_dqn_dqfd_" + std::to_string(::getpid()));
+  fs::remove_all(run);
+  const LaunchResult r = roslaunch("uav_dqn train.launch algorithm:=" + std::string(UAV_DQN_SOURCE_DIR) +
+                                       "/test/config/tiny_dqfd.yaml max_iterations:=400 max_episode_steps:=60 run_dir:=" +
+                                       run.string(),
+                                   240);
+  ASSERT_EQ(r.status, 0) << r.log;
+  EXPECT_NE(r.log.find("the gap rule on a 80.0 degree field of view, demonstrating 50 % of the episodes"), std::string::npos)
+      << r.log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.log, m, std::regex("demonstrations ([0-9]+) % of the batch, margin loss ([0-9.]+)")))
+      << r.log;
+  EXPECT_GT(std::stoi(m[1]), 0) << m[0];
+  std::map<uint8_t, size_t> sources;
+  rosbag::Bag bag((run / "train_0_0.bag").string(), rosbag::bagmode::Read);
+  for (const rosbag::MessageInstance& msg : rosbag::View(bag, rosbag::TopicQuery("/uav0/experience")))
+    if (auto e = msg.instantiate<uav_dqn::Experience>(); e && e->action != uav_dqn::Experience::NO_ACTION)
+      ++sources[e->action_source];
+  EXPECT_GT(sources[uav_dqn::Action::SOURCE_SCRIPTED], 0u);
+  EXPECT_GT(sources[uav_dqn::Action::SOURCE_RANDOM] + sources[uav_dqn::Action::SOURCE_GREEDY], 0u);
+  fs::remove_all(run);
+}
+
 TEST(Reproduce, TrainsTwoSeedsAtOnceFliesAndReportsThemThenKeepsThem) {
   const fs::path d = fs::temp_directory_path() / ("uav_dqn_reproduce_" + std::to_string(::getpid()));
   fs::remove_all(d);

@@ -1,11 +1,15 @@
 #include "actor/actor_core.h"
 
+#include <limits>
 #include <stdexcept>
 
 namespace uav_dqn::actor {
 
 ActorCore::ActorCore(const learner::LearnerConfig& algorithm, const ActorConfig& config)
-    : algorithm_(algorithm), config_(config), rng_(config.seed * 104729 + 3) {
+    : algorithm_(algorithm),
+      config_(config),
+      rng_(config.seed * 104729 + 3),
+      demonstration_rng_(config.seed * 6151 + 11) {
   if (config_.kind == PolicyKind::kNetwork)
     policy_ = std::make_unique<learner::Policy>(algorithm_.network, config_.seed * 7919 + 17);
 }
@@ -13,6 +17,10 @@ ActorCore::ActorCore(const learner::LearnerConfig& algorithm, const ActorConfig&
 void ActorCore::startEpisode() {
   state_ = learner::RecurrentState{};
   in_episode_ = false;
+  const learner::DemonstrationConfig& demo = algorithm_.demonstrations;
+  demonstrating_ = false;
+  if (policy_ && !config_.greedy && demo.on() && (demo.until == 0 || static_cast<int64_t>(runIterations()) < demo.until))
+    demonstrating_ = std::uniform_real_distribution<double>(0.0, 1.0)(demonstration_rng_) < demo.episode_share;
 }
 
 void ActorCore::loadWeights(const std::string& bytes, uint64_t env_steps) {
@@ -86,8 +94,17 @@ Decision ActorCore::step(const Observation& o) {
   if (policy_) {
     const bool noise = algorithm_.network.noise_when_acting && !config_.greedy &&
                        static_cast<int64_t>(weights_env_steps_) < algorithm_.network.feature_noise_until;
+    // In a demonstration the network still sees every frame: its LSTM state, stored with each
+    // step, is the one the learner's sequences start from.
     const learner::ActResult a = policy_->act(pixels_.data(), state_, d.greedy_probability, noise);
     d.action = a.action, d.greedy = a.greedy, d.q_value = a.q_value;
+    if (demonstrating_) {
+      if (o.reference_action < 0 || o.reference_action >= algorithm_.network.num_actions)
+        throw std::invalid_argument("demonstration: the rule's action " + std::to_string(o.reference_action) +
+                                    " is out of range");
+      d.action = o.reference_action, d.greedy = false, d.demonstration = true;
+      d.q_value = a.q.empty() ? std::numeric_limits<float>::quiet_NaN() : a.q[static_cast<size_t>(d.action)];
+    }
   } else if (config_.kind == PolicyKind::kRandom) {
     d.action = std::uniform_int_distribution<int>(0, algorithm_.network.num_actions - 1)(rng_);
   } else {

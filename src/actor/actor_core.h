@@ -40,7 +40,8 @@ struct Observation {
   bool crash = false, collision = false;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double wall_time_s = 0;
-  int reference_action = -1;  // kReference: the reference policy's action for this observation
+  // kReference, and a network's demonstration episode: the reference rule's action for this observation.
+  int reference_action = -1;
 };
 
 struct Decision {
@@ -50,6 +51,7 @@ struct Decision {
   // kAct: the action.
   int action = -1;
   bool greedy = false;
+  bool demonstration = false;  // the reference rule's action in a demonstration episode
   float q_value = std::numeric_limits<float>::quiet_NaN();
   double greedy_probability = 0;
 
@@ -74,8 +76,10 @@ class ActorCore {
   ActorCore(const learner::LearnerConfig& algorithm, const ActorConfig& config);
 
   // A new episode starts (after a successful reset): the LSTM state returns to zeros and the next
-  // step-0 observation opens it.
+  // step-0 observation opens it. An exploring network's episode is a demonstration, flown by the
+  // reference rule, with the algorithm's demonstrations.episode_share (learner::DemonstrationConfig).
   void startEpisode();
+  bool demonstrating() const { return demonstrating_; }  // this episode's actions are the rule's
   Decision step(const Observation& obs);  // throws std::invalid_argument for an unusable image
 
   // Weights from the learner (or a checkpoint's): env_steps is the learner's count when they were
@@ -99,6 +103,8 @@ class ActorCore {
   ActorConfig config_;
   std::unique_ptr<learner::Policy> policy_;  // kNetwork
   std::mt19937_64 rng_;                      // kRandom
+  std::mt19937_64 demonstration_rng_;        // which episodes are demonstrations
+  bool demonstrating_ = false;
   learner::RecurrentState state_;
   EpisodeTracker tracker_;
   bool in_episode_ = false, have_weights_ = false;

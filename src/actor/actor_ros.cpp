@@ -45,7 +45,6 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   else if (kind == "reactive" || kind == "gap") kind_ = PolicyKind::kReference;  // rules on the depth image
   else if (kind != "network")
     throw ParamError("parameter " + p.fullName("policy") + " is '" + kind + "'; use network, random, reactive or gap");
-  gap_rule_ = kind == "gap";
   actor::ActorConfig core;
   core.kind = kind_;
   // A reference policy is a fixed rule: greedy, no exploration schedule, no learner.
@@ -70,15 +69,24 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (kind_ == PolicyKind::kNetwork && checkpoint.empty() && p.flag("require_checkpoint", false))
     throw ParamError("parameter " + p.fullName("checkpoint") + " is empty: give a trained policy (checkpoint:=RUN/"
                      "checkpoint.pt), or fly a reference policy (policy:=random or policy:=reactive)");
-  if (kind_ != PolicyKind::kNetwork) {
-    if (!checkpoint.empty())
-      throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
+  if (kind_ != PolicyKind::kNetwork && !checkpoint.empty())
+    throw ParamError("parameter " + p.fullName("checkpoint") + " is set but the " + kind + " policy uses no network");
+  // The rule flies a reference policy's episodes, and an exploring network's demonstrations
+  // (the algorithm's demonstrations: the gap rule's).
+  const bool demonstrations = kind_ == PolicyKind::kNetwork && !greedy_ && algorithm_.demonstrations.on();
+  uses_rule_ = kind_ == PolicyKind::kReference || demonstrations;
+  gap_rule_ = kind == "gap" || demonstrations;
+  if (uses_rule_) {
     reactive_max_depth_m_ = static_cast<float>(p.number("reactive_max_depth_m", 10.0, 0.1, 1000.0));
     gap_.max_depth_m = reactive_max_depth_m_;
     // The camera preset's field of view, where sim.launch loads it (the sim's own key and default).
     gap_.hfov_rad = Params(nh).number("sim/camera/hfov_deg", sim::CameraModel{}.hfov_rad * 180.0 / M_PI, 1.0, 179.0) *
                     M_PI / 180.0;
-    ROS_INFO("actor %s: the %s rule on a %.1f degree field of view", agent_.c_str(), kind.c_str(), gap_.hfov_rad * 180.0 / M_PI);
+    ROS_INFO("actor %s: the %s rule on a %.1f degree field of view%s", agent_.c_str(), gap_rule_ ? "gap" : "reactive",
+             gap_.hfov_rad * 180.0 / M_PI,
+             demonstrations ? (", demonstrating " + std::to_string(static_cast<int>(std::lround(
+                                  100 * algorithm_.demonstrations.episode_share))) + " % of the episodes").c_str()
+                            : "");
   }
   // The sim's action grid must give the network's (or the reference rule's) actions. A reference
   // policy needs the grid; a network checks it where a sim publishes one (a real drone has none).
@@ -86,7 +94,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   climb_deg_ = sim.numbers("actions/climb_angles_deg", {});
   yaw_deg_ = sim.numbers("actions/yaw_angles_deg", {});
   const bool grid_known = !climb_deg_.empty() || !yaw_deg_.empty();
-  if ((kind_ != PolicyKind::kNetwork || grid_known) &&
+  if ((uses_rule_ || grid_known) &&
       climb_deg_.size() * yaw_deg_.size() != static_cast<size_t>(algorithm_.network.num_actions))
     throw ParamError("the sim's action grid (" + sim.fullName("actions/climb_angles_deg") + " x " +
                      sim.fullName("actions/yaw_angles_deg") + ": " + std::to_string(climb_deg_.size()) + " x " +
@@ -125,7 +133,7 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   step_info_sub_ = nh_.subscribe("step_info", 10, &ActorRos::onStepInfo, this, hints);
   // The depth image joins each step for a reference rule (it steers by it) and for a network
   // that sees depth (network.input depth or rgbd).
-  needs_depth_ = kind_ == PolicyKind::kReference || algorithm_.network.input != "rgb";
+  needs_depth_ = uses_rule_ || algorithm_.network.input != "rgb";
   if (needs_depth_) {
     depth_sub_.subscribe(nh_, "camera/depth/image_raw", 5, hints);
     sync_depth_ = std::make_unique<SyncDepth>(valid_images_, reward_sub_, odom_sub_, depth_sub_, 10);
@@ -178,6 +186,11 @@ Experience ActorRos::experienceOf(const actor::Decision& d, const StepReward& r,
   const int action = d.kind == actor::Decision::Kind::kAct ? d.action : static_cast<int>(Experience::NO_ACTION);
   exp.action = static_cast<uint16_t>(action);
   return exp;
+}
+
+uint8_t ActorRos::actionSource(PolicyKind kind, const actor::Decision& d) {
+  if (kind == PolicyKind::kReference || d.demonstration) return Action::SOURCE_SCRIPTED;
+  return d.greedy ? Action::SOURCE_GREEDY : Action::SOURCE_RANDOM;
 }
 
 void ActorRos::onImage(const sensor_msgs::Image::ConstPtr& image) {
@@ -395,7 +408,7 @@ void ActorRos::process() {
   actor::Decision d;
   try {
     if (depth) o.depth = depthView(*depth);  // needs_depth_: the reference rule's or the network's
-    if (kind_ == PolicyKind::kReference) o.reference_action = referenceAction(o.depth);
+    if (kind_ == PolicyKind::kReference || core_->demonstrating()) o.reference_action = referenceAction(o.depth);
     d = core_->step(o);
   } catch (const std::exception& e) {
     ROS_ERROR_WALL_THROTTLE(1.0, "actor %s: %s; starting a new episode", agent_.c_str(), e.what());
@@ -442,9 +455,7 @@ void ActorRos::process() {
   a.episode = r->episode;
   a.step = r->step;
   a.index = static_cast<uint16_t>(d.action);
-  a.source = kind_ == PolicyKind::kReference ? Action::SOURCE_SCRIPTED
-             : d.greedy                     ? Action::SOURCE_GREEDY
-                                            : Action::SOURCE_RANDOM;
+  a.source = actionSource(kind_, d);
   a.q_value = d.q_value;
   action_pub_.publish(a);
   if (d.has_experience) {

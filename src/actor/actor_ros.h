@@ -41,6 +41,10 @@ class ActorRos {
   static Experience experienceOf(const actor::Decision& d, const StepReward& r, const sensor_msgs::Image& image,
                                  const std::string& agent, const learner::NetworkConfig& net, uint32_t policy_version);
 
+  // Where a decision's action came from (Action::SOURCE_*): the rule's for a reference policy and in
+  // a demonstration episode (the learner marks those transitions), else greedy or random.
+  static uint8_t actionSource(actor::PolicyKind kind, const actor::Decision& d);
+
   // What is wrong with an image for the policy, or an empty string.
   static std::string checkImage(const sensor_msgs::Image& image, int expected_width, int expected_height);
 
@@ -75,7 +79,8 @@ class ActorRos {
   std::unique_ptr<actor::ActorCore> core_;  // the policy, the schedule and the episode's bookkeeping
   std::vector<double> climb_deg_, yaw_deg_;  // the sim's action grid (kReactive)
   float reactive_max_depth_m_ = 10.0f;
-  bool gap_rule_ = false;  // policy:=gap (else reactive) for kReference
+  bool uses_rule_ = false;  // a reference rule flies (kReference, or a network's demonstrations)
+  bool gap_rule_ = false;   // the gap rule (policy:=gap, demonstrations), else the reactive one
   bool needs_depth_ = false;  // the depth image joins each step (a reference rule, a network seeing depth)
   actor::GapConfig gap_;
   actor::EpisodeLimits limits_;

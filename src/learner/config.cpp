@@ -66,6 +66,11 @@ void LearnerConfig::validate() const {
   need(u.n_step == 1 || !n.recurrent, "update.n_step > 1 needs a non-recurrent network (the LSTM trains on sequences)");
   need(r.capacity > u.batch_size, "replay.capacity must exceed update.batch_size");
   need(torch_threads >= 1 && torch_threads <= 64, "torch_threads must be in [1, 64]");
+  const DemonstrationConfig& d = demonstrations;
+  need(d.episode_share >= 0 && d.episode_share <= 1, "demonstrations.episode_share must be in [0, 1]");
+  need(d.until >= 0, "demonstrations.until must be >= 0");
+  need(d.margin >= 0 && std::isfinite(d.margin), "demonstrations.margin must be >= 0");
+  need(d.weight >= 0 && std::isfinite(d.weight), "demonstrations.weight must be >= 0");
 }
 
 namespace {
@@ -119,7 +124,7 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   if (seed < 0) throw ConfigError(source + ": seed must be >= 0");
   c.seed = static_cast<uint64_t>(seed);
   top.get("torch_threads", c.torch_threads);
-  for (const char* section : {"network", "replay", "exploration", "update"}) top.allow(section);
+  for (const char* section : {"network", "replay", "exploration", "update", "demonstrations"}) top.allow(section);
   top.finish();
 
   Fields n(root["network"], source + ": network");
@@ -181,6 +186,13 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   u.get("target_feature_cache", c.update.target_feature_cache);
   u.finish();
 
+  Fields d(root["demonstrations"], source + ": demonstrations");
+  d.get("episode_share", c.demonstrations.episode_share);
+  d.get("until", c.demonstrations.until);
+  d.get("margin", c.demonstrations.margin);
+  d.get("weight", c.demonstrations.weight);
+  d.finish();
+
   try {
     c.validate();
   } catch (const ConfigError& err) {
@@ -234,7 +246,11 @@ std::string toYaml(const LearnerConfig& c) {
     << c.update.grad_clip_norm << YAML::Key << "target_update_interval" << YAML::Value
     << c.update.target_update_interval << YAML::Key << "train_interval" << YAML::Value << c.update.train_interval
     << YAML::Key << "n_step" << YAML::Value << c.update.n_step << YAML::Key << "target_feature_cache" << YAML::Value
-    << c.update.target_feature_cache << YAML::EndMap << YAML::EndMap;
+    << c.update.target_feature_cache << YAML::EndMap;
+  y << YAML::Key << "demonstrations" << YAML::Value << YAML::BeginMap << YAML::Key << "episode_share" << YAML::Value
+    << c.demonstrations.episode_share << YAML::Key << "until" << YAML::Value << c.demonstrations.until << YAML::Key
+    << "margin" << YAML::Value << c.demonstrations.margin << YAML::Key << "weight" << YAML::Value
+    << c.demonstrations.weight << YAML::EndMap << YAML::EndMap;
   return std::string(y.c_str()) + "\n";
 }
 

@@ -91,12 +91,27 @@ struct UpdateConfig {
   bool target_feature_cache = true;
 };
 
+// Demonstrations in the style of DQfD (Hester et al. 2018), off in the paper's presets: a share
+// of the exploring episodes is flown by the gap rule (the reference rule of the evaluation, on the
+// depth image the actor sees), its transitions are marked as the rule's in the replay, and on them
+// a large-margin loss joins the TD loss: weight * (max_a [Q(s, a) + margin * (a != a_E)] - Q(s, a_E)),
+// which holds the rule's action a_E above every other by the margin. Unlike DQfD the rule's
+// flights are not kept apart: they age out of the replay like any other, and new ones come in.
+struct DemonstrationConfig {
+  double episode_share = 0.0;  // of the exploring episodes, drawn per episode; 0 switches them off
+  int64_t until = 0;           // iterations (env steps) during which they are drawn; 0: the whole training
+  double margin = 0.8;         // DQfD's
+  double weight = 1.0;         // DQfD's lambda_2
+  bool on() const { return episode_share > 0; }
+};
+
 struct LearnerConfig {
   std::string name = "improved";
   NetworkConfig network;
   ReplayConfig replay;
   ExplorationConfig exploration;
   UpdateConfig update;
+  DemonstrationConfig demonstrations;
   uint64_t seed = 0;
   int torch_threads = 1;
 

@@ -103,6 +103,15 @@ torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targe
   return (weights * per_sequence).mean();
 }
 
+torch::Tensor marginLoss(const torch::Tensor& q, const torch::Tensor& actions, const torch::Tensor& demonstrations,
+                         const torch::Tensor& valid, const torch::Tensor& weights, double margin) {
+  const torch::Tensor a = actions.unsqueeze(2);
+  const torch::Tensor margins = torch::full_like(q, margin).scatter_(2, a, 0.0);  // 0 at a_E
+  const torch::Tensor per_step = (q + margins).amax(2) - q.gather(2, a).squeeze(2);
+  const torch::Tensor per_sequence = (per_step * demonstrations * valid).sum(0) / valid.sum(0).clamp_min(1.0);
+  return (weights * per_sequence).mean();
+}
+
 ReplayConfig replayLayout(const LearnerConfig& c) {
   ReplayConfig r = c.replay;
   if (!c.network.recurrent) r.sequence_length = c.update.n_step, r.burn_in = 0;  // chains of n transitions
@@ -159,8 +168,8 @@ UpdateStats DqnLearner::update() {
   const torch::Tensor weights = torch::from_blob(b.weights.data(), {N}, torch::kFloat32);
   const bool noise = net.feature_noise_std > 0 && env_steps_ < net.feature_noise_until;
 
-  // q_sa, targets, valid: [K, N], the K transitions of each sample that enter the loss.
-  torch::Tensor q_sa, targets, valid;
+  // q_sa, targets, valid: [K, N], the K transitions of each sample that enter the loss; q_k: [K, N, A].
+  torch::Tensor q_sa, q_k, targets, valid;
   RecurrentState s_online;
   const bool cache = config_.update.target_feature_cache;
   if (!net.recurrent) {
@@ -168,6 +177,7 @@ UpdateStats DqnLearner::update() {
     // the chain's last frame, which the replay pads into frame L.
     const torch::Tensor x = nets_->online->input(frames.index_select(0, torch::tensor({int64_t{0}, L})));  // [2, N, ...]
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, {}, {}, 0, 1);  // grad: frame 0
+    q_k = q.slice(0, 0, 1);
     q_sa = q[0].gather(1, actions[0].unsqueeze(1)).squeeze(1).unsqueeze(0);           // [1, N]
     torch::NoGradGuard no_grad;
     const torch::Tensor powers = torch::pow(gamma, torch::arange(L, torch::kFloat32)).unsqueeze(1);  // [L, 1]
@@ -189,7 +199,8 @@ UpdateStats DqnLearner::update() {
     // Online: gradient only where Q(s_t, a_t) is taken, frames [B, B + L); the last frame only
     // feeds the argmax. The target network unrolls the same frames from the same state.
     const torch::Tensor q = nets_->online->forward(x, s_online, noise, reset, initial, B, B + L);  // [T, N, A]
-    q_sa = q.slice(0, B, B + L).gather(2, actions.unsqueeze(2)).squeeze(2);                       // [L, N]
+    q_k = q.slice(0, B, B + L);
+    q_sa = q_k.gather(2, actions.unsqueeze(2)).squeeze(2);                                        // [L, N]
     torch::NoGradGuard no_grad;
     const torch::Tensor qt =
         nets_->targetQ(x, b.slots.data(), replay_->capacity(), cache, reset, initial).slice(0, B + 1);
@@ -198,7 +209,15 @@ UpdateStats DqnLearner::update() {
   }
   const torch::Tensor td = q_sa - targets;
   const torch::Tensor steps = valid.sum(0).clamp_min(1.0);
-  const torch::Tensor loss = weightedLoss(q_sa, targets, valid, weights, config_.update.huber);
+  torch::Tensor loss = weightedLoss(q_sa, targets, valid, weights, config_.update.huber);
+  const DemonstrationConfig& demo = config_.demonstrations;
+  torch::Tensor margin_loss, demonstrations;
+  if (demo.on()) {
+    const int64_t K = q_sa.size(0);
+    demonstrations = torch::from_blob(b.demonstrations.data(), {L, N}, torch::kFloat32).slice(0, 0, K);
+    margin_loss = demo.weight * marginLoss(q_k, actions.slice(0, 0, K), demonstrations, valid, weights, demo.margin);
+    loss = loss + margin_loss;
+  }
 
   // Gradients start undefined rather than zeroed: the backward writes them instead of adding to
   // zeros (every parameter gets one in every update, so Adam steps them all as before).
@@ -233,6 +252,10 @@ UpdateStats DqnLearner::update() {
   s.noise = noise;
   s.target_frames = net.recurrent ? T * N : N;
   s.target_frames_computed = nets_->last_computed;
+  if (demo.on()) {
+    s.margin_loss = margin_loss.item<double>();
+    s.demonstration_share = ((demonstrations * valid).sum() / valid.sum().clamp_min(1.0)).item<double>();
+  }
   return s;
 }
 

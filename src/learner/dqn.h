@@ -25,6 +25,9 @@ struct UpdateStats {
   // Frames the target network saw, and those its backbone computed (the rest came from the
   // target-feature cache).
   int64_t target_frames = 0, target_frames_computed = 0;
+  // Demonstrations (DemonstrationConfig): their share of the batch's transitions and the
+  // large-margin loss (its weight applied; included in loss).
+  double demonstration_share = 0, margin_loss = 0;
 };
 
 // The loss of an update: per transition MSE (Eq. 4) or Huber, averaged over each sample's valid
@@ -32,6 +35,13 @@ struct UpdateStats {
 // batch. q_sa, targets, valid: [K, N]; weights: [N].
 at::Tensor weightedLoss(const at::Tensor& q_sa, const at::Tensor& targets, const at::Tensor& valid,
                         const at::Tensor& weights, bool huber);
+
+// DQfD's large-margin loss (DemonstrationConfig): per transition whose action a_E was a
+// demonstration, max_a [Q(s, a) + margin * (a != a_E)] - Q(s, a_E) (0 once a_E leads every other
+// action by the margin), averaged over each sample's valid transitions and weighted as
+// weightedLoss is. q: [K, N, A]; actions, demonstrations, valid: [K, N]; weights: [N].
+at::Tensor marginLoss(const at::Tensor& q, const at::Tensor& actions, const at::Tensor& demonstrations,
+                      const at::Tensor& valid, const at::Tensor& weights, double margin);
 
 // The replay's layout for a configuration: the configured sequences for a recurrent network, and
 // chains of update.n_step transitions (the n-step return) for a non-recurrent one.

@@ -13,6 +13,7 @@
 #include "common/run_dir.h"
 #include "common/process.h"
 #include "learner/progress.h"
+#include "uav_dqn/Action.h"
 #include "uav_dqn/TrainStats.h"
 
 namespace uav_dqn {
@@ -63,6 +64,7 @@ learner::ObservationRecord LearnerRos::recordOf(int agent, const Experience& msg
   o.terminal = msg.terminal;
   o.truncated = msg.truncated;
   o.action = msg.action == Experience::NO_ACTION ? -1 : msg.action;
+  o.demonstration = o.action >= 0 && msg.action_source == Action::SOURCE_SCRIPTED;  // the rule's (demonstrations)
   if (!msg.recurrent_h.empty()) o.h = msg.recurrent_h.data(), o.c = msg.recurrent_c.data();
   return o;
 }
@@ -251,9 +253,12 @@ void LearnerRos::progress(double dt) {
   p.updates_per_s = (learner_->updates() - updates_at_progress_) / dt;
   p.updates_in_window = progress_n_, p.loss_sum = progress_loss_sum_;
   p.target_frames = progress_target_frames_, p.target_frames_computed = progress_target_computed_;
+  p.demonstrations = learner_->config().demonstrations.on();
+  p.demonstration_share_sum = progress_demonstration_share_sum_, p.margin_loss_sum = progress_margin_loss_sum_;
   env_at_progress_ = learner_->envSteps();
   updates_at_progress_ = learner_->updates();
   progress_loss_sum_ = 0, progress_n_ = 0, progress_target_frames_ = progress_target_computed_ = 0;
+  progress_demonstration_share_sum_ = progress_margin_loss_sum_ = 0;
   ROS_INFO("learner: %s", learner::progressLine(p).c_str());
   if (p.steps_per_s == 0 && !stop_ && (max_iterations_ == 0 || learner_->envSteps() < max_iterations_))
     ROS_WARN("learner: no experience in the last %.0f s (are the actors running?)", dt);
@@ -339,6 +344,7 @@ void LearnerRos::trainLoop() {
       ++n_stats_;
       progress_loss_sum_ += s.loss, ++progress_n_;
       progress_target_frames_ += s.target_frames, progress_target_computed_ += s.target_frames_computed;
+      progress_demonstration_share_sum_ += s.demonstration_share, progress_margin_loss_sum_ += s.margin_loss;
       if (learner_->updates() % weights_every_ == 0) publishWeights();
       if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic");
     }

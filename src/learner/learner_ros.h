@@ -93,6 +93,7 @@ class LearnerRos {
   double progress_loss_sum_ = 0;  // between progress lines
   int progress_n_ = 0;
   int64_t progress_target_frames_ = 0, progress_target_computed_ = 0;  // target frames seen, computed
+  double progress_demonstration_share_sum_ = 0, progress_margin_loss_sum_ = 0;  // demonstrations: share, margin loss
   int64_t updates_at_report_ = 0, env_at_report_ = 0, updates_at_progress_ = 0, env_at_progress_ = 0;
 };
 

@@ -19,6 +19,10 @@ struct Progress {
   double loss_sum = 0;
   double steps_per_s = 0, updates_per_s = 0;
   int64_t target_frames = 0, target_frames_computed = 0;  // in the window
+  // With demonstrations (DemonstrationConfig): the window's sums of their share of each batch and
+  // of the large-margin loss.
+  bool demonstrations = false;
+  double demonstration_share_sum = 0, margin_loss_sum = 0;
 };
 
 std::string hms(double seconds);  // "HH:MM:SS", "--:--:--" when unknown or absurd

@@ -29,6 +29,7 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& config, int frame_bytes, int stat
   truncated_.assign(capacity_, 0);
   used_.assign(capacity_, 0);
   has_state_.assign(capacity_, 0);
+  demonstration_.assign(capacity_, 0);
 }
 
 void ReplayBuffer::evict(size_t s) {
@@ -64,6 +65,7 @@ size_t ReplayBuffer::add(const ObservationRecord& o) {
   reward_[s] = o.reward;
   terminal_[s] = o.terminal;
   truncated_[s] = o.truncated;
+  demonstration_[s] = o.demonstration;
   used_[s] = 1;
   prev_[s] = next_[s] = -1;
 
@@ -108,6 +110,7 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
   b.rewards.assign(static_cast<size_t>(L) * n, 0.0f);
   b.terminals.assign(static_cast<size_t>(L) * n, 0.0f);
   b.mask.assign(static_cast<size_t>(L) * n, 0.0f);
+  b.demonstrations.assign(static_cast<size_t>(L) * n, 0.0f);
   b.weights.assign(n, 1.0f);
   b.starts.resize(n);
   b.probabilities.resize(n);
@@ -149,6 +152,7 @@ SequenceBatch ReplayBuffer::sample(int n, double beta, std::mt19937_64& rng) con
       b.rewards[idx] = reward_[to];
       b.terminals[idx] = terminal_[to];
       b.mask[idx] = 1.0f;
+      b.demonstrations[idx] = demonstration_[chain[k]];
     }
     if (config_.prioritized) {
       const double w = std::pow(static_cast<double>(tree_.nonZero()) * b.probabilities[i], -beta);  // Eq. 8
@@ -210,6 +214,7 @@ std::string ReplayBuffer::serialize() const {
   const uint64_t nl = last.size();
   out.write(reinterpret_cast<const char*>(&nl), sizeof(nl));
   out.write(reinterpret_cast<const char*>(last.data()), static_cast<std::streamsize>(nl * sizeof(int64_t)));
+  put(out, demonstration_);  // last: data saved before it existed ends here
   return out.str();
 }
 
@@ -238,6 +243,8 @@ void ReplayBuffer::deserialize(const std::string& data) {
   in.read(reinterpret_cast<char*>(last.data()), static_cast<std::streamsize>(nl * sizeof(int64_t)));
   if (!in || copy.head_ >= capacity_ || copy.size_ > capacity_) throw std::runtime_error("replay data is corrupt");
   for (size_t i = 0; i < nl; i += 2) copy.last_[static_cast<int>(last[i])] = last[i + 1];
+  // Replay data saved before demonstrations existed ends here: none of its steps is one.
+  if (in.peek() != std::char_traits<char>::eof()) take(in, copy.demonstration_);
   *this = std::move(copy);
 }
 

@@ -26,6 +26,7 @@ struct ObservationRecord {
   bool terminal = false;            // crash: no bootstrapping from here
   bool truncated = false;           // time limit: the episode ends here, but bootstrap through it
   int action = -1;                  // taken here; -1 at an episode's end
+  bool demonstration = false;       // the action was the demonstrating rule's (DemonstrationConfig)
   const float* h = nullptr;         // recurrent state before this step (state_size floats) or null
   const float* c = nullptr;
 };
@@ -43,6 +44,7 @@ struct SequenceBatch {
   std::vector<float> rewards;      // [length][n]
   std::vector<float> terminals;    // [length][n]: 1 when transition k ends in a crash
   std::vector<float> mask;         // [length][n]: 0 past the end of a shorter sequence
+  std::vector<float> demonstrations;  // [length][n]: 1 where transition k's action was a demonstration
   std::vector<float> weights;      // [n]: importance-sampling weights (Eq. 8), 1 for uniform
   std::vector<size_t> starts;      // [n]: the start slots, for updatePriorities
   std::vector<double> probabilities;  // [n]: P(i) of each sample
@@ -79,7 +81,7 @@ class ReplayBuffer {
   std::vector<int32_t> agent_, prev_, next_, action_;
   std::vector<uint32_t> episode_, step_;
   std::vector<float> reward_;
-  std::vector<uint8_t> terminal_, truncated_, used_, has_state_;
+  std::vector<uint8_t> terminal_, truncated_, used_, has_state_, demonstration_;
   std::unordered_map<int, int64_t> last_;  // agent -> its newest slot
   SumTree tree_;
   double max_priority_ = 1.0;  // of p^alpha, for new transitions
