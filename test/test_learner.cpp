@@ -308,6 +308,19 @@ TEST(DepthInput, DepthChannelsAreScaledNotStandardised) {
 
 namespace {
 
+// The share of 300 fresh frames frame(k), k in {0, 1, 2}, on which the learner's greedy action is k.
+double greedyAccuracy(const DqnLearner& learner, std::mt19937_64& rng, const std::function<std::vector<uint8_t>(int)>& frame) {
+  Policy policy(learner.config().network, 1);
+  policy.loadWeights(learner.exportPolicy());
+  int right = 0;
+  for (int i = 0; i < 300; ++i) {
+    const int k = static_cast<int>(rng() % 3);
+    RecurrentState s;
+    right += policy.act(frame(k).data(), s, 1.0, false).action == k;
+  }
+  return right / 300.0;
+}
+
 // A one-step bandit: frame(k) for k in {0, 1, 2} names the best action k (reward 1, else 0), frame(3)
 // is the terminal frame. 600 random plays, `updates` updates, then the share of 300 fresh frames
 // on which the learned policy's greedy action is right.
@@ -325,15 +338,7 @@ double banditAccuracy(const LearnerConfig& c, int updates, std::mt19937_64& rng,
   };
   for (int i = 0; i < 600; ++i) play(static_cast<int>(rng() % 3), static_cast<int>(rng() % 3));
   for (int u = 0; u < updates; ++u) learner.update();
-  Policy policy(learner.config().network, 1);
-  policy.loadWeights(learner.exportPolicy());
-  int right = 0;
-  for (int i = 0; i < 300; ++i) {
-    const int k = static_cast<int>(rng() % 3);
-    RecurrentState s;
-    right += policy.act(frame(k).data(), s, 1.0, false).action == k;
-  }
-  return right / 300.0;
+  return greedyAccuracy(learner, rng, frame);
 }
 
 // Contextual bandit: the image's colour k names the best action; reward 1 for it, else 0.
@@ -637,17 +642,10 @@ TEST(Demonstrations, TheMarginLossTeachesTheRulesChoiceWhereRewardsSayNothing) {
     }
     EXPECT_NEAR(share, 0.5, 0.1) << "improved " << improved;
     EXPECT_GT(margin, 0) << "improved " << improved;
-    Policy policy(learner.config().network, 1);
-    policy.loadWeights(learner.exportPolicy());
-    int right = 0;
-    for (int i = 0; i < 300; ++i) {
-      const int k = static_cast<int>(rng() % 3);
-      RecurrentState s;
-      right += policy.act(image(k, kSize, rng).data(), s, 1.0, false).action == k;
-    }
+    const double accuracy = greedyAccuracy(learner, rng, [&](int k) { return image(k, kSize, rng); });
     std::printf("demonstrations, %s: the rule's action greedy on %.3f of the frames\n",
-                improved ? "improved" : "traditional", right / 300.0);
-    EXPECT_GE(right / 300.0, 0.9) << "improved " << improved;
+                improved ? "improved" : "traditional", accuracy);
+    EXPECT_GE(accuracy, 0.9) << "improved " << improved;
   }
 }
 

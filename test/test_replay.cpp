@@ -98,6 +98,18 @@ TEST(Schedules, DynamicEq6AndLinear) {
   EXPECT_DOUBLE_EQ(importanceBeta(r, 500), 1.0);
 }
 
+namespace {
+// The error parsing YAML gives, or "(no error)".
+std::string configError(const std::string& yaml) {
+  try {
+    parseLearnerConfig(yaml, "a.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+}  // namespace
+
 TEST(Config, PresetsLoadAndTyposAreErrors) {
   const std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/algorithms/";
   const LearnerConfig improved = loadLearnerConfig(dir + "improved.yaml");
@@ -132,22 +144,14 @@ TEST(Config, PresetsLoadAndTyposAreErrors) {
                 std::make_tuple(improved.replay.sequence_length, improved.replay.burn_in, improved.update.batch_size));
     EXPECT_EQ(a.name, ablations[i]);
   }
-  auto error = [](const std::string& yaml) {
-    try {
-      parseLearnerConfig(yaml, "a.yaml");
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  EXPECT_NE(error("replay: {capacty: 10}").find("unknown key 'capacty'"), std::string::npos);
-  EXPECT_NE(error("bogus: 1").find("unknown key 'bogus'"), std::string::npos);
-  EXPECT_NE(error("update: {gamma: 1.5}").find("update.gamma"), std::string::npos);
-  EXPECT_NE(error("update: {gamma: abc}").find("wrong type"), std::string::npos);
-  EXPECT_NE(error("exploration: {schedule: cosine}").find("dynamic or linear"), std::string::npos);
-  EXPECT_NE(error("network: {recurrent: false}\nreplay: {sequence_length: 4}").find("need network.recurrent"),
+  EXPECT_NE(configError("replay: {capacty: 10}").find("unknown key 'capacty'"), std::string::npos);
+  EXPECT_NE(configError("bogus: 1").find("unknown key 'bogus'"), std::string::npos);
+  EXPECT_NE(configError("update: {gamma: 1.5}").find("update.gamma"), std::string::npos);
+  EXPECT_NE(configError("update: {gamma: abc}").find("wrong type"), std::string::npos);
+  EXPECT_NE(configError("exploration: {schedule: cosine}").find("dynamic or linear"), std::string::npos);
+  EXPECT_NE(configError("network: {recurrent: false}\nreplay: {sequence_length: 4}").find("need network.recurrent"),
             std::string::npos);
-  EXPECT_NE(error("[1, 2").find("invalid YAML"), std::string::npos);
+  EXPECT_NE(configError("[1, 2").find("invalid YAML"), std::string::npos);
   EXPECT_THROW(loadLearnerConfig("/nonexistent.yaml"), ConfigError);
 }
 
@@ -167,20 +171,12 @@ TEST(Config, DemonstrationsAreOffInThePapersPresetsAndReadStrictly) {
   EXPECT_DOUBLE_EQ(c.demonstrations.margin, 0.5);
   EXPECT_DOUBLE_EQ(c.demonstrations.weight, 2.0);
   EXPECT_EQ(toYaml(parseLearnerConfig(toYaml(c), "x")), toYaml(c));
-  auto error = [](const std::string& yaml) {
-    try {
-      parseLearnerConfig(yaml, "a.yaml");
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  EXPECT_NE(error("demonstrations: {share: 0.2}").find("unknown key 'share'"), std::string::npos);
-  EXPECT_NE(error("demonstrations: {episode_share: 1.5}").find("demonstrations.episode_share"), std::string::npos);
-  EXPECT_NE(error("demonstrations: {episode_share: -0.1}").find("demonstrations.episode_share"), std::string::npos);
-  EXPECT_NE(error("demonstrations: {margin: -1}").find("demonstrations.margin"), std::string::npos);
-  EXPECT_NE(error("demonstrations: {weight: .nan}").find("demonstrations.weight"), std::string::npos);
-  EXPECT_NE(error("demonstrations: {until: -5}").find("demonstrations.until"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {share: 0.2}").find("unknown key 'share'"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {episode_share: 1.5}").find("demonstrations.episode_share"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {episode_share: -0.1}").find("demonstrations.episode_share"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {margin: -1}").find("demonstrations.margin"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {weight: .nan}").find("demonstrations.weight"), std::string::npos);
+  EXPECT_NE(configError("demonstrations: {until: -5}").find("demonstrations.until"), std::string::npos);
 }
 
 namespace {
