@@ -238,6 +238,63 @@ TEST(BagEval, StablePhaseStartsAfterTheRandomPhase) {
   fs::remove_all(d);
 }
 
+// A training with demonstrations: episodes whose actions were the rule's (SOURCE_SCRIPTED on
+// /AGENT/action) are left out of the metrics and the series, which are the policy's own. The run of
+// writeRun (returns 1..20) with two more episodes of uav0 flown by the rule (returns 1000), and an
+// episode of another agent with the same number flown by its policy (it stays).
+TEST(BagEval, DemonstrationEpisodesAreLeftOut) {
+  const fs::path d = dir();
+  {
+    rosbag::Bag bag((d / "demo.bag").string(), rosbag::bagmode::Write);
+    uav_dqn::TrainStats t;
+    t.updates = 1;
+    bag.write("/learner/train_stats", ros::Time(1.0), t);
+    for (int i = 1; i <= 22; ++i) {
+      const bool rule = i == 4 || i == 9;
+      uav_dqn::Action a;
+      a.episode = i, a.source = rule ? uav_dqn::Action::SOURCE_SCRIPTED : uav_dqn::Action::SOURCE_GREEDY;
+      bag.write("/uav0/action", ros::Time(0.5 + i), a);
+      uav_dqn::EpisodeStats s;
+      s.header.stamp = ros::Time(1.0 + i);
+      s.agent = "uav0", s.episode = i;
+      const int own = i - (i > 4) - (i > 9);  // 1..20 over the policy's episodes
+      s.cumulative_reward = rule ? 1000.0 : own;
+      s.safe_flight_distance_m = 2 * s.cumulative_reward;
+      bag.write("/uav0/episode_stats", s.header.stamp, s);
+    }
+    uav_dqn::Action a;
+    a.episode = 4, a.source = uav_dqn::Action::SOURCE_RANDOM;
+    bag.write("/uav1/action", ros::Time(30.0), a);
+    uav_dqn::EpisodeStats s;
+    s.header.stamp = ros::Time(31.0), s.agent = "uav1", s.episode = 4, s.cumulative_reward = 10.5;
+    s.safe_flight_distance_m = 21;
+    bag.write("/uav1/episode_stats", s.header.stamp, s);
+  }
+  const auto [status, out] = run((d / "demo.bag").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("2 demonstration episodes (flown by the rule) left out; the figures are the policy's own 21"),
+            std::string::npos) << out;
+  std::ifstream metrics(d / "out" / (d.filename().string() + "_demo_metrics.csv"));
+  std::string header, line;
+  std::getline(metrics, header), std::getline(metrics, line);
+  // 21 episodes: 1..20 and 10.5; the 5 % trim drops one at each end: R_ave 10.5, R_max 20.
+  EXPECT_NE(line.find(",21,0,10.5,21,20,40,"), std::string::npos) << header << "\n" << line;
+  // Every episode flown by the rule: that is no training's policy.
+  {
+    rosbag::Bag bag((d / "rule.bag").string(), rosbag::bagmode::Write);
+    uav_dqn::Action a;
+    a.episode = 1, a.source = uav_dqn::Action::SOURCE_SCRIPTED;
+    bag.write("/uav0/action", ros::Time(1.0), a);
+    uav_dqn::EpisodeStats s;
+    s.header.stamp = ros::Time(2.0), s.agent = "uav0", s.episode = 1;
+    bag.write("/uav0/episode_stats", s.header.stamp, s);
+  }
+  const auto [rule_status, rule_out] = run((d / "rule.bag").string());
+  EXPECT_EQ(rule_status, 1);
+  EXPECT_NE(rule_out.find("every finished episode was flown by a rule"), std::string::npos) << rule_out;
+  fs::remove_all(d);
+}
+
 TEST(BagEval, BadBagsAreClearErrors) {
   const fs::path d = dir();
   EXPECT_NE(run((d / "missing.bag").string()).second.find("no such bag"), std::string::npos);

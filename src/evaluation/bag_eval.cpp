@@ -10,13 +10,16 @@
 // resident memory over iterations (the learner's from TrainStats, the first agent's actor from
 // EpisodeStats). The stable phase starts at
 // episode index N (--stable-from) or, by default, at the first episode that ends after the
-// learner's first update (the first /learner/train_stats with updates > 0).
+// learner's first update (the first /learner/train_stats with updates > 0). A training's
+// demonstration episodes (flown by the rule: their actions SOURCE_SCRIPTED on /uavN/action) are
+// left out of the metrics, the CSVs and the curves, which are the policy's own; the count is said.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
 #include <tuple>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,6 +29,7 @@
 #include "evaluation/episode_record.h"
 #include "evaluation/metrics.h"
 #include "evaluation/plot.h"
+#include "uav_dqn/Action.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/TrainStats.h"
 
@@ -37,6 +41,7 @@ namespace {
 struct Run {
   std::string path, label;  // label: the run directory and the bag, e.g. 20261212-093126_train_0
   std::vector<EpisodeRecord> episodes;
+  size_t demonstrations = 0;  // episodes flown by the rule, left out of `episodes`
   double first_update_time_s = -1;
   std::vector<double> learner_steps, learner_memory_mib;  // TrainStats: env_steps, resident memory
   RunMetrics metrics;
@@ -44,9 +49,17 @@ struct Run {
 
 // One bag's episodes and learner statistics, appended to `run`.
 void readBagInto(const std::string& path, Run& run) {
+  std::set<std::pair<std::string, uint32_t>> demonstrated;  // (agent, episode) with an action of the rule's
   forEachMessage(path, {"uav_dqn/EpisodeStats"}, "*/episode_stats", [&](const rosbag::MessageInstance& m) {
     if (auto s = m.instantiate<uav_dqn::EpisodeStats>()) {
-      run.episodes.push_back(toRecord(*s));
+      if (demonstrated.erase({s->agent, s->episode})) ++run.demonstrations;
+      else run.episodes.push_back(toRecord(*s));
+    } else if (auto a = m.instantiate<uav_dqn::Action>()) {
+      if (a->source == uav_dqn::Action::SOURCE_SCRIPTED) {
+        const std::string& topic = m.getTopic();  // /AGENT/action
+        const size_t from = topic.find_first_not_of('/');
+        demonstrated.insert({topic.substr(from, topic.find('/', from) - from), a->episode});
+      }
     } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
       if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
       run.learner_steps.push_back(static_cast<double>(t->env_steps));
@@ -68,7 +81,13 @@ Run readRun(const std::string& path) {
     run.label = p.parent_path().filename().string() + "_" + p.stem().string();
     readBagInto(path, run);
   }
+  if (run.episodes.empty() && run.demonstrations > 0)
+    throw std::runtime_error(path + ": every finished episode was flown by a rule (SOURCE_SCRIPTED actions): a reference "
+                             "policy's flights are flight_report's");
   if (run.episodes.empty()) throw std::runtime_error(path + ": the bag holds no finished episode");
+  if (run.demonstrations > 0)
+    std::printf("%s: %zu demonstration episodes (flown by the rule) left out; the figures are the policy's own %zu\n",
+                path.c_str(), run.demonstrations, run.episodes.size());
   return run;
 }
 
