@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""The improved_depth preset over every seed flown on the selection range (benchmark/selection/FAMILY/
+"""The improved_depth preset over every seed flown on a range (benchmark/RANGE/FAMILY/
 improved_depth_seedN/flights.csv, the same 200 starts of the four families for every policy):
 each seed against the gap rule (paired), and the preset over its seeds and starts against the gap
 and the reactive rule (stats.Comparison: the two-level interval, docs/evaluation.md). Run from
-anywhere: /usr/bin/python3 results/depth_d435/seeds.py
+anywhere: /usr/bin/python3 results/depth_d435/seeds.py [selection|test]  (default selection)
 """
 import csv
 import glob
@@ -15,7 +15,10 @@ sys.path.insert(0, os.path.join(HERE, '..', '..', 'scripts'))
 import stats  # noqa: E402
 
 FAMILIES = ['rooms', 'corridor', 'hall', 'office']
-SELECTION = os.path.join(HERE, 'benchmark', 'selection')
+RANGE = sys.argv[1] if len(sys.argv) > 1 else 'selection'
+if RANGE not in ('selection', 'test'):
+    sys.exit(f"seeds.py: the range is selection or test, not '{RANGE}'")
+SELECTION = os.path.join(HERE, 'benchmark', RANGE)
 
 
 def flights(policy):
@@ -43,5 +46,11 @@ for name, reference in (('gap', gap), ('reactive', reactive)):
     c = stats.Comparison([runs[s] for s in seeds], reference)
     m, h, n = c.overall
     ratio, (lo, hi) = c.ratio()
-    print(f"the preset over seeds {seeds} against the {name} rule: {m:+.2f} ± {h:.2f} m (df {c.df:.1f}), "
+    print(f"{RANGE} range: the preset over seeds {seeds} against the {name} rule: {m:+.2f} ± {h:.2f} m (df {c.df:.1f}), "
           f"{ratio:.2f}x [{lo:.2f}, {hi:.2f}]")
+# By family (exploratory: four comparisons, not corrected for their number).
+for family in FAMILIES:
+    part = lambda d: {k: v for k, v in d.items() if k[0] == family}  # noqa: E731
+    c = stats.Comparison([part(runs[s]) for s in seeds], part(gap))
+    m, h, n = c.overall
+    print(f"{RANGE} range, {family}: the preset against the gap rule {m:+.2f} ± {h:.2f} m (df {c.df:.1f})")
