@@ -35,7 +35,7 @@ inline double inProcessStepsPerSecond(sim::Simulator& sim, const learner::Learne
   actor::ActorConfig ac;
   ac.seed = 1;
   actor::ActorCore core(cfg, ac);
-  learner::ReplayBuffer replay(learner::replayLayout(cfg), cfg.network.input_size * cfg.network.input_size * 3,
+  learner::ReplayBuffer replay(learner::replayLayout(cfg), cfg.network.input_size * cfg.network.input_size * cfg.network.channels(),
                                cfg.network.recurrent ? cfg.network.lstm_units : 0);
   const sim::CameraModel& cam = sim.config().camera;
   std::vector<float> depth(cam.width * cam.height);
@@ -49,6 +49,9 @@ inline double inProcessStepsPerSecond(sim::Simulator& sim, const learner::Learne
     actor::Observation o;
     o.episode = sim.state().episode, o.step = sim.state().step;
     o.rgb = rgb.data(), o.rgb_bytes = rgb.size(), o.width = cam.width, o.height = cam.height, o.row_bytes = cam.width * 3;
+    // The depth image as the actor node gets it (32FC1 metres): a network that sees depth needs it.
+    o.depth = actor::ImageView{reinterpret_cast<const uint8_t*>(depth.data()), depth.size() * sizeof(float), cam.width,
+                               cam.height, cam.width * static_cast<int>(sizeof(float))};
     o.reward = r.reward, o.crash = r.crash, o.collision = sim.state().collision, o.position = sim.state().position;
     o.wall_time_s = nowSeconds();
     const actor::Decision d = core.step(o);
