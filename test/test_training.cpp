@@ -150,7 +150,8 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 // and a figure deleted by hand is read again from the bags.
 // A training with demonstrations (test/config/tiny_dqfd.yaml: half of the exploring episodes the
 // gap rule's): the actor says so and flies them with the rule's actions (SOURCE_SCRIPTED in the
-// bag, beside its own), the learner's batches hold them and its margin loss is on.
+// bag, beside its own), and the learner says it trains with them (their marking in the replay
+// and the margin loss: test_data_path and test_learner; the progress line: test_replay).
 TEST(TrainingRun, DemonstrationEpisodesReachTheLearner) {
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_dqfd_" + std::to_string(::getpid()));
   fs::remove_all(run);
@@ -161,10 +162,9 @@ TEST(TrainingRun, DemonstrationEpisodesReachTheLearner) {
   ASSERT_EQ(r.status, 0) << r.log;
   EXPECT_NE(r.log.find("the gap rule on a 80.0 degree field of view, demonstrating 50 % of the episodes"), std::string::npos)
       << r.log;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.log, m, std::regex("demonstrations ([0-9]+) % of the batch, margin loss ([0-9.]+)")))
+  EXPECT_NE(r.log.find("learner: demonstrations: the rule flies 50 % of the exploring episodes; margin 0.80, weight 1.00"),
+            std::string::npos)
       << r.log;
-  EXPECT_GT(std::stoi(m[1]), 0) << m[0];
   std::map<uint8_t, size_t> sources;
   rosbag::Bag bag((run / "train_0_0.bag").string(), rosbag::bagmode::Read);
   for (const rosbag::MessageInstance& msg : rosbag::View(bag, rosbag::TopicQuery("/uav0/experience")))

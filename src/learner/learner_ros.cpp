@@ -149,6 +149,11 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
            learner::cpuHasBf16MatrixUnits() ? "; the CPU has bfloat16 matrix units" : "; the CPU has no bfloat16 matrix units",
            blas.empty() ? "not OpenBLAS" : ("OpenBLAS " + blas).c_str(), agents_.size(), run_dir_.c_str(),
            max_iterations_ > 0 ? ("until " + std::to_string(max_iterations_) + " iterations").c_str() : "no limit");
+  if (cfg.demonstrations.on())
+    ROS_INFO("learner: demonstrations: the rule flies %.0f %% of the exploring episodes%s; margin %.2f, weight %.2f",
+             100 * cfg.demonstrations.episode_share,
+             cfg.demonstrations.until > 0 ? (" until iteration " + std::to_string(cfg.demonstrations.until)).c_str() : "",
+             cfg.demonstrations.margin, cfg.demonstrations.weight);
   if (learner_->precision() == learner::Precision::kBFloat16 && !learner::cpuHasBf16MatrixUnits())
     ROS_WARN("learner: network.precision is bfloat16 on a CPU without bfloat16 matrix units (AMX-BF16 or "
              "AVX512-BF16): LibTorch runs it in slower generic code (on an AMD EPYC without AVX-512 about 20x "
