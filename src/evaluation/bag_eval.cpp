@@ -55,11 +55,7 @@ void readBagInto(const std::string& path, Run& run) {
       if (demonstrated.erase({s->agent, s->episode})) ++run.demonstrations;
       else run.episodes.push_back(toRecord(*s));
     } else if (auto a = m.instantiate<uav_dqn::Action>()) {
-      if (a->source == uav_dqn::Action::SOURCE_SCRIPTED) {
-        const std::string& topic = m.getTopic();  // /AGENT/action
-        const size_t from = topic.find_first_not_of('/');
-        demonstrated.insert({topic.substr(from, topic.find('/', from) - from), a->episode});
-      }
+      if (a->source == uav_dqn::Action::SOURCE_SCRIPTED) demonstrated.insert({agentOf(m.getTopic()), a->episode});
     } else if (auto t = m.instantiate<uav_dqn::TrainStats>()) {
       if (t->updates > 0 && run.first_update_time_s < 0) run.first_update_time_s = m.getTime().toSec();
       run.learner_steps.push_back(static_cast<double>(t->env_steps));

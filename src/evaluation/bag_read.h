@@ -22,6 +22,13 @@ inline void openBag(rosbag::Bag& bag, const std::string& path) {
   }
 }
 
+// The agent namespace of a topic: "/uav0/action" -> "uav0"; "/action" -> "".
+inline std::string agentOf(const std::string& topic) {
+  const size_t first = topic.find_first_not_of('/');
+  const size_t slash = topic.find('/', first);
+  return first == std::string::npos || slash == std::string::npos ? "" : topic.substr(first, slash - first);
+}
+
 // The topics of `bag` that carry `datatype` (e.g. "uav_dqn/EpisodeStats").
 inline std::set<std::string> topicsOf(const rosbag::Bag& bag, const std::string& datatype) {
   std::set<std::string> topics;

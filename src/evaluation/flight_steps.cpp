@@ -42,13 +42,6 @@ namespace {
 
 using Key = std::tuple<std::string, uint32_t, uint32_t>;  // agent, episode, step
 
-// "/uav0/action" -> "uav0"; "/action" -> "".
-std::string agentOf(const std::string& topic) {
-  const size_t first = topic.find_first_not_of('/');
-  const size_t slash = topic.find('/', first);
-  return first == std::string::npos || slash == std::string::npos ? "" : topic.substr(first, slash - first);
-}
-
 struct Flight {
   uav_dqn::EpisodeStats stats;
   std::vector<double> x, y, z;

@@ -94,13 +94,21 @@ struct ReleaseFreedMemoryOnExit {
 
 }  // namespace
 
+namespace {
+// A per-transition loss [K, N] averaged over each sample's valid transitions, weighted by the
+// samples' importance-sampling weights, averaged over the batch.
+torch::Tensor sequenceMean(const torch::Tensor& per_step, const torch::Tensor& valid, const torch::Tensor& weights) {
+  const torch::Tensor per_sequence = (per_step * valid).sum(0) / valid.sum(0).clamp_min(1.0);  // [N]
+  return (weights * per_sequence).mean();
+}
+}  // namespace
+
 torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
                            const torch::Tensor& weights, bool huber) {
   namespace F = torch::nn::functional;
   const torch::Tensor per_step = huber ? F::smooth_l1_loss(q_sa, targets, F::SmoothL1LossFuncOptions().reduction(torch::kNone))
                                        : (q_sa - targets).pow(2);
-  const torch::Tensor per_sequence = (per_step * valid).sum(0) / valid.sum(0).clamp_min(1.0);  // [N]
-  return (weights * per_sequence).mean();
+  return sequenceMean(per_step, valid, weights);
 }
 
 torch::Tensor marginLoss(const torch::Tensor& q, const torch::Tensor& actions, const torch::Tensor& demonstrations,
@@ -108,8 +116,7 @@ torch::Tensor marginLoss(const torch::Tensor& q, const torch::Tensor& actions, c
   const torch::Tensor a = actions.unsqueeze(2);
   const torch::Tensor margins = torch::full_like(q, margin).scatter_(2, a, 0.0);  // 0 at a_E
   const torch::Tensor per_step = (q + margins).amax(2) - q.gather(2, a).squeeze(2);
-  const torch::Tensor per_sequence = (per_step * demonstrations * valid).sum(0) / valid.sum(0).clamp_min(1.0);
-  return (weights * per_sequence).mean();
+  return sequenceMean(per_step * demonstrations, valid, weights);
 }
 
 ReplayConfig replayLayout(const LearnerConfig& c) {
