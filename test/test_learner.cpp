@@ -105,8 +105,12 @@ TEST(DoubleDqn, TargetsByHand) {
 TEST(Network, ShapesAndBurnInCarriesNoGradient) {
   for (const char* precision : {"float32", "bfloat16"}) {
     SCOPED_TRACE(precision);
+    // 64 hidden units, not 8: with 8 all of fc1's ReLUs were off for every frame on some draws
+    // (1 in 61 seeds here; the CI machine's CPU drew one), and no parameter below them had a
+    // gradient. 64 failed in none of 301 seeds. Seeded, so that no other test's draws change it.
+    torch::manual_seed(1);
     NetworkConfig c;
-    c.input_size = kSize, c.num_actions = 4, c.lstm_units = 16, c.fc_units = 8, c.precision = precision;
+    c.input_size = kSize, c.num_actions = 4, c.lstm_units = 16, c.fc_units = 64, c.precision = precision;
     QNetwork net(c);
     const torch::Tensor x = torch::randn({5, 2, 3, kSize, kSize}).requires_grad_(true);
     RecurrentState state;
