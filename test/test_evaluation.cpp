@@ -423,6 +423,33 @@ TEST_F(Evaluation, TheBenchmarkReportPairsFlightsByTheirStart) {
   EXPECT_EQ(cmp_status, 0) << cmp;
   EXPECT_NE(cmp.find("better - reactive, paired over 50 flights: +0.50 ± 0.00 m, 1.02x"), std::string::npos) << cmp;
   EXPECT_NE(cmp.find(": beats"), std::string::npos) << cmp;
+  // ... and for a range's worlds pooled (RANGE:POLICY), flight i of a world paired with flight i of
+  // the same world: a second world where `better` flies 2 m farther; `same` did not fly it.
+  for (const auto& [policy, plus] : {std::pair<std::string, double>{"reactive", 0.0}, {"better", 2.0}}) {
+    fs::create_directories(out / "selection/hall" / policy);
+    std::ofstream csv(out / "selection/hall" / policy / "flights.csv");
+    csv << "flight,agent,episode,steps,safe_flight_distance_m,time_per_metre_s,cumulative_reward,end_reason,world,reach_m\n";
+    for (int i = 0; i < 50; ++i)
+      csv << i << ",uav0," << i + 1 << ",10," << 30.0 + (i * 13 % 40) + plus << ",0.01,1,distance cap,hall:" << i << ",0\n";
+  }
+  const std::string range = (out / "selection").string();
+  const auto [pool_status, pool] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/compare_flights.py " +
+                                              range + ":reactive " + range + ":better --labels reactive,better");
+  EXPECT_EQ(pool_status, 0) << pool;
+  EXPECT_NE(pool.find("over the worlds both flew: corridor, hall\n"), std::string::npos) << pool;
+  EXPECT_NE(pool.find("better: "), std::string::npos) << pool;
+  EXPECT_NE(pool.find("50/100 successes"), std::string::npos) << pool;
+  EXPECT_NE(pool.find("better - reactive, paired over 100 flights: +1.25 ± 0.15 m"), std::string::npos) << pool;
+  EXPECT_NE(pool.find("hall:\n  reactive: "), std::string::npos) << pool;
+  EXPECT_NE(pool.find("  better - reactive, paired over 50 flights: +2.00 ± 0.00 m"), std::string::npos) << pool;
+  const auto [left_status, left] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/compare_flights.py " +
+                                              range + ":same " + range + ":better");
+  EXPECT_EQ(left_status, 0) << left;
+  EXPECT_NE(left.find("over the worlds both flew: corridor (left out: hall)"), std::string::npos) << left;
+  const auto [bad_status, bad] = runCommand("/usr/bin/python3 " + std::string(UAV_DQN_SOURCE_DIR) + "/scripts/compare_flights.py " +
+                                            range + ":nobody " + range + ":better");
+  EXPECT_NE(bad_status, 0) << bad;
+  EXPECT_NE(bad.find("no nobody/flights.csv in any world of"), std::string::npos) << bad;
 }
 
 // experiment.py generalize end to end on a tiny budget: a training over a set of worlds (which the
