@@ -35,13 +35,11 @@ def read(path):
             sum(r["end_reason"] == "distance cap" for r in rows), len(rows))
 
 
-def read_set(spec):
-    """{world: read()} of a set: a flights.csv ('' for its world) or RANGE:POLICY."""
-    if os.path.isfile(spec):
-        return {"": read(spec)}
+def read_range(spec):
+    """{world: read()} of RANGE:POLICY, the worlds of RANGE where POLICY flew."""
     folder, sep, policy = spec.rpartition(":")
     if not sep or not policy or not os.path.isdir(folder):
-        raise ValueError(f"{spec!r} is neither a flights.csv nor RANGE:POLICY with RANGE a folder")
+        raise ValueError(f"{spec!r} is not RANGE:POLICY with RANGE a folder")
     worlds = {w: read(os.path.join(folder, w, policy, "flights.csv")) for w in sorted(os.listdir(folder))
               if os.path.isfile(os.path.join(folder, w, policy, "flights.csv"))}
     if not worlds:
@@ -78,16 +76,16 @@ def main():
     labels = args.labels.split(",")
     if len(labels) != 2:
         sys.exit("compare_flights.py: --labels takes two names, A,B")
+    files = [x.endswith(".csv") for x in (args.a, args.b)]
+    if any(files) and not all(files):
+        sys.exit("compare_flights.py: a flights.csv compares with a flights.csv, RANGE:POLICY with RANGE:POLICY")
     try:
-        sa, sb = read_set(args.a), read_set(args.b)
+        if all(files):
+            report(labels, *read(args.a), *read(args.b))
+            return
+        sa, sb = read_range(args.a), read_range(args.b)
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"compare_flights.py: cannot read the flights: {e}")
-    if "" in sa or "" in sb:  # a file on either side: the two sets whole
-        (a, a_ok, a_n), (b, b_ok, b_n) = pooled(sa, list(sa)), pooled(sb, list(sb))
-        if len(sa) > 1 or len(sb) > 1:
-            sys.exit("compare_flights.py: a flights.csv compares with a flights.csv, RANGE:POLICY with RANGE:POLICY")
-        report(labels, {k[1]: v for k, v in a.items()}, a_ok, a_n, {k[1]: v for k, v in b.items()}, b_ok, b_n)
-        return
     worlds = [w for w in sa if w in sb]
     if not worlds:
         sys.exit(f"compare_flights.py: the two sets share no world ({', '.join(sa)} against {', '.join(sb)})")

@@ -92,15 +92,13 @@ struct ReleaseFreedMemoryOnExit {
   ~ReleaseFreedMemoryOnExit() { releaseFreedMemory(); }
 };
 
-}  // namespace
-
-namespace {
 // A per-transition loss [K, N] averaged over each sample's valid transitions, weighted by the
 // samples' importance-sampling weights, averaged over the batch.
 torch::Tensor sequenceMean(const torch::Tensor& per_step, const torch::Tensor& valid, const torch::Tensor& weights) {
   const torch::Tensor per_sequence = (per_step * valid).sum(0) / valid.sum(0).clamp_min(1.0);  // [N]
   return (weights * per_sequence).mean();
 }
+
 }  // namespace
 
 torch::Tensor weightedLoss(const torch::Tensor& q_sa, const torch::Tensor& targets, const torch::Tensor& valid,
