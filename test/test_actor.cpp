@@ -256,6 +256,43 @@ TEST(DepthInput, HolesInAWallAreFilledFromTheNearestSurface) {
   EXPECT_EQ(through, on) << "networkInput applies the configuration's fill";
 }
 
+// network.depth_valid_channel: a second channel, the share of camera pixels with data, tells a
+// hole (no data) from a far surface, which the depth channel reads alike; the depth channel is the
+// one-channel input's, and the share is taken before any filling.
+TEST(DepthInput, TheValidChannelTellsNoDataFromAFarSurface) {
+  const int W = 8, H = 8;
+  std::vector<float> depth(W * H, 25.0f);       // a far surface (beyond depth_max_m) everywhere ...
+  for (int u = 0; u < 4; ++u) depth[u] = NAN;   // ... but no data in the first row's left half
+  depth[1 * W + 0] = NAN;                       // and below its first pixel
+  const uav_dqn::actor::ImageView view{reinterpret_cast<const uint8_t*>(depth.data()), depth.size() * 4, W, H, W * 4};
+  std::vector<uint8_t> one, two;
+  uav_dqn::actor::depthToNetwork(view, W, 20.0, one);
+  uav_dqn::actor::depthToNetwork(view, W, 20.0, two, 0, true);
+  ASSERT_EQ(two.size(), 2u * W * H);
+  for (int i = 0; i < W * H; ++i) {
+    EXPECT_EQ(two[2 * i], one[i]) << "the depth channel as without the valid one, pixel " << i;
+    EXPECT_EQ(two[2 * i + 1], std::isnan(depth[i]) ? 0 : 255) << "pixel " << i;
+  }
+  EXPECT_EQ(two[0], two[2 * 5]) << "no data and a far surface: alike in depth";
+  EXPECT_NE(two[1], two[2 * 5 + 1]) << "... not in the valid channel";
+  std::vector<uint8_t> small;  // shrunk by area: the share of valid pixels
+  uav_dqn::actor::depthToNetwork(view, 4, 20.0, small, 0, true);
+  ASSERT_EQ(small.size(), 32u);
+  EXPECT_EQ(small[1], 64) << "input pixel (0, 0) has 1 of its 4 camera pixels with data: round(0.25 * 255)";
+  EXPECT_EQ(small[2 * 1 + 1], 128) << "input pixel (0, 1): 2 of 4";
+  EXPECT_EQ(small[2 * 5 + 1], 255);
+  std::vector<uint8_t> filled;
+  uav_dqn::actor::depthToNetwork(view, W, 20.0, filled, 2, true);
+  EXPECT_EQ(filled[1], 0) << "the share is the camera's, before the holes are filled";
+  uav_dqn::learner::NetworkConfig net;
+  net.input = "depth", net.input_size = W, net.depth_valid_channel = true;
+  EXPECT_EQ(net.channels(), 2);
+  EXPECT_STREQ(net.encoding(), "8UC2");
+  std::vector<uint8_t> through;
+  uav_dqn::actor::networkInput(net, {}, view, through);
+  EXPECT_EQ(through, two) << "networkInput gives the configuration's valid channel";
+}
+
 // An action as a velocity setpoint: the path it describes flown at speed_mps (the same curvature
 // at any speed), each component within its limit.
 TEST(Deploy, SetpointsFollowTheActionsPathWithinTheLimits) {

@@ -301,6 +301,23 @@ TEST(DepthInput, DepthChannelsAreScaledNotStandardised) {
   EXPECT_EQ(rgb.find("rgb"), std::string::npos);
   c.network.input = "depth";
   EXPECT_EQ(c.network.signature(), rgb + "-depth");
+  c.network.depth_valid_channel = true;  // two input channels: another shape of conv1's weights
+  EXPECT_EQ(c.network.signature(), rgb + "-depth-valid");
+  {
+    QNetwork net(c.network);
+    EXPECT_EQ(net->named_parameters()["conv1.weight"].size(1), 2);
+    const torch::Tensor frames = torch::randint(0, 256, {1, 1, kSize, kSize, 2}, torch::kUInt8);
+    RecurrentState s;
+    EXPECT_EQ(net->forward(net->input(frames), s, false).sizes(), (std::vector<int64_t>{1, 1, 3}));
+  }
+  c.network.input = "rgbd";
+  try {
+    c.validate();
+    ADD_FAILURE() << "network.depth_valid_channel was accepted with input rgbd";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth_valid_channel"), std::string::npos) << e.what();
+  }
+  c.network.depth_valid_channel = false;
   c.network.input = "lidar";
   try {
     c.validate();

@@ -165,6 +165,13 @@ TEST(Config, DemonstrationsAreOffInThePapersPresetsAndReadStrictly) {
   LearnerConfig same = d;
   same.name = "improved_depth", same.demonstrations = DemonstrationConfig{};
   EXPECT_EQ(toYaml(same), toYaml(loadLearnerConfig(dir + "ablations/improved_depth.yaml")));
+  // The no-data channel's ablation: improved_depth with it and nothing else.
+  LearnerConfig valid = loadLearnerConfig(dir + "ablations/improved_depth_valid.yaml");
+  EXPECT_TRUE(valid.network.depth_valid_channel);
+  EXPECT_EQ(toYaml(parseLearnerConfig(toYaml(valid), "x")), toYaml(valid));
+  valid.name = "improved_depth", valid.network.depth_valid_channel = false;
+  EXPECT_EQ(toYaml(valid), toYaml(loadLearnerConfig(dir + "ablations/improved_depth.yaml")));
+  EXPECT_NE(configError("network: {input: rgb, depth_valid_channel: true}").find("depth_valid_channel"), std::string::npos);
   const LearnerConfig c = parseLearnerConfig("demonstrations: {episode_share: 0.25, until: 1000, margin: 0.5, weight: 2}", "x");
   EXPECT_DOUBLE_EQ(c.demonstrations.episode_share, 0.25);
   EXPECT_EQ(c.demonstrations.until, 1000);

@@ -87,7 +87,21 @@ void fillDepthHoles(float* depth, int w, int h, int fill_px) {
   }
 }
 
-void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out, int fill_px) {
+namespace {
+// A w x h float image (values in [0, 1]) resized to size x size by area averaging (linear when
+// growing), in 8 bits: out[i * stride + offset] for pixel i.
+void toBytes(const cv::Mat& image, int size, std::vector<uint8_t>& out, int stride, int offset) {
+  cv::Mat small;
+  if (image.cols == size && image.rows == size) small = image;
+  else cv::resize(image, small, cv::Size(size, size), 0, 0, image.cols > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  cv::Mat bytes;
+  small.convertTo(bytes, CV_8UC1, 255.0);  // rounds and saturates
+  for (int i = 0, n = size * size; i < n; ++i) out[static_cast<size_t>(i) * stride + offset] = bytes.data[i];
+}
+}  // namespace
+
+void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out, int fill_px,
+                    bool valid_channel) {
   const int w = depth.width, h = depth.height;
   if (!depth.data || w <= 0 || h <= 0 || depth.step < w * 4 || depth.bytes < static_cast<size_t>(depth.step) * h)
     throw std::invalid_argument("depth buffer of " + std::to_string(depth.bytes) + " bytes does not hold " +
@@ -99,24 +113,29 @@ void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<
     float* row = normalised.ptr<float>(v);
     std::memcpy(row, depth.data + static_cast<size_t>(v) * depth.step, static_cast<size_t>(w) * 4);
   }
+  cv::Mat valid;
+  if (valid_channel) {  // before the filling: which camera pixels have data
+    valid.create(h, w, CV_32FC1);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) valid.at<float>(v, u) = std::isnan(normalised.at<float>(v, u)) ? 0.0f : 1.0f;
+  }
   if (fill_px > 0) fillDepthHoles(normalised.ptr<float>(), w, h, fill_px);
   for (int v = 0; v < h; ++v) {
     float* row = normalised.ptr<float>(v);
     for (int u = 0; u < w; ++u) row[u] = std::isnan(row[u]) ? 1.0f : std::clamp(row[u], 0.0f, max) / max;
   }
-  cv::Mat small;
-  if (w == size && h == size) small = normalised;
-  else cv::resize(normalised, small, cv::Size(size, size), 0, 0, w > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  out.resize(static_cast<size_t>(size) * size);
-  cv::Mat dst(size, size, CV_8UC1, out.data());
-  small.convertTo(dst, CV_8UC1, 255.0);  // rounds and saturates
+  const int stride = valid_channel ? 2 : 1;
+  out.resize(static_cast<size_t>(size) * size * stride);
+  toBytes(normalised, size, out, stride, 0);
+  if (valid_channel) toBytes(valid, size, out, stride, 1);
 }
 
 void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const ImageView& depth,
                   std::vector<uint8_t>& out) {
   const int size = net.input_size;
   if (net.input == "rgb") return resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, out);
-  if (net.input == "depth") return depthToNetwork(depth, size, net.depth_max_m, out, net.depth_hole_fill_px);
+  if (net.input == "depth")
+    return depthToNetwork(depth, size, net.depth_max_m, out, net.depth_hole_fill_px, net.depth_valid_channel);
   thread_local std::vector<uint8_t> colour, distance;
   resizeRgb(rgb.data, rgb.bytes, rgb.width, rgb.height, rgb.step, size, colour);
   depthToNetwork(depth, size, net.depth_max_m, distance, net.depth_hole_fill_px);

@@ -64,13 +64,17 @@ struct ImageView {
 // min(depth, max_m) / max_m (NaN, +inf: max_m; below 0: 0), resized to size x size by area
 // averaging, in 8 bits (out: size*size). With fill_px > 0 a NaN pixel (no data) first takes the
 // smallest depth of the valid pixels within fill_px pixels (NetworkConfig::depth_hole_fill_px).
-// Throws std::invalid_argument when the buffer does not hold the image.
-void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out, int fill_px = 0);
+// With valid_channel, out (size*size*2) interleaves per pixel the depth and the share of the camera
+// pixels behind it that have data (not NaN, before any filling), in 8 bits
+// (NetworkConfig::depth_valid_channel). Throws std::invalid_argument when the buffer does not hold
+// the image.
+void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<uint8_t>& out, int fill_px = 0,
+                    bool valid_channel = false);
 // The holes' filling of depthToNetwork, in place on a w x h 32FC1 image (row-major, no padding).
 void fillDepthHoles(float* depth, int w, int h, int fill_px);
 // The network's input (net.input): rgb, the rgb8 image by resizeRgb (3 channels); depth, the depth
-// image by depthToNetwork (1); rgbd, both interleaved per pixel (4: r, g, b, depth). The image
-// a network does not take may be empty. Throws std::invalid_argument for a missing or unusable one.
+// image by depthToNetwork (1, or 2 with network.depth_valid_channel); rgbd, both interleaved per
+// pixel (4: r, g, b, depth). The image a network does not take may be empty. Throws std::invalid_argument for a missing or unusable one.
 void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const ImageView& depth,
                   std::vector<uint8_t>& out);
 

@@ -318,7 +318,9 @@ class PolicyNode {
       const bool depth = net_.input == "depth";
       in.encoding = depth ? "mono8" : "rgb8";
       in.step = in.width * (depth ? 1 : 3);
-      in.data = depth ? pixels_ : rgb_;
+      if (!depth) in.data = rgb_;
+      else  // the depth channel (the first of depth_valid_channel's two)
+        for (size_t i = 0; i < pixels_.size(); i += net_.channels()) in.data.push_back(pixels_[i]);
       input_pub_.publish(in);
     }
     action_ = r.action;

@@ -17,6 +17,7 @@ std::string NetworkConfig::signature() const {
   s << "-fc" << fc_units;
   if (dueling) s << "-duel";
   if (input != "rgb") s << "-" << input;  // rgb's signature as before: older checkpoints load
+  if (depth_valid_channel) s << "-valid";
   return s.str();
 }
 
@@ -31,6 +32,7 @@ void LearnerConfig::validate() const {
   need(n.input == "rgb" || n.input == "depth" || n.input == "rgbd", "network.input must be rgb, depth or rgbd");
   need(n.depth_max_m > 0 && n.depth_max_m <= 1000, "network.depth_max_m must be in (0, 1000]");
   need(n.depth_hole_fill_px >= 0 && n.depth_hole_fill_px <= 64, "network.depth_hole_fill_px must be in [0, 64]");
+  need(!n.depth_valid_channel || n.input == "depth", "network.depth_valid_channel needs network.input depth");
   need(n.precision == "auto" || n.precision == "float32" || n.precision == "bfloat16",
        "network.precision must be auto, float32 or bfloat16");
   need(n.num_actions >= 1 && n.num_actions <= 65534, "network.num_actions must be in [1, 65534]");
@@ -132,6 +134,7 @@ LearnerConfig parseLearnerConfig(const std::string& text, const std::string& sou
   n.get("input", c.network.input);
   n.get("depth_max_m", c.network.depth_max_m);
   n.get("depth_hole_fill_px", c.network.depth_hole_fill_px);
+  n.get("depth_valid_channel", c.network.depth_valid_channel);
   n.get("num_actions", c.network.num_actions);
   n.get("recurrent", c.network.recurrent);
   n.get("lstm_units", c.network.lstm_units);
@@ -216,7 +219,8 @@ std::string toYaml(const LearnerConfig& c) {
   y << YAML::Key << "network" << YAML::Value << YAML::BeginMap << YAML::Key << "input_size" << YAML::Value
     << c.network.input_size << YAML::Key << "input" << YAML::Value << c.network.input << YAML::Key
     << "depth_max_m" << YAML::Value << c.network.depth_max_m << YAML::Key << "depth_hole_fill_px" << YAML::Value
-    << c.network.depth_hole_fill_px << YAML::Key << "num_actions" << YAML::Value << c.network.num_actions << YAML::Key
+    << c.network.depth_hole_fill_px << YAML::Key << "depth_valid_channel" << YAML::Value
+    << c.network.depth_valid_channel << YAML::Key << "num_actions" << YAML::Value << c.network.num_actions << YAML::Key
     << "recurrent" << YAML::Value << c.network.recurrent << YAML::Key << "lstm_units" << YAML::Value
     << c.network.lstm_units << YAML::Key << "fc_units" << YAML::Value << c.network.fc_units << YAML::Key
     << "feature_noise_std" << YAML::Value << c.network.feature_noise_std << YAML::Key << "feature_noise_until"

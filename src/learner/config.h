@@ -29,10 +29,17 @@ struct NetworkConfig {
   // is resized; a region without data wider than 2N (far space beyond the sensor's range) stays
   // depth_max_m. 0: no filling (the shipped depth policy's).
   int depth_hole_fill_px = 0;
-  int channels() const { return input == "depth" ? 1 : input == "rgbd" ? 4 : 3; }
+  // Input depth only: a second channel after the depth, the share of the camera pixels behind each
+  // input pixel that have data (255: all, 0: none), so that no data (a hole in a wall, or beyond
+  // the sensor's range) is told apart from a far surface, which the depth channel alone reads alike.
+  bool depth_valid_channel = false;
+  int channels() const { return input == "depth" ? (depth_valid_channel ? 2 : 1) : input == "rgbd" ? 4 : 3; }
   int colourChannels() const { return input == "depth" ? 0 : 3; }  // the first ones, standardised
-  // The Experience observation's encoding (sensor_msgs names): rgb8, mono8 (depth) or 8UC4 (rgbd).
-  const char* encoding() const { return input == "depth" ? "mono8" : input == "rgbd" ? "8UC4" : "rgb8"; }
+  // The Experience observation's encoding (sensor_msgs names): rgb8, mono8 (depth), 8UC2 (depth and
+  // its valid share, interleaved per pixel) or 8UC4 (rgbd).
+  const char* encoding() const {
+    return input == "depth" ? (depth_valid_channel ? "8UC2" : "mono8") : input == "rgbd" ? "8UC4" : "rgb8";
+  }
   int num_actions = 25;
   bool recurrent = true;  // improved: LSTM after the backbone; traditional: none
   int lstm_units = 512;
