@@ -259,11 +259,17 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth.yaml)
   add_custom_target(tiny_depth_checkpoint DEPENDS ${TINY_DEPTH_RUN}/checkpoint.pt)
   add_rostest(test/deploy_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
+  set(TINY_DEPTH_VALID_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_valid_run)
+  add_custom_command(OUTPUT ${TINY_DEPTH_VALID_RUN}/checkpoint.pt
+    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth_valid.yaml ${TINY_DEPTH_VALID_RUN}
+    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth_valid.yaml)
+  add_custom_target(tiny_depth_valid_checkpoint DEPENDS ${TINY_DEPTH_VALID_RUN}/checkpoint.pt)
+  add_rostest(test/deploy_depth_valid.test ARGS checkpoint:=${TINY_DEPTH_VALID_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_local.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_fov.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/evaluate_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt
     run_dir:=${TINY_DEPTH_RUN}/flights_rostest DEPENDENCIES test_evaluate_live)
-  add_dependencies(test_deploy tiny_checkpoint tiny_depth_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  add_dependencies(test_deploy tiny_checkpoint tiny_depth_checkpoint tiny_depth_valid_checkpoint policy_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
   add_rostest_gtest(test_closed_loop test/closed_loop.test test/test_closed_loop.cpp)
   target_link_libraries(test_closed_loop ${catkin_LIBRARIES})

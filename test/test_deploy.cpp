@@ -198,6 +198,8 @@ TEST(DeployDepth, FliesOnDepthImagesAloneAndFailsSafe) {
     got.push_back({ros::WallTime::now(), m->header.stamp, m->twist});
   });
   ros::Publisher depth = nh.advertise<sensor_msgs::Image>("/test/depth", 2);
+  sensor_msgs::Image seen;  // ~input: what the network sees, its depth channel
+  ros::Subscriber input = nh.subscribe<sensor_msgs::Image>("/policy_node/input", 2, [&](const auto& m) { seen = *m; });
   ros::ServiceClient set_enabled = nh.serviceClient<std_srvs::SetBool>("/policy_node/set_enabled");
   ASSERT_TRUE(set_enabled.waitForExistence(ros::Duration(60.0))) << "policy_node did not start";
   ASSERT_TRUE(waitSpinning([&] { return depth.getNumSubscribers() > 0 && !got.empty(); }, 30.0));
@@ -231,6 +233,12 @@ TEST(DeployDepth, FliesOnDepthImagesAloneAndFailsSafe) {
   size_t flying = 0;
   for (const auto& r : got) flying += !zero(r.twist);
   EXPECT_GE(flying, 15u) << "enabled and fed depth images, a depth policy should fly";
+  // ~input is the depth channel alone (also for a policy with the valid channel): mono8 at the
+  // input size (64), 5 to 8 m as min(d, 20 m) / 20 m in 8 bits.
+  EXPECT_EQ(seen.encoding, "mono8");
+  EXPECT_EQ(seen.width, 64u);
+  ASSERT_EQ(seen.data.size(), 64u * 64u);
+  for (uint8_t v : seen.data) ASSERT_TRUE(v >= 63 && v <= 103) << "depth channel value " << int(v);
   got.clear();
   feed(1.0, false);  // a depth topic sending rgb8: refused, hover
   ASSERT_GE(got.size(), 10u);
