@@ -12,6 +12,7 @@
   <arg name="world" doc="as train.launch's world"/>
   <arg name="camera" doc="camera preset (config/camera)"/>
   <arg name="appearance" doc="config/appearance preset of the sim"/>
+  <arg name="actions" default="pedra" doc="the action grid (config/actions, sim.launch)"/>
   <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model: its noise and holes drawn per episode (sim.launch)"/>
   <arg name="seed" doc="the run's seed; agent i seeds its sim and actor with seed * 100 + i"/>
   <arg name="algorithm_file" doc="the algorithm YAML the actors act with"/>
@@ -26,6 +27,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="actions" value="$(arg actions)"/>
     <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(eval arg('seed') * 100 + arg('index'))"/>
     <!-- One sim: sim time (reproducible lock-step); several: one wall-clock time base for all. -->
@@ -48,6 +50,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="actions" value="$(arg actions)"/>
     <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>

@@ -15,6 +15,7 @@
   <arg name="max_iterations" default="150000" doc="env steps over all agents; 0: no limit"/>
   <arg name="max_episode_steps" default="1000" doc="time limit of an episode (a truncation)"/>
   <arg name="camera" default="pedra" doc="camera preset: pedra (the paper's 320x180, resized to 103x103 for the network), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model, for network.input depth)"/>
+  <arg name="actions" default="pedra" doc="the action grid, a preset in config/actions: pedra (the paper's 5 x 5, 0.4 m steps) or wide_yaw (twice its heading changes); training.yaml records it"/>
   <arg name="randomize_sensor" default="true" doc="a camera with a depth camera model (d435): its noise and holes drawn per episode within the preset's ranges"/>
   <arg name="appearance" default="randomized" doc="config/appearance: randomized (a look per episode) | fixed"/>
   <arg name="record" default="true" doc="record the run's bag (train_N.bag) into the run directory"/>
@@ -42,6 +43,7 @@
     <arg name="world" value="$(arg world)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="appearance" value="$(arg appearance)"/>
+    <arg name="actions" value="$(arg actions)"/>
     <arg name="randomize_sensor" value="$(arg randomize_sensor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="algorithm_file" value="$(arg algorithm_file)"/>
@@ -61,6 +63,7 @@
     <param name="torch_threads" value="$(arg torch_threads)"/>
     <param name="precision" value="$(arg precision)"/>
     <param name="training_camera" value="$(arg camera)"/>
+    <param name="training_actions" value="$(arg actions)"/>
     <param name="training_appearance" value="$(arg appearance)"/>
     <param name="training_world" value="$(arg world)"/>
     <param name="checkpoint_every_updates" value="$(arg checkpoint_every_updates)"/>

@@ -309,13 +309,33 @@ def parse_policies(policies, who):
     return out
 
 
+def trained_actions(checkpoint):
+    """The action grid (config/actions) the policy at CHECKPOINT was trained with: its training.yaml's
+    `actions`; pedra (the paper's) when the file names none or is missing (before the presets)."""
+    training = os.path.join(os.path.dirname(checkpoint), "training.yaml")
+    if not os.path.isfile(training):
+        return "pedra"
+    try:
+        t = yaml.safe_load(open(training)) or {}
+    except yaml.YAMLError as e:
+        fail(f"benchmark: {training} is not readable: {e}")
+    return str(t.get("actions", "pedra"))
+
+
+def check_actions(name, who):
+    if not os.path.isfile(os.path.join(ROOT, "config/actions", name + ".yaml")):
+        fail(f"{who}: --actions '{name}' is not a preset of config/actions")
+
+
 def benchmark(out, range_name="selection", policies=(), references="random reactive gap",
               suite=os.path.join(ROOT, "config/benchmark/suite.yaml"), camera=None, selection=None,
-              force_reason="", clean_depth=False):
+              force_reason="", clean_depth=False, actions="pedra"):
     """Flies the policies and the reference rules through the suite's worlds of a range and writes
-    OUT/benchmark_RANGE.md; 0 when every flight set is there and reported."""
+    OUT/benchmark_RANGE.md; 0 when every flight set is there and reported. The rules fly the action
+    grid ACTIONS, each policy the one it was trained with."""
     if not os.path.isfile(suite):
         fail(f"benchmark: no suite file {suite}")
+    check_actions(actions, "benchmark")
     for r in references.split():
         if r not in ("random", "reactive", "gap"):
             fail(f"benchmark: reference '{r}' is not random, reactive or gap")
@@ -349,7 +369,7 @@ def benchmark(out, range_name="selection", policies=(), references="random react
     out = os.path.abspath(out)
     flights = s["flights"]
     print(f"benchmark: suite {s['name']}, {range_name} range ({first}-{last}), {flights} flights per world, camera "
-          f"{camera}{' (its true depth)' if clean_depth else ''}, into {out}", flush=True)
+          f"{camera}{' (its true depth)' if clean_depth else ''}, the rules' actions {actions}, into {out}", flush=True)
 
     def fly(directory, world, policy_args):
         if flights_complete(directory, flights):
@@ -377,9 +397,10 @@ def benchmark(out, range_name="selection", policies=(), references="random react
             world, key = family, f"worlds/{family}"
         print(f"== {world}", flush=True)
         for r in references.split():
-            ok &= fly(os.path.join(out, key, r), world, [f"policy:={r}", f"label:={r}"])
+            ok &= fly(os.path.join(out, key, r), world, [f"policy:={r}", f"label:={r}", f"actions:={actions}"])
         for name, path in policies:
-            ok &= fly(os.path.join(out, key, name), world, [f"checkpoint:={path}", f"label:={name}"])
+            ok &= fly(os.path.join(out, key, name), world,
+                      [f"checkpoint:={path}", f"label:={name}", f"actions:={trained_actions(path)}"])
     if range_name == "test" and ok:  # flown: the record is marked (a second flight needs a reason)
         ok &= subprocess.run([*selection_py, "mark", "--record", selection, "--force-reason", force_reason,
                               "--out", out]).returncode == 0
@@ -414,9 +435,11 @@ def cmd_benchmark(argv):
     ap.add_argument("--force-reason", default="", help="why a record's test range is flown a second time (the report "
                     "prints it)")
     ap.add_argument("--clean-depth", action="store_true", help="fly with the true depth (the depth camera model off)")
+    ap.add_argument("--actions", default="pedra", help="the reference rules' action grid (config/actions); each policy "
+                    "flies the one it was trained with (its training.yaml's); use its own --out for another grid")
     a = ap.parse_args(argv)
     return benchmark(a.out, a.range, a.policy, a.references, a.suite, a.camera, a.selection, a.force_reason,
-                     a.clean_depth)
+                     a.clean_depth, a.actions)
 
 
 # -------------------------------------------------------------------------------------------- generalize
@@ -483,15 +506,19 @@ def cmd_generalize(argv):
     ap.add_argument("--suite", default=os.path.join(ROOT, "config/benchmark/suite.yaml"))
     ap.add_argument("--camera", default="pedra", help="train and fly with this camera preset (d435: the depth camera "
                     "model, drawn per episode in training, nominal in the flights)")
+    ap.add_argument("--actions", default="pedra", help="train with this action grid (config/actions; training.yaml "
+                    "records it, the policies' flights use it; the reference rules fly the paper's, pedra)")
     a = ap.parse_args(argv)
     check_algorithms(a.algorithms.split(), "generalize")
+    check_actions(a.actions, "generalize")
     iterations = a.iterations or int(launch_default("train.launch", "max_iterations"))
     os.makedirs(a.out, exist_ok=True)
     out = os.path.abspath(a.out)
     with open(os.path.join(out, "commands.txt"), "a") as f:
         f.write(command_line("generalize", [
             "--algorithms", shlex.quote(a.algorithms), "--seeds", shlex.quote(" ".join(a.seeds)), "--iterations",
-            str(iterations), "--worlds", shlex.quote(a.worlds), "--camera", a.camera, "--precision", a.precision,
+            str(iterations), "--worlds", shlex.quote(a.worlds), "--camera", a.camera,
+            *(["--actions", a.actions] if a.actions != "pedra" else []), "--precision", a.precision,
             "--torch-threads", str(a.torch_threads), "--out", out]))
     where = machine()
     timings = os.path.join(out, "timings.csv")
@@ -513,7 +540,8 @@ def cmd_generalize(argv):
                 t0 = time.time()
                 done = train(run, log, [
                     f"world:={a.worlds}", f"algorithm:={algorithm_file(algo_arg)}", f"seed:={seed}",
-                    f"max_iterations:={iterations}", f"camera:={a.camera}", "appearance:=randomized",
+                    f"max_iterations:={iterations}", f"camera:={a.camera}", f"actions:={a.actions}",
+                    "appearance:=randomized",
                     f"torch_threads:={a.torch_threads}", f"precision:={a.precision}"])
                 append_locked(timings, f"train,{algo},{seed},{round((time.time() - t0) * 1000)},{where}\n")
                 if not done:

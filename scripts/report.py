@@ -284,9 +284,10 @@ def preset_gamma(label):
 
 
 def action_grid():
-    """(climb angles, yaw angles) in degrees of the sim's action grid (config/sim.yaml);
-    action index = climb index * len(yaw angles) + yaw index, yaw positive to the left."""
-    with open(os.path.join(CONFIG, "sim.yaml")) as f:
+    """(climb angles, yaw angles) in degrees of the paper's action grid (config/actions/pedra.yaml, what
+    every reproduction trains with); action index = climb index * len(yaw angles) + yaw index, yaw
+    positive to the left."""
+    with open(os.path.join(CONFIG, "actions", "pedra.yaml")) as f:
         text = f.read()
     return tuple([float(x) for x in re.search(key + r":\s*\[([^\]]*)\]", text).group(1).split(",")]
                  for key in ("climb_angles_deg", "yaw_angles_deg"))

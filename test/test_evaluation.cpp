@@ -19,6 +19,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "common/run_dir.h"
 #include "evaluation/listeners.h"
 #include "learner/dqn.h"
 #include "roslaunch.h"
@@ -89,6 +90,29 @@ TEST(CameraNote, AWarningOnlyForAnotherCamera) {
   const auto broken = cameraNote(checkpoint, "pedra");
   EXPECT_TRUE(broken.warning);
   EXPECT_NE(broken.text.find("training.yaml is not readable"), std::string::npos) << broken.text;
+  fs::remove_all(d);
+}
+
+// The action grid a policy was trained with (training.yaml's `actions`; without it, the paper's
+// pedra): another one is a reason to refuse the flight.
+TEST(TrainedActions, AnotherGridIsARefusal) {
+  const fs::path d = fs::temp_directory_path() / ("uav_dqn_actions_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const std::string checkpoint = (d / "checkpoint.pt").string();
+  EXPECT_EQ(uav_dqn::trainedActions(checkpoint), "") << "no training.yaml: not known";
+  EXPECT_EQ(uav_dqn::actionsMismatch(checkpoint, "wide_yaw"), "");
+  std::ofstream(d / "training.yaml") << "camera: 'd435'\n";  // written before the presets
+  EXPECT_EQ(uav_dqn::trainedActions(checkpoint), "pedra");
+  EXPECT_EQ(uav_dqn::actionsMismatch(checkpoint, "pedra"), "");
+  EXPECT_NE(uav_dqn::actionsMismatch(checkpoint, "wide_yaw").find("trained with actions:=pedra and would fly with "
+                                                                  "actions:=wide_yaw"),
+            std::string::npos);
+  std::ofstream(d / "training.yaml") << "camera: 'd435'\nactions: 'wide_yaw'\n";
+  EXPECT_EQ(uav_dqn::actionsMismatch(checkpoint, "wide_yaw"), "");
+  EXPECT_NE(uav_dqn::actionsMismatch(checkpoint, "pedra"), "");
+  EXPECT_EQ(uav_dqn::actionsMismatch(checkpoint, ""), "") << "a flight whose grid has no name: nothing to compare";
+  std::ofstream(d / "training.yaml") << "actions: [unclosed\n";
+  EXPECT_THROW(uav_dqn::actionsMismatch(checkpoint, "pedra"), std::runtime_error);
   fs::remove_all(d);
 }
 
@@ -379,6 +403,17 @@ TEST_F(Evaluation, TheBenchmarkFliesTheSuiteAndRefusesAChangedGenerator) {
   EXPECT_NE(world_status, 0) << world_log;
   EXPECT_NE(world_log.find("the paper's world long_corridor is not suite tiny's"), std::string::npos) << world_log;
   EXPECT_FALSE(fs::exists(dir_ / "bench3/selection"));
+
+  // A policy trained with another action grid (its training.yaml) flies that grid; the rules theirs.
+  fs::create_directories(dir_ / "wide_run");
+  for (const char* f : {"checkpoint.pt", "algorithm.yaml"}) fs::create_symlink(dir_ / "run" / f, dir_ / "wide_run" / f);
+  std::ofstream(dir_ / "wide_run/training.yaml") << "camera: 'small'\nactions: 'wide_yaw'\n";
+  const auto [wide_status, wide_log] = runCommand(script + "--suite " + (dir_ / "suite.yaml").string() + " --out " +
+                                                  out.string() + " --policy wide=" + (dir_ / "wide_run/checkpoint.pt").string());
+  ASSERT_EQ(wide_status, 0) << wide_log;
+  EXPECT_NE(readText(out / "selection/hall/wide.log").find("sim: action grid 'wide_yaw'"), std::string::npos)
+      << readText(out / "selection/hall/wide.log");
+  EXPECT_NE(readText(out / "selection/hall/gap.log").find("sim: action grid 'pedra'"), std::string::npos);
 }
 
 // The benchmark's report pairs flights by their start: a policy that flies every start 0.5 m

@@ -42,6 +42,15 @@ TEST(NodeParams, BadParametersAreClearErrors) {
   struct BadParameter {
     std::string name, body, expect;
   };
+  // A policy trained with another action grid (its training.yaml says so): the corridor policy's
+  // files linked into a folder of its own.
+  const fs::path wide = launchFile("").parent_path();
+  const fs::path shipped = fs::path(UAV_DQN_SOURCE_DIR) / "results/corridor_policy";
+  fs::create_symlink(shipped / "policy.pt", wide / "policy.pt");
+  fs::create_symlink(shipped / "algorithm.yaml", wide / "algorithm.yaml");
+  std::ofstream(wide / "training.yaml") << "camera: 'pedra'\nactions: 'wide_yaw'\n";
+  const std::string wide_policy = (wide / "policy.pt").string();
+  const std::string wrong_grid = "was trained with actions:=wide_yaw and would fly with actions:=pedra";
   const std::vector<BadParameter> cases = {
       {"empty world_frame", sim("<param name=\"world_frame\" value=\"\"/>"), "world_frame must be a frame name"},
       {"unknown markers kind", sim("<param name=\"markers\" value=\"spheres\"/>"), "markers must be faces or voxels"},
@@ -78,6 +87,16 @@ TEST(NodeParams, BadParametersAreClearErrors) {
        "<param name=\"algorithm\" value=\"$(find uav_dqn)/test/config/tiny.yaml\"/>"
        "<param name=\"precision\" value=\"half\"/></node>",
        "got 'half'"},
+      {"policy_node flying a policy with another action grid",
+       "<include file=\"$(find uav_dqn)/launch/deploy.launch\"><arg name=\"checkpoint\" value=\"" + wide_policy +
+           "\"/></include>",
+       wrong_grid},
+      {"an evaluation flying a policy with another action grid",
+       "<group ns=\"uav0\"><rosparam command=\"load\" file=\"$(find uav_dqn)/config/actions/pedra.yaml\" ns=\"sim\"/>\n"
+       "<node pkg=\"uav_dqn\" type=\"actor_node\" name=\"actor\" required=\"true\" output=\"screen\">"
+       "<param name=\"checkpoint\" value=\"" + wide_policy + "\"/><param name=\"algorithm\" value=\"" +
+           (wide / "algorithm.yaml").string() + "\"/><param name=\"greedy\" value=\"true\"/></node></group>",
+       wrong_grid},
       {"reward thresh of the wrong type",
        "<node ns=\"uav0\" pkg=\"uav_dqn\" type=\"reward_node\" name=\"reward\" required=\"true\" output=\"screen\">"
        "<param name=\"thresh_m\" value=\"far\"/></node>",
@@ -87,6 +106,7 @@ TEST(NodeParams, BadParametersAreClearErrors) {
   for (const BadParameter& c : cases) files.push_back(launchFile(c.body).string());
   const std::vector<LaunchResult> results = roslaunchAll(files, 40);
   for (const std::string& f : files) fs::remove_all(fs::path(f).parent_path());
+  fs::remove_all(wide);
   for (std::size_t i = 0; i < cases.size(); ++i) {
     EXPECT_NE(results[i].status, 124) << cases[i].name << ": the node did not end";
     EXPECT_NE(results[i].log.find(cases[i].expect), std::string::npos)
@@ -97,7 +117,8 @@ TEST(NodeParams, BadParametersAreClearErrors) {
 
 // One owner per parameter: a changed config/reward.yaml (the launch files' reward_config) reaches
 // the reward node, the sim's start check and policy_node's depth stop; the camera preset's field
-// of view reaches the gap rule (it read a key nobody set, and always flew 80 degrees). Both
+// of view reaches the gap rule (it read a key nobody set, and always flew 80 degrees), and the
+// action preset (actions:=) the sim. Both
 // launches side by side, each on a master of its own.
 TEST(NodeParams, TheConfigFilesReachEveryConsumer) {
   const fs::path dir = launchFile("").parent_path();
@@ -111,7 +132,8 @@ TEST(NodeParams, TheConfigFilesReachEveryConsumer) {
       "<arg name=\"depth\" value=\"/uav0/camera/depth/image_raw\"/><arg name=\"image\" value=\"/uav0/camera/rgb/image_raw\"/>"
       "<arg name=\"reward_config\" value=\"" + file + "\"/></include>");
   const fs::path camera = launchFile(
-      "<include file=\"$(find uav_dqn)/launch/sim.launch\"><arg name=\"camera\" value=\"d435\"/></include>\n"
+      "<include file=\"$(find uav_dqn)/launch/sim.launch\"><arg name=\"camera\" value=\"d435\"/>"
+      "<arg name=\"actions\" value=\"wide_yaw\"/></include>\n"
       "<node ns=\"uav0\" pkg=\"uav_dqn\" type=\"actor_node\" name=\"actor\" output=\"screen\">"
       "<param name=\"policy\" value=\"gap\"/><param name=\"algorithm\" value=\"$(find uav_dqn)/config/algorithms/improved.yaml\"/>"
       "<param name=\"greedy\" value=\"true\"/></node>");
@@ -123,6 +145,10 @@ TEST(NodeParams, TheConfigFilesReachEveryConsumer) {
     EXPECT_NE(r[0].log.find(line), std::string::npos) << "not in the log: " << line << "\n" << r[0].log;
   EXPECT_NE(r[1].log.find("camera 424x240"), std::string::npos) << r[1].log;
   EXPECT_NE(r[1].log.find("the gap rule on a 87.0 degree field of view"), std::string::npos) << r[1].log;
+  EXPECT_NE(r[1].log.find("sim: action grid 'wide_yaw': climb [-12.0, -6.0, 0.0, 6.0, 12.0] x yaw [-42.6, -21.3, 0.0, "
+                          "21.3, 42.6] deg, steps of 0.40 m"),
+            std::string::npos)
+      << r[1].log;
 }
 
 // An optional output that cannot be written is an error, and the sim runs on: once the error is

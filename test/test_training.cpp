@@ -151,12 +151,14 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
 // A training with demonstrations (test/config/tiny_dqfd.yaml: half of the exploring episodes the
 // gap rule's): the actor says so and flies them with the rule's actions (SOURCE_SCRIPTED in the
 // bag, beside its own), and the learner says it trains with them (their marking in the replay
-// and the margin loss: test_data_path and test_learner; the progress line: test_replay).
+// and the margin loss: test_data_path and test_learner; the progress line: test_replay). With
+// another action grid (actions:=wide_yaw): the sim flies it and training.yaml records it.
 TEST(TrainingRun, DemonstrationEpisodesReachTheLearner) {
   const fs::path run = fs::temp_directory_path() / ("uav_dqn_dqfd_" + std::to_string(::getpid()));
   fs::remove_all(run);
   const LaunchResult r = roslaunch("uav_dqn train.launch algorithm:=" + std::string(UAV_DQN_SOURCE_DIR) +
-                                       "/test/config/tiny_dqfd.yaml max_iterations:=400 max_episode_steps:=60 run_dir:=" +
+                                       "/test/config/tiny_dqfd.yaml actions:=wide_yaw max_iterations:=400 "
+                                       "max_episode_steps:=60 run_dir:=" +
                                        run.string(),
                                    240);
   ASSERT_EQ(r.status, 0) << r.log;
@@ -165,6 +167,8 @@ TEST(TrainingRun, DemonstrationEpisodesReachTheLearner) {
   EXPECT_NE(r.log.find("learner: demonstrations: the rule flies 50 % of the exploring episodes; margin 0.80, weight 1.00"),
             std::string::npos)
       << r.log;
+  EXPECT_NE(r.log.find("sim: action grid 'wide_yaw'"), std::string::npos) << r.log;
+  EXPECT_NE(fileText(run / "training.yaml").find("actions: 'wide_yaw'"), std::string::npos) << fileText(run / "training.yaml");
   std::map<uint8_t, size_t> sources;
   rosbag::Bag bag((run / "train_0_0.bag").string(), rosbag::bagmode::Read);
   for (const rosbag::MessageInstance& msg : rosbag::View(bag, rosbag::TopicQuery("/uav0/experience")))

@@ -26,18 +26,37 @@ inline std::string freshDirectory(const std::string& base, const std::string& na
   return dir;
 }
 
-// The camera preset a policy was trained with: `camera` of the training.yaml beside the checkpoint
-// (the learner writes it, export_policy copies it). Empty when there is none or it names none;
-// throws std::runtime_error naming the file when it is not readable.
-inline std::string trainedCamera(const std::string& checkpoint) {
+// A key of the training.yaml beside a checkpoint (the learner writes it, export_policy copies it):
+// its value; `absent` when the file names none; empty when there is no file. Throws
+// std::runtime_error naming the file when it is not readable.
+inline std::string trainingField(const std::string& checkpoint, const std::string& key, const std::string& absent) {
   const std::filesystem::path training = std::filesystem::path(checkpoint).parent_path() / "training.yaml";
   if (!std::filesystem::exists(training)) return "";
   try {
     const YAML::Node t = YAML::LoadFile(training.string());
-    return t["camera"] ? t["camera"].as<std::string>() : "";
+    return t[key] ? t[key].as<std::string>() : absent;
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(training.string() + " is not readable: " + e.what());
   }
+}
+
+// The camera preset a policy was trained with (config/camera); empty when not known.
+inline std::string trainedCamera(const std::string& checkpoint) { return trainingField(checkpoint, "camera", ""); }
+
+// The action grid a policy was trained with (config/actions): a training.yaml without `actions`
+// is from before the presets, when every training flew PEDRA's grid; empty without a training.yaml.
+inline std::string trainedActions(const std::string& checkpoint) {
+  return trainingField(checkpoint, "actions", "pedra");
+}
+
+// Why the policy at `checkpoint` must not fly with the action preset `flown` (an action index is
+// another move in another grid); empty when they match or either is not known.
+inline std::string actionsMismatch(const std::string& checkpoint, const std::string& flown) {
+  if (flown.empty()) return "";
+  const std::string trained = trainedActions(checkpoint);
+  if (trained.empty() || trained == flown) return "";
+  return "the policy " + checkpoint + " was trained with actions:=" + trained + " and would fly with actions:=" + flown +
+         ": each of its outputs is another move in that grid (fly it with actions:=" + trained + ")";
 }
 
 }  // namespace uav_dqn

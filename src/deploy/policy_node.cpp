@@ -94,6 +94,13 @@ class PolicyNode {
     actions_.yaw_deg = p.numbers("actions/yaw_angles_deg", actions_.yaw_deg);
     actions_.step_m = p.number("actions/step_length_m", actions_.step_m, 0.001, 10.0);
     actions_.validate();
+    std::string why;  // the grid it was trained with (deploy.launch's actions:= against its training.yaml)
+    try {
+      why = actionsMismatch(checkpoint, p.text("actions/name", ""));
+    } catch (const std::runtime_error& e) {  // an unreadable training.yaml
+      why = e.what();
+    }
+    if (!why.empty()) throw ParamError(why);
     if (actions_.size() != cfg.network.num_actions)
       throw ParamError("the action grid (" + std::to_string(actions_.size()) + " actions: " + p.fullName("actions") +
                        ") does not match the policy's " + std::to_string(cfg.network.num_actions) + " outputs");

@@ -109,13 +109,15 @@ LearnerRos::LearnerRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   }
   writeFileAtomically(run_dir_ + "/algorithm.yaml", learner::toYaml(cfg));
   // What a flight of this policy should match (train.launch passes them): evaluate.launch's actor
-  // warns when it flies with another camera.
+  // warns when it flies with another camera, and it and policy_node refuse another action grid.
   const std::string camera = p.text("training_camera", ""), appearance = p.text("training_appearance", "");
-  const std::string world = p.text("training_world", "");
-  if (!camera.empty() || !appearance.empty() || !world.empty())
+  const std::string world = p.text("training_world", ""), actions = p.text("training_actions", "");
+  if (!camera.empty() || !appearance.empty() || !world.empty() || !actions.empty())
     writeFileAtomically(run_dir_ + "/training.yaml",
-                        "# How this policy was trained (the learner wrote it); evaluate.launch compares the camera.\n"
-                        "camera: '" + camera + "'\nappearance: '" + appearance + "'\nworld: '" + world + "'\n");
+                        "# How this policy was trained (the learner wrote it); evaluate.launch compares the camera\n"
+                        "# and the action grid.\n"
+                        "camera: '" + camera + "'\nappearance: '" + appearance + "'\nworld: '" + world + "'\n" +
+                        (actions.empty() ? "" : "actions: '" + actions + "'\n"));
 
   // Agents: a count (uav0 .. uavN-1) or a list of namespaces.
   std::vector<std::string> names;

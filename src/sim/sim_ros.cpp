@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 #include <geometry_msgs/TwistStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -122,6 +123,14 @@ sim::SimConfig SimRos::readConfig(const Params& p, const ros::NodeHandle& pnh) {
   cfg.actions.climb_deg = p.numbers("actions/climb_angles_deg", cfg.actions.climb_deg);
   cfg.actions.yaw_deg = p.numbers("actions/yaw_angles_deg", cfg.actions.yaw_deg);
   cfg.actions.step_m = p.number("actions/step_length_m", cfg.actions.step_m, 0.001, 10.0);
+  auto degrees = [](const std::vector<double>& v) {
+    std::string s;
+    char one[32];
+    for (double d : v) std::snprintf(one, sizeof(one), "%s%.1f", s.empty() ? "" : ", ", d), s += one;
+    return "[" + s + "]";
+  };
+  ROS_INFO("sim: action grid '%s': climb %s x yaw %s deg, steps of %.2f m", p.text("actions/name", "").c_str(),
+           degrees(cfg.actions.climb_deg).c_str(), degrees(cfg.actions.yaw_deg).c_str(), cfg.actions.step_m);
   cfg.body_radius_m = p.number("body_radius_m", cfg.body_radius_m, 0.01, 5.0);
   cfg.step_duration_s = p.number("step_duration_s", cfg.step_duration_s, 0.001, 10.0);
   cfg.seed = static_cast<uint64_t>(p.integer("seed", 0, 0, std::numeric_limits<int>::max()));
