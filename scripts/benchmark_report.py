@@ -110,6 +110,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--camera", default=None, help="the camera the flights flew with (experiment.py benchmark --camera); default: the suite's")
     ap.add_argument("--clean-depth", action="store_true", help="the flights saw the camera's true depth (experiment.py benchmark --clean-depth)")
+    ap.add_argument("--actions", default="pedra", help="the reference rules' action grid (experiment.py benchmark --actions)")
     a = ap.parse_args()
     suite = yaml.safe_load(open(a.suite))
     n, cap = suite["flights"], suite["distance_cap_m"]
@@ -132,7 +133,8 @@ def main():
              f"Generated worlds {suite['ranges'][a.range]} of each family (flight i of a family flies its world "
              f"FIRST + i), never drawn by a training over the families ({suite['training_range']}), and the paper's "
              f"worlds; {n} flights each, the same starts for every policy (seed {suite['seed']}), up to {cap:g} m; "
-             f"camera {a.camera or suite['camera']}{' with its true depth (the depth camera model off)' if a.clean_depth else ''}, appearance {suite['appearance']}. Intervals are 95 % (scipy.stats); "
+             f"camera {a.camera or suite['camera']}{' with its true depth (the depth camera model off)' if a.clean_depth else ''}, appearance {suite['appearance']}; "
+             f"the rules fly the action grid {a.actions}, each policy the one it was trained with. Intervals are 95 % (scipy.stats); "
              f"a verdict comes from the paired interval only and needs {n} flights. The claims are the Overall table's "
              f"verdicts; the per-world tables and the policies against each other are *exploratory* (many comparisons, "
              f"not corrected for their number). Written {datetime.date.today()} at commit {commit}.", ""]

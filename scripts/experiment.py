@@ -405,7 +405,7 @@ def benchmark(out, range_name="selection", policies=(), references="random react
         ok &= subprocess.run([*selection_py, "mark", "--record", selection, "--force-reason", force_reason,
                               "--out", out]).returncode == 0
     report = ["/usr/bin/python3", os.path.join(ROOT, "scripts/benchmark_report.py"), "--suite", suite, "--range",
-              range_name, "--camera", camera, *(["--clean-depth"] if clean_depth else []), "--out", out]
+              range_name, "--camera", camera, *(["--clean-depth"] if clean_depth else []), "--actions", actions, "--out", out]
     ok &= subprocess.run(report).returncode == 0
     return 0 if ok else 1
 
