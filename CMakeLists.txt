@@ -233,11 +233,17 @@ if(CATKIN_ENABLE_TESTING)
   # evaluate.launch in a rostest, with a tiny untrained checkpoint written at build time.
   add_executable(make_test_checkpoint test/make_test_checkpoint.cpp)
   target_link_libraries(make_test_checkpoint uav_dqn_learner)
+  # An untrained checkpoint of test/config/NAME.yaml in the build tree, NAME_run/checkpoint.pt
+  # (target NAME_checkpoint).
+  function(uav_dqn_tiny_checkpoint name)
+    set(run ${CMAKE_CURRENT_BINARY_DIR}/${name}_run)
+    add_custom_command(OUTPUT ${run}/checkpoint.pt
+      COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/${name}.yaml ${run}
+      DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/${name}.yaml)
+    add_custom_target(${name}_checkpoint DEPENDS ${run}/checkpoint.pt)
+  endfunction()
+  uav_dqn_tiny_checkpoint(tiny)
   set(TINY_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_run)
-  add_custom_command(OUTPUT ${TINY_RUN}/checkpoint.pt
-    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny.yaml ${TINY_RUN}
-    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny.yaml)
-  add_custom_target(tiny_checkpoint DEPENDS ${TINY_RUN}/checkpoint.pt)
   # (add_rostest_gtest takes no launch ARGS: its parts by hand.)
   add_executable(test_evaluate_live EXCLUDE_FROM_ALL test/test_evaluate_live.cpp)
   target_link_libraries(test_evaluate_live ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
@@ -253,18 +259,13 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_deploy)
   add_rostest(test/deploy.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   # ... and a tiny policy that sees depth (network.input depth), flying on depth images alone.
+  uav_dqn_tiny_checkpoint(tiny_depth)
   set(TINY_DEPTH_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_run)
-  add_custom_command(OUTPUT ${TINY_DEPTH_RUN}/checkpoint.pt
-    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth.yaml ${TINY_DEPTH_RUN}
-    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth.yaml)
-  add_custom_target(tiny_depth_checkpoint DEPENDS ${TINY_DEPTH_RUN}/checkpoint.pt)
   add_rostest(test/deploy_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
-  set(TINY_DEPTH_VALID_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_valid_run)
-  add_custom_command(OUTPUT ${TINY_DEPTH_VALID_RUN}/checkpoint.pt
-    COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth_valid.yaml ${TINY_DEPTH_VALID_RUN}
-    DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/tiny_depth_valid.yaml)
-  add_custom_target(tiny_depth_valid_checkpoint DEPENDS ${TINY_DEPTH_VALID_RUN}/checkpoint.pt)
-  add_rostest(test/deploy_depth_valid.test ARGS checkpoint:=${TINY_DEPTH_VALID_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
+  # ... and one that also sees the depth's valid channel (network.depth_valid_channel).
+  uav_dqn_tiny_checkpoint(tiny_depth_valid)
+  add_rostest(test/deploy_depth_valid.test ARGS checkpoint:=${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_valid_run/checkpoint.pt
+    DEPENDENCIES test_deploy)
   add_rostest(test/deploy_local.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_fov.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/evaluate_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt
