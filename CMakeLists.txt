@@ -234,16 +234,16 @@ if(CATKIN_ENABLE_TESTING)
   add_executable(make_test_checkpoint test/make_test_checkpoint.cpp)
   target_link_libraries(make_test_checkpoint uav_dqn_learner)
   # An untrained checkpoint of test/config/NAME.yaml in the build tree, NAME_run/checkpoint.pt
-  # (target NAME_checkpoint).
-  function(uav_dqn_tiny_checkpoint name)
+  # (target NAME_checkpoint); RUN_VAR names that run directory.
+  function(uav_dqn_tiny_checkpoint name run_var)
     set(run ${CMAKE_CURRENT_BINARY_DIR}/${name}_run)
+    set(${run_var} ${run} PARENT_SCOPE)
     add_custom_command(OUTPUT ${run}/checkpoint.pt
       COMMAND make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/${name}.yaml ${run}
       DEPENDS make_test_checkpoint ${PROJECT_SOURCE_DIR}/test/config/${name}.yaml)
     add_custom_target(${name}_checkpoint DEPENDS ${run}/checkpoint.pt)
   endfunction()
-  uav_dqn_tiny_checkpoint(tiny)
-  set(TINY_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_run)
+  uav_dqn_tiny_checkpoint(tiny TINY_RUN)
   # (add_rostest_gtest takes no launch ARGS: its parts by hand.)
   add_executable(test_evaluate_live EXCLUDE_FROM_ALL test/test_evaluate_live.cpp)
   target_link_libraries(test_evaluate_live ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
@@ -259,13 +259,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_deploy)
   add_rostest(test/deploy.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   # ... and a tiny policy that sees depth (network.input depth), flying on depth images alone.
-  uav_dqn_tiny_checkpoint(tiny_depth)
-  set(TINY_DEPTH_RUN ${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_run)
+  uav_dqn_tiny_checkpoint(tiny_depth TINY_DEPTH_RUN)
   add_rostest(test/deploy_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   # ... and one that also sees the depth's valid channel (network.depth_valid_channel).
-  uav_dqn_tiny_checkpoint(tiny_depth_valid)
-  add_rostest(test/deploy_depth_valid.test ARGS checkpoint:=${CMAKE_CURRENT_BINARY_DIR}/tiny_depth_valid_run/checkpoint.pt
-    DEPENDENCIES test_deploy)
+  uav_dqn_tiny_checkpoint(tiny_depth_valid TINY_DEPTH_VALID_RUN)
+  add_rostest(test/deploy_depth_valid.test ARGS checkpoint:=${TINY_DEPTH_VALID_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_local.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/deploy_fov.test ARGS checkpoint:=${TINY_RUN}/checkpoint.pt DEPENDENCIES test_deploy)
   add_rostest(test/evaluate_depth.test ARGS checkpoint:=${TINY_DEPTH_RUN}/checkpoint.pt

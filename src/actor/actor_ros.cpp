@@ -111,13 +111,10 @@ ActorRos::ActorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh) {
   if (!checkpoint.empty()) {
     core_->loadCheckpoint(checkpoint);
     ROS_INFO("actor %s: acting with the weights of %s", agent_.c_str(), checkpoint.c_str());
-    std::string why;  // the sim's action grid must be the one the policy was trained with
-    try {
-      why = actionsMismatch(checkpoint, sim.text("actions/name", ""));
-    } catch (const std::runtime_error& e) {  // an unreadable training.yaml
-      why = e.what();
-    }
-    if (!why.empty()) throw ParamError(why);
+    // The sim's action grid must be the one the policy was trained with (an unreadable
+    // training.yaml throws, naming it).
+    if (const std::string why = actionsMismatch(checkpoint, sim.text("actions/name", "")); !why.empty())
+      throw ParamError(why);
     // A policy flies what it learned from: a camera other than its training's, said at the start.
     const evaluation::CameraNote note = evaluation::cameraNote(checkpoint, p.text("camera_preset", ""));
     if (note.warning) ROS_WARN("actor %s: %s", agent_.c_str(), note.text.c_str());

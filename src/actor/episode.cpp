@@ -89,13 +89,18 @@ void fillDepthHoles(float* depth, int w, int h, int fill_px) {
 
 namespace {
 // A w x h float image (values in [0, 1]) resized to size x size by area averaging (linear when
-// growing), in 8 bits: out[i * stride + offset] for pixel i.
+// growing), in 8 bits: out[i * stride + offset] for pixel i (with stride 1 written in place).
 void toBytes(const cv::Mat& image, int size, std::vector<uint8_t>& out, int stride, int offset) {
   cv::Mat small;
   if (image.cols == size && image.rows == size) small = image;
   else cv::resize(image, small, cv::Size(size, size), 0, 0, image.cols > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  if (stride == 1) {
+    cv::Mat dst(size, size, CV_8UC1, out.data());
+    small.convertTo(dst, CV_8UC1, 255.0);  // rounds and saturates
+    return;
+  }
   cv::Mat bytes;
-  small.convertTo(bytes, CV_8UC1, 255.0);  // rounds and saturates
+  small.convertTo(bytes, CV_8UC1, 255.0);
   for (int i = 0, n = size * size; i < n; ++i) out[static_cast<size_t>(i) * stride + offset] = bytes.data[i];
 }
 }  // namespace

@@ -74,7 +74,8 @@ void depthToNetwork(const ImageView& depth, int size, double max_m, std::vector<
 void fillDepthHoles(float* depth, int w, int h, int fill_px);
 // The network's input (net.input): rgb, the rgb8 image by resizeRgb (3 channels); depth, the depth
 // image by depthToNetwork (1, or 2 with network.depth_valid_channel); rgbd, both interleaved per
-// pixel (4: r, g, b, depth). The image a network does not take may be empty. Throws std::invalid_argument for a missing or unusable one.
+// pixel (4: r, g, b, depth). The image a network does not take may be empty. Throws
+// std::invalid_argument for a missing or unusable one.
 void networkInput(const learner::NetworkConfig& net, const ImageView& rgb, const ImageView& depth,
                   std::vector<uint8_t>& out);
 

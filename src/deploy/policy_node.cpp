@@ -94,13 +94,10 @@ class PolicyNode {
     actions_.yaw_deg = p.numbers("actions/yaw_angles_deg", actions_.yaw_deg);
     actions_.step_m = p.number("actions/step_length_m", actions_.step_m, 0.001, 10.0);
     actions_.validate();
-    std::string why;  // the grid it was trained with (deploy.launch's actions:= against its training.yaml)
-    try {
-      why = actionsMismatch(checkpoint, p.text("actions/name", ""));
-    } catch (const std::runtime_error& e) {  // an unreadable training.yaml
-      why = e.what();
-    }
-    if (!why.empty()) throw ParamError(why);
+    // The grid it was trained with: deploy.launch's actions:= against its training.yaml (an
+    // unreadable one throws, naming it).
+    if (const std::string why = actionsMismatch(checkpoint, p.text("actions/name", "")); !why.empty())
+      throw ParamError(why);
     if (actions_.size() != cfg.network.num_actions)
       throw ParamError("the action grid (" + std::to_string(actions_.size()) + " actions: " + p.fullName("actions") +
                        ") does not match the policy's " + std::to_string(cfg.network.num_actions) + " outputs");
@@ -325,9 +322,12 @@ class PolicyNode {
       const bool depth = net_.input == "depth";
       in.encoding = depth ? "mono8" : "rgb8";
       in.step = in.width * (depth ? 1 : 3);
-      if (!depth) in.data = rgb_;
-      else  // the depth channel (the first of depth_valid_channel's two)
-        for (size_t i = 0; i < pixels_.size(); i += net_.channels()) in.data.push_back(pixels_[i]);
+      if (!depth) {
+        in.data = rgb_;
+      } else {  // the depth channel (the first of depth_valid_channel's two)
+        in.data.resize(in.step * in.height);
+        for (size_t i = 0; i < in.data.size(); ++i) in.data[i] = pixels_[i * net_.channels()];
+      }
       input_pub_.publish(in);
     }
     action_ = r.action;
