@@ -144,6 +144,41 @@ TEST(Network, ShapesAndBurnInCarriesNoGradient) {
   EXPECT_NEAR(p[1].std(false).item<float>(), 1.0f, 1e-3);
 }
 
+// The bfloat16 update's gradients against float32's from the same weights and frames: bfloat16
+// keeps 8 significant bits, so a parameter's gradient may differ by some per cent of its size, not
+// by its size (a product with the wrong operand, a gradient dropped or doubled). Measured here:
+// conv1's weight 9.8 % (its gradient has come back through two bfloat16 layers), the others 0.01-
+// 3.8 %. (With the LSTM's input projection's backward in bfloat16, tried for speed and not kept:
+// W_ih 0.32 -> 0.37 %, conv3 0.34 -> 0.43 %; its products with a zero input gradient, a doubled
+// weight gradient or a wrong bias gradient failed here.)
+TEST(Precision, Bfloat16GradientsAgreeWithFloat32) {
+  torch::manual_seed(3);
+  NetworkConfig c;
+  c.input_size = kSize, c.num_actions = 4, c.lstm_units = 64, c.fc_units = 64, c.precision = "float32";
+  QNetwork f32(c);
+  c.precision = "bfloat16";
+  QNetwork b16(c);
+  {
+    torch::NoGradGuard no_grad;
+    auto to = b16->named_parameters();
+    for (const auto& item : f32->named_parameters()) to[item.key()].copy_(item.value());
+  }
+  const torch::Tensor x = torch::randn({6, 3, 3, kSize, kSize}), weight = torch::randn({6, 3, 4});
+  const torch::Tensor reset = torch::zeros({6, 3}, torch::kBool);
+  for (QNetwork* net : {&f32, &b16}) {
+    RecurrentState state;
+    ((*net)->forward(x, state, false, reset, {}, 2, 5) * weight).sum().backward();
+  }
+  auto grads = b16->named_parameters();
+  for (const auto& item : f32->named_parameters()) {
+    const torch::Tensor g = item.value().grad(), h = grads[item.key()].grad();
+    ASSERT_TRUE(g.defined() && h.defined()) << item.key();
+    const double err = (g - h).norm().item<double>() / g.norm().item<double>();
+    std::printf("%s: bfloat16 gradient off float32's by %.4f of its norm\n", item.key().c_str(), err);
+    EXPECT_LE(err, 0.15) << item.key();
+  }
+}
+
 TEST(Network, BackboneIsPedrasReluThenPoolInValuesAndGradients) {
   // features() pools before its ReLUs; the reference is PEDRA's order (ReLU, then max-pool), from
   // the same weights. Negative inputs of whole pooling windows are in it (a large negative bias).
