@@ -18,6 +18,7 @@
 #include "learner/dqn.h"
 #include "learner/lstm.h"
 #include "learner/network.h"
+#include "learner/network_io.h"
 
 using namespace uav_dqn::learner;
 namespace fs = std::filesystem;
@@ -148,9 +149,7 @@ TEST(Network, ShapesAndBurnInCarriesNoGradient) {
 // keeps 8 significant bits, so a parameter's gradient may differ by some per cent of its size, not
 // by its size (a product with the wrong operand, a gradient dropped or doubled). Measured here:
 // conv1's weight 9.8 % (its gradient has come back through two bfloat16 layers), the others 0.01-
-// 3.8 %. (With the LSTM's input projection's backward in bfloat16, tried for speed and not kept:
-// W_ih 0.32 -> 0.37 %, conv3 0.34 -> 0.43 %; its products with a zero input gradient, a doubled
-// weight gradient or a wrong bias gradient failed here.)
+// 3.8 %.
 TEST(Precision, Bfloat16GradientsAgreeWithFloat32) {
   torch::manual_seed(3);
   NetworkConfig c;
@@ -158,11 +157,7 @@ TEST(Precision, Bfloat16GradientsAgreeWithFloat32) {
   QNetwork f32(c);
   c.precision = "bfloat16";
   QNetwork b16(c);
-  {
-    torch::NoGradGuard no_grad;
-    auto to = b16->named_parameters();
-    for (const auto& item : f32->named_parameters()) to[item.key()].copy_(item.value());
-  }
+  copyWeights(f32, b16);
   const torch::Tensor x = torch::randn({6, 3, 3, kSize, kSize}), weight = torch::randn({6, 3, 4});
   const torch::Tensor reset = torch::zeros({6, 3}, torch::kBool);
   for (QNetwork* net : {&f32, &b16}) {

@@ -94,13 +94,9 @@ void toBytes(const cv::Mat& image, int size, std::vector<uint8_t>& out, int stri
   cv::Mat small;
   if (image.cols == size && image.rows == size) small = image;
   else cv::resize(image, small, cv::Size(size, size), 0, 0, image.cols > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  if (stride == 1) {
-    cv::Mat dst(size, size, CV_8UC1, out.data());
-    small.convertTo(dst, CV_8UC1, 255.0);  // rounds and saturates
-    return;
-  }
-  cv::Mat bytes;
-  small.convertTo(bytes, CV_8UC1, 255.0);
+  cv::Mat bytes = stride == 1 ? cv::Mat(size, size, CV_8UC1, out.data() + offset) : cv::Mat();
+  small.convertTo(bytes, CV_8UC1, 255.0);  // rounds and saturates; with stride 1 straight into out
+  if (stride == 1) return;
   for (int i = 0, n = size * size; i < n; ++i) out[static_cast<size_t>(i) * stride + offset] = bytes.data[i];
 }
 }  // namespace
