@@ -243,6 +243,18 @@ TEST_F(Evaluation, ReferencePoliciesFlyTheSameValidation) {
     if (flown[i][7] == "distance cap") EXPECT_GE(std::stod(flown[i][4]), 10.0 - 1e-6) << "flight " << i;
   }
   EXPECT_NE(std::system("rosrun uav_dqn world_tool starts long_corridor 1000 x > /dev/null 2>&1"), 0);
+
+  // world_tool reach --first I flies flight I of the N from the same start (a benchmark's flight I
+  // alone), and refuses a flight that is not among them.
+  const fs::path reach = dir_ / "reach.csv";
+  ASSERT_EQ(std::system(("rosrun uav_dqn world_tool reach long_corridor 1000 3 --first 2 --cap 2 --beam 4 > " +
+                         reach.string()).c_str()), 0);
+  const auto planned = readCsv(reach);
+  ASSERT_EQ(planned.size(), 2u) << "one flight and the summary line";
+  EXPECT_EQ(planned[0][0], "2");
+  EXPECT_NEAR(std::stod(planned[0][1]), std::stod(drawn[2][1]), 1e-5);
+  EXPECT_NEAR(std::stod(planned[0][2]), std::stod(drawn[2][2]), 1e-5);
+  EXPECT_NE(std::system("rosrun uav_dqn world_tool reach long_corridor 1000 3 --first 3 > /dev/null 2>&1"), 0);
 }
 
 TEST_F(Evaluation, BadInputsAreClearErrors) {

@@ -19,9 +19,10 @@
 //                                      seeded SEED; evaluate.launch's jitter 0.5 m and 20 deg by
 //                                      default) as CSV: pose and reach_m, how far the world lets a
 //                                      flight get from there (0: it has no end)
-//   world_tool reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]
+//   world_tool reach WORLD SEED N [--first I] [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]
 //                                      a map-aware reference (sim/reach_planner.h) flies the N
-//                                      validation flights of `starts` under a flight's end rules
+//                                      validation flights of `starts` (from flight I: `--first 3`
+//                                      with N = 4 flies flight 3 alone) under a flight's end rules
 //                                      (collision, the reward's crash) up to the cap (100 m): as
 //                                      CSV, then how far it got (`reach: ...`). Whether long
 //                                      flights exist in a world, not a policy a drone could fly;
@@ -222,7 +223,7 @@ int starts(const std::string& world, const std::string& dir, uint64_t seed, int 
   return 0;
 }
 
-int reach(const std::string& world, const std::string& dir, uint64_t seed, int flights, const std::string& camera,
+int reach(const std::string& world, const std::string& dir, uint64_t seed, int first, int flights, const std::string& camera,
           double jitter_m, double jitter_yaw_deg, PlannerConfig planner, const std::string& top_png) {
   SimConfig cfg;  // the sim node's defaults, as evaluate.launch starts it, with the camera preset
   cfg.camera = loadCameraPreset(cameraPresetPath(camera)).camera;  // the reward judges true depth
@@ -235,7 +236,7 @@ int reach(const std::string& world, const std::string& dir, uint64_t seed, int f
   std::printf("flight,x_m,y_m,z_m,yaw_deg,planned_steps,distance_m,spread_m,end\n");
   double sum = 0.0, spread = 0.0;
   int successes = 0;
-  for (int i = 0; i < flights; ++i) {
+  for (int i = first; i < flights; ++i) {
     const StartPose p = plan.flightSim().drawStart(static_cast<uint64_t>(i));
     const PlannedFlight f = plan.fly(p);
     std::printf("%d,%.6f,%.6f,%.6f,%.6f,%d,%.3f,%.3f,%s\n", i, p.position.x(), p.position.y(), p.position.z(),
@@ -255,8 +256,8 @@ int reach(const std::string& world, const std::string& dir, uint64_t seed, int f
     successes += f.end == "distance cap";
   }
   std::printf("reach: world=%s camera=%s seed=%llu flights=%d mean_m=%.2f successes=%d mean_spread_m=%.2f cap_m=%.1f beam=%d\n",
-              world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flights, sum / flights, successes,
-              spread / flights,
+              world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flights - first,
+              sum / (flights - first), successes, spread / (flights - first),
               planner.distance_cap_m, planner.beam_width);
   if (!top_png.empty()) {
     writePng(view.image, top_png);
@@ -280,7 +281,7 @@ int main(int argc, char** argv) {
       "usage: world_tool info WORLD | save-ot WORLD OUT.ot | topview WORLD OUT.png | check SET | digest SET | generate [FAMILY:]SEED OUT.yaml |\n"
       "       snapshot WORLD start:I|x,y,z,yaw_deg OUT.png [--camera PRESET] [--small] [--looks N] |\n"
       "       starts WORLD SEED N [--small] [--jitter M] [--yaw-jitter DEG] |\n"
-      "       reach WORLD SEED N [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]   [--worlds DIR]\n";
+      "       reach WORLD SEED N [--first I] [--camera PRESET] [--cap M] [--beam B] [--jitter M] [--yaw-jitter DEG] [--top OUT.png]   [--worlds DIR]\n";
   std::string dir = std::string(UAV_DQN_SOURCE_DIR) + "/config/worlds";
   std::vector<std::string> args;
   bool small = false;
@@ -289,6 +290,7 @@ int main(int argc, char** argv) {
   const char *jitter = "0.5", *yaw_jitter = "20";  // evaluate.launch's start_jitter_m, start_jitter_yaw_deg
   std::string top_png;                              // reach --top: the flights drawn from above
   const char *cap = "100", *beam = "64";            // evaluate.launch's distance_cap_m; PlannerConfig's beam
+  const char* first = "0";                          // reach --first: the first flight flown
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--worlds" && i + 1 < argc) dir = argv[++i];
     else if (std::string(argv[i]) == "--small") small = true;
@@ -298,6 +300,7 @@ int main(int argc, char** argv) {
     else if (std::string(argv[i]) == "--yaw-jitter" && i + 1 < argc) yaw_jitter = argv[++i];
     else if (std::string(argv[i]) == "--cap" && i + 1 < argc) cap = argv[++i];
     else if (std::string(argv[i]) == "--beam" && i + 1 < argc) beam = argv[++i];
+    else if (std::string(argv[i]) == "--first" && i + 1 < argc) first = argv[++i];
     else if (std::string(argv[i]) == "--top" && i + 1 < argc) top_png = argv[++i];
     else args.push_back(argv[i]);
   }
@@ -320,7 +323,10 @@ int main(int argc, char** argv) {
       const double b = nonNegative("--beam", beam);
       if (b != std::floor(b)) throw std::invalid_argument(std::string("--beam '") + beam + "' is not a whole number");
       planner.beam_width = static_cast<int>(std::min(b, 1e6));
-      return reach(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(n), camera,
+      const double i0 = nonNegative("--first", first);
+      if (i0 != std::floor(i0) || i0 >= n)
+        throw std::invalid_argument(std::string("--first '") + first + "' is not a flight of the N = " + args[3] + " (0 to N - 1)");
+      return reach(args[1], dir, static_cast<uint64_t>(seed), static_cast<int>(i0), static_cast<int>(n), camera,
                    nonNegative("--jitter", jitter), nonNegative("--yaw-jitter", yaw_jitter), planner, top_png);
     }
     if (args.size() == 4 && args[0] == "snapshot") {
