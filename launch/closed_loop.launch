@@ -16,7 +16,7 @@
   <arg name="run_dir" doc="where flights.csv goes (relative: from the directory roslaunch was started in)"/>
   <arg name="world" default="long_corridor" doc="the world (as sim.launch's; a set such as rooms:900000-900049 flies flight i in its world i, as evaluate.launch)"/>
   <arg name="camera" default="pedra" doc="the camera preset the policy was trained with"/>
-  <arg name="actions" default="pedra" doc="the action grid the policy was trained with (config/actions: pedra, wide_yaw, short_step), for the sim and policy_node"/>
+  <arg name="actions" default="pedra" doc="the action grid the policy was trained with (a preset in config/actions), for the sim and policy_node"/>
   <arg name="camera_rate_hz" default="15" doc="camera frames per second of sim time"/>
   <arg name="camera_latency_s" default="0.0" doc="the camera's latency (sim time from taking an image to its arrival)"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (policy_node must keep up with the frames, unless sync_setpoints)"/>

@@ -31,7 +31,7 @@
   <arg name="image_timeout_s" default="0.5" doc="zero twist (hover) while the newest image is older than this"/>
   <arg name="frame_id" default="base_link" doc="the body frame's name (REP 103), the frame of setpoint_frame:=body twists"/>
   <arg name="reward_config" default="$(find uav_dqn)/config/reward.yaml" doc="the reward's thresholds, the depth stop's (the file the reward node reads in training)"/>
-  <arg name="actions" default="pedra" doc="the action grid the policy was trained with (config/actions: pedra, wide_yaw, short_step); one that is not its training.yaml's is refused"/>
+  <arg name="actions" default="pedra" doc="the action grid the policy was trained with (a preset in config/actions); one that is not its training.yaml's is refused"/>
   <arg name="trained_camera" default="" doc="the camera preset the policy was trained with (config/camera: pedra, small, d435); empty: training.yaml's beside the checkpoint. Images wider than its field of view (from their camera_info) are cropped to it"/>
   <arg name="enabled" default="false" doc="start enabled (only for simulation: a real vehicle should be enabled by hand)"/>
   <arg name="checkpoint_path" default="$(eval arg('checkpoint') if arg('checkpoint').startswith('/') else optenv('PWD', '.') + '/' + arg('checkpoint'))" doc="derived: checkpoint as an absolute path (leave as is)"/>

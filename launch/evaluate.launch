@@ -19,7 +19,7 @@
   <arg name="algorithm" default="" doc="the checkpoint's algorithm YAML (relative: from the directory roslaunch was started in); empty: algorithm.yaml beside the checkpoint"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="pedra (the paper's 320x180), small or d435 (a depth camera model, at its nominal values); the one the policy was trained with"/>
-  <arg name="actions" default="pedra" doc="the action grid (config/actions: pedra, wide_yaw, short_step); the one the policy was trained with (its training.yaml's: another is refused)"/>
+  <arg name="actions" default="pedra" doc="the action grid (a preset in config/actions), the one the policy was trained with (its training.yaml's: another is refused)"/>
   <arg name="appearance" default="fixed" doc="fixed | unseen (looks never drawn in training) | randomized"/>
   <arg name="clean_depth" default="false" doc="a camera with a depth camera model (d435): fly with its true depth instead (the model switched off)"/>
   <arg name="seed" default="1000" doc="seeds the start poses (and the random policy)"/>

@@ -9,7 +9,7 @@
   <env if="$(eval optenv('ROS_IP', '127.0.0.1') != '127.0.0.1')" name="UAV_DQN_BIND_ADDR" value="$(optenv ROS_IP)"/>
   <arg name="world" default="long_corridor" doc="a world or a set of worlds, space-separated: embedded names, FAMILY:SEED or FAMILY:FIRST-LAST (rooms, corridor, hall, office, mixed; random = rooms), .yaml paths, .bt/.ot files (docs/simulator.md, World sets)"/>
   <arg name="camera" default="pedra" doc="camera preset in config/camera: pedra (the paper's 320x180, perfect depth), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model: 16UC1, noise, holes)"/>
-  <arg name="actions" default="pedra" doc="the action grid, a preset in config/actions: pedra (the paper's 5 x 5, 0.4 m steps), wide_yaw (twice its heading changes) or short_step (half its step); a policy flies the one it was trained with"/>
+  <arg name="actions" default="pedra" doc="the action grid, a preset in config/actions (pedra: the paper's 5 x 5 of 0.4 m steps); a policy flies the one it was trained with"/>
   <arg name="reward_config" default="$(find uav_dqn)/config/reward.yaml" doc="the reward's thresholds (Eqs. 9-13): the reward node and the sim's start check read this file"/>
   <arg name="clean_depth" default="false" doc="a camera with a depth camera model (d435): switch the model off, so that camera/depth/image_raw carries the true depth (32FC1) of the same camera"/>
   <arg name="randomize_sensor" default="false" doc="a camera with a depth camera model (d435): draw its noise and holes per episode within the preset's ranges (training) instead of its nominal values"/>

@@ -15,7 +15,7 @@
   <arg name="max_iterations" default="150000" doc="env steps over all agents; 0: no limit"/>
   <arg name="max_episode_steps" default="1000" doc="time limit of an episode (a truncation)"/>
   <arg name="camera" default="pedra" doc="camera preset: pedra (the paper's 320x180, resized to 103x103 for the network), small (103x103, faster) or d435 (a RealSense D435's depth through the depth camera model, for network.input depth)"/>
-  <arg name="actions" default="pedra" doc="the action grid, a preset in config/actions: pedra (the paper's 5 x 5, 0.4 m steps), wide_yaw (twice its heading changes) or short_step (half its step); training.yaml records it"/>
+  <arg name="actions" default="pedra" doc="the action grid, a preset in config/actions (pedra: the paper's 5 x 5 of 0.4 m steps); training.yaml records it"/>
   <arg name="randomize_sensor" default="true" doc="a camera with a depth camera model (d435): its noise and holes drawn per episode within the preset's ranges"/>
   <arg name="appearance" default="randomized" doc="config/appearance: randomized (a look per episode) | fixed"/>
   <arg name="record" default="true" doc="record the run's bag (train_N.bag) into the run directory"/>
