@@ -5,17 +5,23 @@
 // their work per update to the presets' (work_ratio: the speedup if every layer ran as fast in
 // both), the same float32 updates in Python (python3-torch, the same LibTorch), and matmuls for
 // the machine's reachable GFLOP/s in each precision, and the LSTM's recurrence against the same
-// steps in LibTorch's operations. All on `threads` torch threads (default 1).
+// steps in LibTorch's operations, and the periodic checkpoint of the depth preset with its full
+// replay. All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <vector>
+
+#include <unistd.h>
 
 #include <torch/torch.h>
 
@@ -138,6 +144,39 @@ RecurrenceTimes recurrenceTimes(const LearnerConfig& c, double seconds) {
   return {1e3 * spent[0] / runs[0], 1e3 * spent[1] / runs[1]};
 }
 
+// The learner's periodic checkpoint (learner_ros: the networks, Adam and the replay), which the
+// updates wait for and which the scaled steady state of the rates above never holds: a learner of
+// configuration c at its full replay capacity, saved four times into a temporary directory with
+// 20 updates between saves; the mean seconds of the last three (the first pays one-time costs).
+double checkpointSeconds(const LearnerConfig& c) {
+  DqnLearner learner(c);
+  std::mt19937_64 rng(1);
+  std::vector<uint8_t> px(static_cast<size_t>(c.network.input_size) * c.network.input_size * 3);
+  for (auto& v : px) v = static_cast<uint8_t>(rng());
+  const std::vector<float> h(static_cast<size_t>(c.network.lstm_units), 0.1f);
+  for (int i = 0; i < c.replay.capacity; ++i) {  // episodes of 50 frames, the last a crash
+    ObservationRecord o;
+    o.episode = static_cast<uint32_t>(i / 50), o.step = static_cast<uint32_t>(i % 50);
+    o.pixels = px.data(), o.reward = 0.3f, o.terminal = o.step == 49;
+    o.action = o.terminal ? -1 : static_cast<int>(rng() % static_cast<uint64_t>(c.network.num_actions));
+    o.h = h.data(), o.c = h.data();
+    learner.observe(o);
+  }
+  char dir[] = "/tmp/learner_bench_XXXXXX";
+  if (!mkdtemp(dir)) throw std::runtime_error("learner_bench: cannot create a temporary directory");
+  const std::string path = std::string(dir) + "/checkpoint.pt";
+  double spent = 0;
+  for (int i = 0; i < 4; ++i) {
+    for (int u = 0; u < 20; ++u) learner.update();
+    const double t0 = now();
+    learner.saveCheckpoint(path, true);
+    if (i > 0) spent += now() - t0;
+  }
+  std::remove(path.c_str());
+  rmdir(dir);
+  return spent / 3;
+}
+
 int main(int argc, char** argv) {
   const char* usage = "learner_bench [seconds_per_config] [threads]";
   const double seconds = uav_dqn::bench::positiveArg(argc, argv, 1, 5.0, usage);
@@ -234,7 +273,7 @@ int main(int argc, char** argv) {
   // The baselines: the old padded (same5) backbone in float32, without the cache.
   const std::map<std::string, Case> baselines = {{"traditional", Case{"traditional", "traditional", -1, -1, "same5"}},
                                                  {"improved_L1", Case{"improved_L1", "improved", 1, 0, "same5", 32}}};
-  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9, min_work = 1e9;
+  double min_ratio = 1e9, min_fraction = 1e9, improved_ups = 0, min_speedup = 1e9, min_work = 1e9, depth_ups = 0;
   for (const Case& k : {Case{"traditional", "traditional", -1, -1, ""}, Case{"improved_L1", "improved", 1, 0, "", 32},
                         Case{"improved", "improved", -1, -1, ""}, Case{"tuned", "tuned", -1, -1, ""},
                         Case{"improved_depth", "ablations/improved_depth", -1, -1, ""}}) {
@@ -272,13 +311,21 @@ int main(int argc, char** argv) {
     if (py > 0) min_ratio = std::min(min_ratio, ratio);
     min_fraction = std::min(min_fraction, fraction);
     if (k.name == "improved_L1") improved_ups = best.ups;
+    if (k.name == "improved_depth") depth_ups = best.ups;
   }
+  // Its share of a training's learner time at train.launch's checkpoint_every_updates (1000).
+  const double checkpoint_s = checkpointSeconds(configure(Case{"improved_depth", "ablations/improved_depth", -1, -1, ""},
+                                                          bf16 ? "bfloat16" : "float32", true));
+  const double checkpoint_share = checkpoint_s / (checkpoint_s + 1000 / depth_ups);
+  std::printf("checkpoint of improved_depth with its full replay: %.2f s, %.1f %% of the learner's time at one "
+              "checkpoint per 1000 updates\n", checkpoint_s, 100 * checkpoint_share);
   const RecurrenceTimes rec = recurrenceTimes(configure(Case{"improved", "improved", -1, -1, ""}, "float32", true), seconds);
   std::printf("recurrence of an improved update (online 13 steps with backward, target 13): %.2f ms, the same steps "
               "in LibTorch's operations with autograd %.2f ms (x%.2f)\n",
               rec.ours_ms, rec.libtorch_ms, rec.libtorch_ms / rec.ours_ms);
   std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
-              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f\n",
-              improved_ups, min_ratio, min_fraction, min_speedup, min_work, rec.libtorch_ms / rec.ours_ms);
+              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f checkpoint_s=%.2f checkpoint_share=%.3f\n",
+              improved_ups, min_ratio, min_fraction, min_speedup, min_work, rec.libtorch_ms / rec.ours_ms, checkpoint_s,
+              checkpoint_share);
   return 0;
 }

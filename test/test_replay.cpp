@@ -335,6 +335,73 @@ TEST(Replay, OverwriteCutsLinksAndUniformWeightsAreOne) {
   EXPECT_THROW(wrong.deserialize("garbage"), std::runtime_error);
 }
 
+// A checkpoint's replay is the replay: a buffer loaded from serialize() samples what the original
+// samples, field by field (stored states with h and c apart, priorities, links, marks), and goes on
+// alike after both take the same new frames (the ring's head and each agent's last slot).
+TEST(Replay, ALoadedBufferSamplesWhatTheOriginalSamples) {
+  ReplayConfig c;
+  c.capacity = 48, c.sequence_length = 3, c.burn_in = 2, c.prioritized = true, c.stored_state = true;
+  constexpr int kState = 3;
+  ReplayBuffer r(c, 12, kState);
+  Source s;
+  std::mt19937_64 rng(7);
+  uint32_t ep[2] = {1, 1}, step[2] = {0, 0};
+  auto add = [&](ReplayBuffer& buffer, std::mt19937_64& g) {
+    const int a = static_cast<int>(g() % 2);
+    const bool end = step[a] > 0 && g() % 6 == 0, crash = end && g() % 2 == 0;
+    ObservationRecord o = s.record(a, ep[a], step[a], end ? -1 : static_cast<int>(g() % 5),
+                                   static_cast<float>(g() % 100) / 50.0f - 1.0f, crash, end && !crash);
+    o.demonstration = !end && g() % 3 == 0;
+    const float h[kState] = {static_cast<float>(step[a]), 0.5f, -1.0f * a};
+    const float cell[kState] = {-2.0f * step[a], 0.25f * ep[a], 3.0f};  // apart from h
+    o.h = h, o.c = cell;
+    buffer.add(o);
+    if (end) ++ep[a], step[a] = 0;
+    else ++step[a];
+  };
+  for (int k = 0; k < 70; ++k) add(r, rng);  // past the capacity: the ring has wrapped
+  std::mt19937_64 prio(3);
+  for (int k = 0; k < 5; ++k) {
+    const SequenceBatch b = r.sample(4, 0.5, prio);
+    std::vector<double> td;
+    for (int i = 0; i < b.n; ++i) td.push_back(static_cast<double>(prio() % 1000) / 100.0);
+    r.updatePriorities(b.starts, td);
+  }
+  ReplayBuffer loaded(c, 12, kState);
+  loaded.deserialize(r.serialize());
+  auto same = [](const ReplayBuffer& x, const ReplayBuffer& y, uint64_t seed) {
+    std::mt19937_64 gx(seed), gy(seed);
+    for (int draw = 0; draw < 20; ++draw) {
+      const SequenceBatch a = x.sample(4, 0.6, gx), b = y.sample(4, 0.6, gy);
+      EXPECT_EQ(a.frames, b.frames);
+      EXPECT_EQ(a.slots, b.slots);
+      EXPECT_EQ(a.reset, b.reset);
+      EXPECT_EQ(a.h0, b.h0);
+      EXPECT_EQ(a.c0, b.c0);
+      EXPECT_EQ(a.actions, b.actions);
+      EXPECT_EQ(a.rewards, b.rewards);
+      EXPECT_EQ(a.terminals, b.terminals);
+      EXPECT_EQ(a.mask, b.mask);
+      EXPECT_EQ(a.demonstrations, b.demonstrations);
+      EXPECT_EQ(a.weights, b.weights);
+      EXPECT_EQ(a.starts, b.starts);
+      EXPECT_EQ(a.probabilities, b.probabilities);
+      EXPECT_NE(a.h0, a.c0) << "the test's states keep h and c apart";
+    }
+  };
+  same(r, loaded, 11);
+  // The same new frames into both: the same slots are overwritten and linked.
+  const uint32_t ep0[2] = {ep[0], ep[1]}, step0[2] = {step[0], step[1]};
+  std::mt19937_64 more(9);
+  for (int k = 0; k < 10; ++k) add(r, more);
+  ep[0] = ep0[0], ep[1] = ep0[1], step[0] = step0[0], step[1] = step0[1];
+  more.seed(9);
+  for (int k = 0; k < 10; ++k) add(loaded, more);
+  same(r, loaded, 12);
+  EXPECT_EQ(loaded.size(), r.size());
+  EXPECT_EQ(loaded.transitions(), r.transitions());
+}
+
 // A demonstration's mark goes with its transition through sampling and a checkpoint; replay data
 // saved before the mark existed loads with no transition marked.
 TEST(Replay, DemonstrationsAreMarkedPerTransitionAndKeptInCheckpoints) {

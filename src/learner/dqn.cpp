@@ -74,10 +74,6 @@ torch::Tensor DqnLearner::Nets::targetQ(const torch::Tensor& x, const int64_t* s
 
 namespace {
 
-torch::Tensor bytesTensor(const std::string& s) {
-  return torch::from_blob(const_cast<char*>(s.data()), {static_cast<int64_t>(s.size())}, torch::kUInt8).clone();
-}
-
 std::string tensorBytes(const torch::Tensor& t) {
   const torch::Tensor c = t.contiguous();
   return std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), static_cast<size_t>(c.numel()));
@@ -287,7 +283,12 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
   archive.write("online", online);
   archive.write("target", target);
   archive.write("optimizer", optimizer);
-  if (with_replay) archive.write("replay", bytesTensor(replay_->serialize()));
+  // The replay's bytes go into the archive without a copy: the tensor views the string, which
+  // outlives the write below.
+  const std::string replay = with_replay ? replay_->serialize() : std::string();
+  if (with_replay)
+    archive.write("replay", torch::from_blob(const_cast<char*>(replay.data()), {static_cast<int64_t>(replay.size())},
+                                             torch::kUInt8));
 
   // Written through our own function: LibTorch's file writer throws from a destructor when a write
   // fails (a full disk ends the process); here a failed write is remembered, the archive finishes

@@ -179,12 +179,23 @@ void ReplayBuffer::updatePriorities(const std::vector<size_t>& starts, const std
 }
 
 namespace {
-template <typename T>
-void put(std::ostringstream& out, const std::vector<T>& v) {
-  const uint64_t n = v.size();
-  out.write(reinterpret_cast<const char*>(&n), sizeof(n));
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-}
+// Appends the checkpoint's bytes to `out`, or only counts them where out is null: serialize()
+// counts first and reserves once, so that the replay (200 MB for a depth preset) is copied once
+// and not again at each growth of a stream.
+struct ByteWriter {
+  std::string* out = nullptr;
+  size_t size = 0;
+  void raw(const void* p, size_t n) {
+    if (out) out->append(static_cast<const char*>(p), n);
+    size += n;
+  }
+  template <typename T>
+  void put(const std::vector<T>& v) {
+    const uint64_t n = v.size();
+    raw(&n, sizeof(n));
+    raw(v.data(), n * sizeof(T));
+  }
+};
 template <typename T>
 void take(std::istringstream& in, std::vector<T>& v) {
   uint64_t n = 0;
@@ -196,26 +207,33 @@ void take(std::istringstream& in, std::vector<T>& v) {
 }  // namespace
 
 std::string ReplayBuffer::serialize() const {
-  std::ostringstream out;
   const uint64_t header[4] = {capacity_, static_cast<uint64_t>(frame_bytes_), static_cast<uint64_t>(state_size_),
                               static_cast<uint64_t>(config_.prioritized)};
-  out.write(reinterpret_cast<const char*>(header), sizeof(header));
   const uint64_t pos[2] = {head_, size_};
-  out.write(reinterpret_cast<const char*>(pos), sizeof(pos));
-  out.write(reinterpret_cast<const char*>(&max_priority_), sizeof(max_priority_));
-  put(out, frames_), put(out, h_), put(out, c_), put(out, agent_), put(out, prev_), put(out, next_);
-  put(out, action_), put(out, episode_), put(out, step_), put(out, reward_), put(out, terminal_);
-  put(out, truncated_), put(out, used_), put(out, has_state_);
   std::vector<double> priorities(capacity_);
   for (size_t i = 0; i < capacity_; ++i) priorities[i] = tree_.get(i);
-  put(out, priorities);
   std::vector<int64_t> last;
   for (const auto& [agent, slot] : last_) last.push_back(agent), last.push_back(slot);
   const uint64_t nl = last.size();
-  out.write(reinterpret_cast<const char*>(&nl), sizeof(nl));
-  out.write(reinterpret_cast<const char*>(last.data()), static_cast<std::streamsize>(nl * sizeof(int64_t)));
-  put(out, demonstration_);  // last: data saved before it existed ends here
-  return out.str();
+  auto write = [&](ByteWriter& w) {
+    w.raw(header, sizeof(header));
+    w.raw(pos, sizeof(pos));
+    w.raw(&max_priority_, sizeof(max_priority_));
+    w.put(frames_), w.put(h_), w.put(c_), w.put(agent_), w.put(prev_), w.put(next_);
+    w.put(action_), w.put(episode_), w.put(step_), w.put(reward_), w.put(terminal_);
+    w.put(truncated_), w.put(used_), w.put(has_state_);
+    w.put(priorities);
+    w.raw(&nl, sizeof(nl));
+    w.raw(last.data(), nl * sizeof(int64_t));
+    w.put(demonstration_);  // last: data saved before it existed ends here
+  };
+  ByteWriter count;
+  write(count);
+  std::string out;
+  out.reserve(count.size);
+  ByteWriter append{&out};
+  write(append);
+  return out;
 }
 
 void ReplayBuffer::deserialize(const std::string& data) {
