@@ -146,22 +146,12 @@ RecurrenceTimes recurrenceTimes(const LearnerConfig& c, double seconds) {
 
 // The learner's periodic checkpoint (learner_ros: the networks, Adam and the replay), which the
 // updates wait for and which the scaled steady state of the rates above never holds: a learner of
-// configuration c at its full replay capacity, saved four times into a temporary directory with
-// 20 updates between saves; the mean seconds of the last three (the first pays one-time costs).
+// configuration c at its full replay capacity (SteadyLearner unscaled), saved four times into a
+// temporary directory with 20 updates between saves; the mean seconds of the last three (the
+// first pays one-time costs).
 double checkpointSeconds(const LearnerConfig& c) {
-  DqnLearner learner(c);
-  std::mt19937_64 rng(1);
-  std::vector<uint8_t> px(static_cast<size_t>(c.network.input_size) * c.network.input_size * 3);
-  for (auto& v : px) v = static_cast<uint8_t>(rng());
-  const std::vector<float> h(static_cast<size_t>(c.network.lstm_units), 0.1f);
-  for (int i = 0; i < c.replay.capacity; ++i) {  // episodes of 50 frames, the last a crash
-    ObservationRecord o;
-    o.episode = static_cast<uint32_t>(i / 50), o.step = static_cast<uint32_t>(i % 50);
-    o.pixels = px.data(), o.reward = 0.3f, o.terminal = o.step == 49;
-    o.action = o.terminal ? -1 : static_cast<int>(rng() % static_cast<uint64_t>(c.network.num_actions));
-    o.h = h.data(), o.c = h.data();
-    learner.observe(o);
-  }
+  uav_dqn::bench::SteadyLearner steady(c, /*scaled=*/false);
+  DqnLearner& learner = steady.learner();
   char dir[] = "/tmp/learner_bench_XXXXXX";
   if (!mkdtemp(dir)) throw std::runtime_error("learner_bench: cannot create a temporary directory");
   const std::string path = std::string(dir) + "/checkpoint.pt";

@@ -43,8 +43,10 @@ inline learner::LearnerConfig steadyStateConfig(learner::LearnerConfig c) {
 // each of them alike.
 class SteadyLearner {
  public:
-  explicit SteadyLearner(const learner::LearnerConfig& config)
-      : c_(steadyStateConfig(config)),
+  // scaled = false keeps the configuration's own replay and target interval (learner_bench's
+  // checkpoint, which needs the full replay).
+  explicit SteadyLearner(const learner::LearnerConfig& config, bool scaled = true)
+      : c_(scaled ? steadyStateConfig(config) : config),
         learner_(c_),
         pool_(64, std::vector<uint8_t>(static_cast<size_t>(c_.network.input_size) * c_.network.input_size * 3)),
         h_(static_cast<size_t>(c_.network.lstm_units), 0.1f) {
@@ -61,6 +63,7 @@ class SteadyLearner {
     seconds_ += secondsNow() - t0, updates_ += n;
   }
   double updatesPerSecond() const { return seconds_ > 0 ? updates_ / seconds_ : 0.0; }
+  learner::DqnLearner& learner() { return learner_; }
 
  private:
   bool cached() const { return c_.update.target_feature_cache; }

@@ -255,9 +255,10 @@ int reach(const std::string& world, const std::string& dir, uint64_t seed, int f
     }
     successes += f.end == "distance cap";
   }
+  const int flown = flights - first;
   std::printf("reach: world=%s camera=%s seed=%llu flights=%d mean_m=%.2f successes=%d mean_spread_m=%.2f cap_m=%.1f beam=%d\n",
-              world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flights - first,
-              sum / (flights - first), successes, spread / (flights - first),
+              world.c_str(), camera.c_str(), static_cast<unsigned long long>(seed), flown, sum / flown, successes,
+              spread / flown,
               planner.distance_cap_m, planner.beam_width);
   if (!top_png.empty()) {
     writePng(view.image, top_png);
