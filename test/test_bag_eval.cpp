@@ -320,6 +320,7 @@ TEST(BagEval, BadBagsAreClearErrors) {
 namespace {
 
 const std::string kFlightSteps = UAV_DQN_FLIGHT_STEPS;
+const std::string kWorldTool = UAV_DQN_WORLD_TOOL;
 
 // Two validation flights of uav0, as evaluate.launch records them: flight 0 decides actions 12
 // (level, straight; Q 2) and 3 (climb -12, yaw +10.7; Q 1), then crashes at 0.8 m; flight 1 decides
@@ -366,6 +367,23 @@ void writeFlights(const std::string& path, bool complete = true) {
 
 // flight_steps: one row per observation of every flight, joined from step_info, reward and action
 // (a STALE answer left out), in flight order; the top view written; bad bags are clear errors.
+// world_tool's images (topview, snapshot) go through the plots' encoder, whole or not at all: the
+// file is exactly what pngBytes makes of its pixels (imwrite's default made 3-7x the bytes).
+TEST(WorldTool, ImagesAreThePlotsPngsWrittenWhole) {
+  const fs::path d = dir();
+  const std::string png = (d / "top.png").string();
+  const auto [status, out] = run("topview corridor:17 " + png, kWorldTool);
+  ASSERT_EQ(status, 0) << out;
+  const cv::Mat top = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(top.empty()) << png << " is not a readable PNG";
+  EXPECT_TRUE(fileText(png) == pngBytes(top)) << "not pngBytes' encoding";
+  fs::create_directories(d / "taken.png");  // a directory where the image should go: nothing written
+  const auto [bad_status, bad] = run("topview corridor:17 " + (d / "taken.png").string(), kWorldTool);
+  EXPECT_NE(bad_status, 0) << bad;
+  EXPECT_NE(bad.find("taken.png: cannot write"), std::string::npos) << bad;
+  EXPECT_FALSE(fs::exists(d / "taken.png.tmp"));
+}
+
 TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
   const fs::path d = dir() / "flights";
   fs::create_directories(d);

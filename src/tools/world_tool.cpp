@@ -38,9 +38,10 @@
 #include <sstream>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/atomic_file.h"
+#include "evaluation/plot.h"
 #include "sim/camera_preset.h"
 #include "sim/reach_planner.h"
 #include "sim/simulator.h"
@@ -98,6 +99,9 @@ cv::Mat snapshotRow(Simulator& sim) {
   return row;
 }
 
+// The plots' encoder (evaluation::pngBytes: zlib level 6, about half the bytes of imwrite's default).
+void writePng(const cv::Mat& image, const std::string& out) { uav_dqn::writeFileAtomically(out, uav_dqn::evaluation::pngBytes(image)); }
+
 int snapshot(const std::string& world, const std::string& dir, const std::string& pose_text, const std::string& out,
              const std::string& camera, int looks) {
   SimConfig cfg;
@@ -122,11 +126,7 @@ int snapshot(const std::string& world, const std::string& dir, const std::string
   }
   cv::Mat image;
   cv::vconcat(rows, image);
-  const std::string tmp = out + ".tmp.png";
-  if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(out + ": cannot write the image");
-  }
+  writePng(image, out);
   if (cfg.depth_sensor.enabled) {
     std::printf("wrote %s (%dx%d: RGB | true depth | the %s depth sensor's image, %d row(s))\n", out.c_str(), image.cols,
                 image.rows, camera.c_str(), 1 + looks);
@@ -185,14 +185,6 @@ TopView drawTopView(const Simulator& sim) {
   }
   cv::putText(image, sim.world().name, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 2);
   return TopView{image, b, px_per_m};
-}
-
-void writePng(const cv::Mat& image, const std::string& out) {
-  const std::string tmp = out + ".tmp.png";
-  if (!cv::imwrite(tmp, image) || std::rename(tmp.c_str(), out.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(out + ": cannot write the image");
-  }
 }
 
 int topview(const std::string& world, const std::string& dir, const std::string& out) {
