@@ -409,11 +409,12 @@ TEST(Replay, DemonstrationsAreMarkedPerTransitionAndKeptInCheckpoints) {
   c.capacity = 64, c.sequence_length = 3, c.burn_in = 1, c.prioritized = false, c.stored_state = false;
   ReplayBuffer r(c, 12, 0);
   Source s;
-  // Episodes of 6 steps; odd episodes are demonstrations.
+  // Episodes of 6 steps; in odd episodes the odd steps are demonstrations (a mark of its own per
+  // transition, so that a sequence's marks differ from step to step).
   for (uint32_t e = 1; e <= 8; ++e)
     for (uint32_t t = 0; t < 6; ++t) {
       ObservationRecord o = s.record(0, e, t, t == 5 ? -1 : 1, 0.1f, false, t == 5);
-      o.demonstration = e % 2 == 1 && t < 5;
+      o.demonstration = e % 2 == 1 && t % 2 == 1 && t < 5;
       r.add(o);
     }
   auto check = [](const ReplayBuffer& buffer, bool marks) {
@@ -424,12 +425,14 @@ TEST(Replay, DemonstrationsAreMarkedPerTransitionAndKeptInCheckpoints) {
       for (int i = 0; i < b.n; ++i)
         for (int k = 0; k < b.length; ++k) {
           const size_t idx = static_cast<size_t>(k) * b.n + i;
-          const int episode = b.frames[(static_cast<size_t>(b.burn_in + k) * b.n + i) * 12 + 1];
+          const uint8_t* frame = &b.frames[(static_cast<size_t>(b.burn_in + k) * b.n + i) * 12];
+          const int episode = frame[1], step = frame[2];
           if (b.mask[idx] == 0) {
             EXPECT_EQ(b.demonstrations[idx], 0.0f);
             continue;
           }
-          EXPECT_EQ(b.demonstrations[idx], marks && episode % 2 == 1 ? 1.0f : 0.0f) << "episode " << episode;
+          EXPECT_EQ(b.demonstrations[idx], marks && episode % 2 == 1 && step % 2 == 1 ? 1.0f : 0.0f)
+              << "episode " << episode << " step " << step;
           (b.demonstrations[idx] > 0 ? marked : unmarked)++;
         }
     }
