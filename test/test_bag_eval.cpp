@@ -365,10 +365,8 @@ void writeFlights(const std::string& path, bool complete = true) {
 
 }  // namespace
 
-// flight_steps: one row per observation of every flight, joined from step_info, reward and action
-// (a STALE answer left out), in flight order; the top view written; bad bags are clear errors.
 // world_tool's images (topview, snapshot) go through the plots' encoder, whole or not at all: the
-// file is exactly what pngBytes makes of its pixels (imwrite's default made 3-7x the bytes).
+// file is exactly what pngBytes makes of its pixels (imwrite's default made up to 6.6x the bytes).
 TEST(WorldTool, ImagesAreThePlotsPngsWrittenWhole) {
   const fs::path d = dir();
   const std::string png = (d / "top.png").string();
@@ -384,6 +382,8 @@ TEST(WorldTool, ImagesAreThePlotsPngsWrittenWhole) {
   EXPECT_FALSE(fs::exists(d / "taken.png.tmp"));
 }
 
+// flight_steps: one row per observation of every flight, joined from step_info, reward and action
+// (a STALE answer left out), in flight order; the top view written; bad bags are clear errors.
 TEST(FlightSteps, RowsJoinTheTopicsOfEachStep) {
   const fs::path d = dir() / "flights";
   fs::create_directories(d);

@@ -100,7 +100,9 @@ cv::Mat snapshotRow(Simulator& sim) {
 }
 
 // The plots' encoder (evaluation::pngBytes: zlib level 6, about half the bytes of imwrite's default).
-void writePng(const cv::Mat& image, const std::string& out) { uav_dqn::writeFileAtomically(out, uav_dqn::evaluation::pngBytes(image)); }
+void writePng(const cv::Mat& image, const std::string& out) {
+  uav_dqn::writeFileAtomically(out, uav_dqn::evaluation::pngBytes(image));
+}
 
 int snapshot(const std::string& world, const std::string& dir, const std::string& pose_text, const std::string& out,
              const std::string& camera, int looks) {
