@@ -172,6 +172,11 @@ TEST(Config, DemonstrationsAreOffInThePapersPresetsAndReadStrictly) {
   valid.name = "improved_depth", valid.network.depth_valid_channel = false;
   EXPECT_EQ(toYaml(valid), toYaml(loadLearnerConfig(dir + "ablations/improved_depth.yaml")));
   EXPECT_NE(configError("network: {input: rgb, depth_valid_channel: true}").find("depth_valid_channel"), std::string::npos);
+  // The replay's ablation: improved_depth with ten times its capacity and nothing else.
+  LearnerConfig large = loadLearnerConfig(dir + "ablations/improved_depth_replay.yaml");
+  EXPECT_EQ(large.replay.capacity, 100000);
+  large.name = "improved_depth", large.replay.capacity = 10000;
+  EXPECT_EQ(toYaml(large), toYaml(loadLearnerConfig(dir + "ablations/improved_depth.yaml")));
   const LearnerConfig c = parseLearnerConfig("demonstrations: {episode_share: 0.25, until: 1000, margin: 0.5, weight: 2}", "x");
   EXPECT_DOUBLE_EQ(c.demonstrations.episode_share, 0.25);
   EXPECT_EQ(c.demonstrations.until, 1000);
