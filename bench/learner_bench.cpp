@@ -6,7 +6,7 @@
 // both), the same float32 updates in Python (python3-torch, the same LibTorch), and matmuls for
 // the machine's reachable GFLOP/s in each precision, and the LSTM's recurrence against the same
 // steps in LibTorch's operations, and the periodic checkpoint of the depth preset with its full
-// replay. All on `threads` torch threads (default 1).
+// replay (its serialisation, which the updates wait for, and its write beside them). All on `threads` torch threads (default 1).
 // Usage: rosrun uav_dqn learner_bench [seconds_per_config] [threads]
 #include <algorithm>
 #include <chrono>
@@ -145,26 +145,32 @@ RecurrenceTimes recurrenceTimes(const LearnerConfig& c, double seconds) {
 }
 
 // The learner's periodic checkpoint (learner_ros: the networks, Adam and the replay), which the
-// updates wait for and which the scaled steady state of the rates above never holds: a learner of
-// configuration c at its full replay capacity (SteadyLearner unscaled), saved four times into a
-// temporary directory with 20 updates between saves; the mean seconds of the last three (the
-// first pays one-time costs).
-double checkpointSeconds(const LearnerConfig& c) {
+// scaled steady state of the rates above never holds: a learner of configuration c at its full
+// replay capacity (SteadyLearner unscaled), saved four times into a temporary directory with 20
+// updates between saves; the mean seconds of the last three (the first pays one-time costs) of
+// its serialisation, which the updates wait for, and of the file's write, which learner_ros does
+// on a thread of its own while they go on.
+struct CheckpointTimes {
+  double serialise_s = 0, write_s = 0;
+};
+CheckpointTimes checkpointTimes(const LearnerConfig& c) {
   uav_dqn::bench::SteadyLearner steady(c, /*scaled=*/false);
   DqnLearner& learner = steady.learner();
   char dir[] = "/tmp/learner_bench_XXXXXX";
   if (!mkdtemp(dir)) throw std::runtime_error("learner_bench: cannot create a temporary directory");
   const std::string path = std::string(dir) + "/checkpoint.pt";
-  double spent = 0;
+  CheckpointTimes t;
   for (int i = 0; i < 4; ++i) {
     for (int u = 0; u < 20; ++u) learner.update();
     const double t0 = now();
-    learner.saveCheckpoint(path, true);
-    if (i > 0) spent += now() - t0;
+    std::string bytes = learner.checkpointBytes(true);
+    const double t1 = now();
+    uav_dqn::learner::writeCheckpointFile(path, std::move(bytes));
+    if (i > 0) t.serialise_s += (t1 - t0) / 3, t.write_s += (now() - t1) / 3;
   }
   std::remove(path.c_str());
   rmdir(dir);
-  return spent / 3;
+  return t;
 }
 
 int main(int argc, char** argv) {
@@ -304,18 +310,20 @@ int main(int argc, char** argv) {
     if (k.name == "improved_depth") depth_ups = best.ups;
   }
   // Its share of a training's learner time at train.launch's checkpoint_every_updates (1000).
-  const double checkpoint_s = checkpointSeconds(configure(Case{"improved_depth", "ablations/improved_depth", -1, -1, ""},
-                                                          bf16 ? "bfloat16" : "float32", true));
-  const double checkpoint_share = checkpoint_s / (checkpoint_s + 1000 / depth_ups);
-  std::printf("checkpoint of improved_depth with its full replay: %.2f s, %.1f %% of the learner's time at one "
-              "checkpoint per 1000 updates\n", checkpoint_s, 100 * checkpoint_share);
+  // The updates wait for the serialisation only (checkpoint_s); the write goes on beside them.
+  const CheckpointTimes ck = checkpointTimes(configure(Case{"improved_depth", "ablations/improved_depth", -1, -1, ""},
+                                                       bf16 ? "bfloat16" : "float32", true));
+  const double checkpoint_s = ck.serialise_s, checkpoint_share = checkpoint_s / (checkpoint_s + 1000 / depth_ups);
+  std::printf("checkpoint of improved_depth with its full replay: serialised in %.2f s (the updates wait: %.1f %% of "
+              "the learner's time at one checkpoint per 1000 updates), written in %.2f s beside them\n",
+              checkpoint_s, 100 * checkpoint_share, ck.write_s);
   const RecurrenceTimes rec = recurrenceTimes(configure(Case{"improved", "improved", -1, -1, ""}, "float32", true), seconds);
   std::printf("recurrence of an improved update (online 13 steps with backward, target 13): %.2f ms, the same steps "
               "in LibTorch's operations with autograd %.2f ms (x%.2f)\n",
               rec.ours_ms, rec.libtorch_ms, rec.libtorch_ms / rec.ours_ms);
   std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
-              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f checkpoint_s=%.2f checkpoint_share=%.3f\n",
+              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f checkpoint_s=%.2f checkpoint_share=%.3f checkpoint_write_s=%.2f\n",
               improved_ups, min_ratio, min_fraction, min_speedup, min_work, rec.libtorch_ms / rec.ours_ms, checkpoint_s,
-              checkpoint_share);
+              checkpoint_share, ck.write_s);
   return 0;
 }

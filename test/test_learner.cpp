@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "common/process.h"
+#include "file_text.h"
 #include "learner/adam.h"
 #include "learner/dqn.h"
 #include "learner/lstm.h"
@@ -947,6 +948,33 @@ TEST(Checkpoint, RoundTripIsExactAndBadFilesAreClearErrors) {
   Policy wrong(small(false).network, 0);
   EXPECT_THROW(wrong.loadWeights(a.exportPolicy()), CheckpointError);
   EXPECT_THROW(wrong.loadWeights("junk"), CheckpointError);
+}
+
+// The two halves of a save apart, as learner_ros's periodic checkpoint uses them: the bytes taken
+// at one update and written after the learner has gone on are the checkpoint of that update, the
+// same file saveCheckpoint writes then; a write that fails is a clear error and leaves no file.
+TEST(Checkpoint, BytesTakenNowAreWrittenLaterAsTheyWere) {
+  LearnerConfig c = small(true);
+  DqnLearner a(c);
+  std::mt19937_64 rng(1);
+  fillOneStepEpisodes(a, 100, 3, 1.0f, rng);
+  for (int u = 0; u < 20; ++u) a.update();
+  std::string bytes = a.checkpointBytes(true);
+  const int64_t env_steps = a.envSteps();
+  const std::string now = tmpFile("now.ckpt"), later = tmpFile("later.ckpt");
+  a.saveCheckpoint(now, true);
+  fillOneStepEpisodes(a, 10, 3, 1.0f, rng);
+  for (int u = 0; u < 5; ++u) a.update();  // the learner goes on while the bytes wait for their write
+  EXPECT_THROW(writeCheckpointFile(tmpFile("no_such_dir/x.ckpt"), bytes), CheckpointError);
+  EXPECT_FALSE(fs::exists(tmpFile("no_such_dir")));
+  writeCheckpointFile(later, std::move(bytes));
+  EXPECT_FALSE(fs::exists(later + ".tmp"));
+  EXPECT_EQ(fileText(later), fileText(now));
+  DqnLearner b(c);
+  b.loadCheckpoint(later);
+  EXPECT_EQ(b.updates(), 20);
+  EXPECT_EQ(b.envSteps(), env_steps);
+  EXPECT_GT(a.envSteps(), env_steps);
 }
 
 // glibc keeps freed memory below M_TRIM_THRESHOLD (1 GiB, tuneProcess): without handing back what a

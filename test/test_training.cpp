@@ -72,10 +72,16 @@ TEST(TrainingRun, EndsByItselfThenResumes) {
   fs::remove_all(run);
   // The first run's bag lz4-compressed and split into ~2 MB chunks (train_0_0.bag, train_0_1.bag, ...).
   std::string log;
-  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 bag_split_mb:=2 run_dir:=" + run.string(), 240,
-                  &log),
+  // Periodic checkpoints every 50 of its ~200 updates: each written on a thread of its own while
+  // the updates go on, each logged once it is on disk, and the final one after the last of them.
+  ASSERT_EQ(train("agents:=2 max_iterations:=500 max_episode_steps:=60 bag_split_mb:=2 checkpoint_every_updates:=50 "
+                  "run_dir:=" + run.string(), 240, &log),
             0)
       << "the run did not end by itself in time";
+  EXPECT_NE(log.find("at 50 updates (periodic; "), std::string::npos) << log;
+  EXPECT_NE(log.find("while the updates went on)"), std::string::npos) << log;
+  EXPECT_NE(log.find(" updates (final; "), std::string::npos) << log;
+  EXPECT_EQ(log.find("checkpoint failed"), std::string::npos) << log;
   // The learner's own sign of a finished training (roslaunch exits 0 when interrupted too), which
   // the experiment tool goes by: RUN/done with its figures, after the final checkpoint.
   EXPECT_NE(fileText(run / "done").find("\niterations: 500\nmax_iterations: 500\nupdates: "), std::string::npos)

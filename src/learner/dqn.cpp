@@ -264,7 +264,7 @@ std::string DqnLearner::exportPolicy(bool bfloat16_weights) const {
   return writePolicy(nets_->online, config_.network, config_.name, bfloat16_weights);
 }
 
-void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const {
+std::string DqnLearner::checkpointBytes(bool with_replay) const {
   torch::serialize::OutputArchive archive;
   archive.write("meta/format", c10::IValue(std::string(kCheckpointFormat)));
   archive.write("meta/signature", c10::IValue(config_.network.signature()));
@@ -284,29 +284,40 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
   archive.write("target", target);
   archive.write("optimizer", optimizer);
   // The replay's bytes go into the archive without a copy: the tensor views the string, which
-  // outlives the write below.
+  // outlives the save below.
   const std::string replay = with_replay ? replay_->serialize() : std::string();
   if (with_replay)
     archive.write("replay", torch::from_blob(const_cast<char*>(replay.data()), {static_cast<int64_t>(replay.size())},
                                              torch::kUInt8));
+  // The archive is the replay, the two networks and Adam's two moments (4 x the weights) and a
+  // little more: reserved once, so that a replay of gigabytes is not copied by the string's growth.
+  int64_t weight_bytes = 0;
+  for (const auto& p : nets_->online->parameters()) weight_bytes += p.numel() * p.element_size();
+  std::string bytes;
+  bytes.reserve(replay.size() + 4 * static_cast<size_t>(weight_bytes) + (1 << 20));
+  try {
+    archive.save_to([&](const void* data, size_t n) -> size_t {
+      bytes.append(static_cast<const char*>(data), n);
+      return n;
+    });
+  } catch (const c10::Error& e) {
+    throw CheckpointError(std::string("cannot serialise the checkpoint: ") + e.what_without_backtrace());
+  }
+  return bytes;
+}
 
-  // Written through our own function: LibTorch's file writer throws from a destructor when a write
-  // fails (a full disk ends the process); here a failed write is remembered, the archive finishes
-  // into nowhere, and the temporary is removed: the last good checkpoint stays.
+void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const {
+  writeCheckpointFile(path, checkpointBytes(with_replay));
+}
+
+void writeCheckpointFile(const std::string& path, std::string bytes) {
+  const ReleaseFreedMemoryOnExit release;  // after the bytes below are freed, also on a failure
+  const std::string held = std::move(bytes);
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw CheckpointError(path + ": cannot create " + tmp + ": " + std::strerror(errno));
   int error = 0;
-  try {
-    archive.save_to([&](const void* data, size_t n) -> size_t {
-      if (error == 0 && std::fwrite(data, 1, n, f) != n) error = errno ? errno : EIO;
-      return n;
-    });
-  } catch (const c10::Error& e) {
-    std::fclose(f);
-    std::remove(tmp.c_str());
-    throw CheckpointError(path + ": cannot write the checkpoint: " + e.what_without_backtrace());
-  }
+  if (std::fwrite(held.data(), 1, held.size(), f) != held.size()) error = errno ? errno : EIO;
   if (std::fflush(f) != 0 && error == 0) error = errno;
   if (::fsync(::fileno(f)) != 0 && error == 0) error = errno;
   if (std::fclose(f) != 0 && error == 0) error = errno;
@@ -319,7 +330,6 @@ void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const
     std::remove(tmp.c_str());
     throw CheckpointError(path + ": cannot move the written checkpoint into place");
   }
-  releaseFreedMemory();
 }
 
 void DqnLearner::loadCheckpoint(const std::string& path) {

@@ -277,16 +277,65 @@ void LearnerRos::progress(double dt) {
     }
 }
 
-bool LearnerRos::checkpoint(const char* why) {
+bool LearnerRos::checkpoint(const char* why, bool in_background) {
+  finishWrite(/*wait=*/true);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto seconds = [](std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  std::string bytes;
   try {
-    learner_->saveCheckpoint(checkpoint_path_, save_replay_);
-    save_message_ = "saved " + checkpoint_path_ + " at " + std::to_string(learner_->updates()) + " updates (" + why + ")";
-    ROS_INFO("learner: %s", save_message_.c_str());
-    return true;
+    bytes = learner_->checkpointBytes(save_replay_);
   } catch (const std::exception& e) {
-    save_message_ = std::string("checkpoint failed: ") + e.what();
-    ROS_ERROR("learner: %s", save_message_.c_str());
+    reportSave(false, e.what());
     return false;
+  }
+  char timing[96];
+  std::snprintf(timing, sizeof timing, "%.1f MB, serialised in %.2f s", bytes.size() / 1e6,
+                seconds(std::chrono::steady_clock::now() - t0));
+  const std::string message = "saved " + checkpoint_path_ + " at " + std::to_string(learner_->updates()) +
+                              " updates (" + why + "; " + timing;
+  if (in_background) {
+    write_message_ = message;
+    write_start_ = std::chrono::steady_clock::now();
+    write_ = std::async(std::launch::async, [path = checkpoint_path_, bytes = std::move(bytes)]() mutable {
+      learner::writeCheckpointFile(path, std::move(bytes));
+    });
+    return true;
+  }
+  const auto w0 = std::chrono::steady_clock::now();
+  try {
+    learner::writeCheckpointFile(checkpoint_path_, std::move(bytes));
+  } catch (const std::exception& e) {
+    reportSave(false, e.what());
+    return false;
+  }
+  std::snprintf(timing, sizeof timing, ", written in %.2f s)", seconds(std::chrono::steady_clock::now() - w0));
+  reportSave(true, message + timing);
+  return true;
+}
+
+bool LearnerRos::finishWrite(bool wait) {
+  if (!write_.valid()) return true;
+  if (!wait && write_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return true;
+  try {
+    write_.get();
+  } catch (const std::exception& e) {
+    reportSave(false, e.what());
+    return false;
+  }
+  char timing[96];
+  std::snprintf(timing, sizeof timing, ", written in %.2f s while the updates went on)",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start_).count());
+  reportSave(true, write_message_ + timing);
+  return true;
+}
+
+void LearnerRos::reportSave(bool ok, const std::string& message) {
+  if (ok) {
+    save_message_ = message;
+    ROS_INFO("learner: %s", save_message_.c_str());
+  } else {
+    save_message_ = "checkpoint failed: " + message;
+    ROS_ERROR("learner: %s", save_message_.c_str());
   }
 }
 
@@ -353,7 +402,7 @@ void LearnerRos::trainLoop() {
       progress_target_frames_ += s.target_frames, progress_target_computed_ += s.target_frames_computed;
       progress_demonstration_share_sum_ += s.demonstration_share, progress_margin_loss_sum_ += s.margin_loss;
       if (learner_->updates() % weights_every_ == 0) publishWeights();
-      if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic");
+      if (learner_->updates() % checkpoint_every_ == 0) checkpoint("periodic", /*in_background=*/true);
     }
     if (save) {
       checkpoint("requested");
@@ -361,6 +410,7 @@ void LearnerRos::trainLoop() {
       save_requested_ = false, save_done_ = true;
       saved_.notify_all();
     }
+    finishWrite(/*wait=*/false);
     const auto now = std::chrono::steady_clock::now();
     const double since_stats = std::chrono::duration<double>(now - last_stats).count();
     if (since_stats >= stats_period_s_) publishStats(since_stats), last_stats = now;

@@ -1,14 +1,17 @@
 // The learner node: Experience from any number of agents in, transitions rebuilt per agent, Double
 // DQN updates on a thread of their own at the configured replay ratio (wait_before_train,
 // train_interval), PolicyWeights (latched) every K updates, TrainStats every few seconds,
-// checkpoints every M updates, on the save_checkpoint service and on shutdown; resume from the
-// newest checkpoint. A run that reached max_iterations ends with RUN/done (its figures, written
-// after the final checkpoint): the experiment tool's sign of a finished training.
+// checkpoints every M updates (written to disk beside the updates), on the save_checkpoint service
+// and on shutdown; resume from the newest checkpoint. A run that reached max_iterations ends with
+// RUN/done (its figures, written after the final checkpoint): the experiment tool's sign of a
+// finished training.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -60,7 +63,12 @@ class LearnerRos {
   void publishWeights();
   void publishStats(double dt);
   void progress(double dt);
-  bool checkpoint(const char* why);  // false when it failed (logged)
+  // false when it failed (logged). in_background (the periodic one): serialised here, which the
+  // updates wait for, and written to disk on a thread of its own while they go on; otherwise
+  // written before it returns. Either way after the write in flight, if any: one at a time.
+  bool checkpoint(const char* why, bool in_background = false);
+  bool finishWrite(bool wait);  // the background write's outcome logged once it is done; false: it failed
+  void reportSave(bool ok, const std::string& message);  // save_message_ and the log
   void markDone();                    // RUN/done, after the final checkpoint
 
   ros::NodeHandle nh_;
@@ -82,6 +90,10 @@ class LearnerRos {
   bool save_requested_ = false, save_done_ = false;
   std::string save_message_;
   std::condition_variable saved_;
+
+  std::future<void> write_;         // the periodic checkpoint's write in flight (training thread)
+  std::string write_message_;       // what is logged when it succeeds
+  std::chrono::steady_clock::time_point write_start_;
 
   std::atomic<bool> stop_{false}, done_{false};
   std::thread thread_;
