@@ -49,7 +49,8 @@ target_link_libraries(uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)
 # floating-point exception flags).
 set_source_files_properties(src/learner/lstm.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 add_library(uav_dqn_learner
-  src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/dqn.cpp src/learner/progress.cpp src/learner/adam.cpp)
+  src/learner/sum_tree.cpp src/learner/replay.cpp src/learner/dqn.cpp src/learner/progress.cpp src/learner/adam.cpp
+  src/learner/checkpoint_file.cpp)
 target_link_libraries(uav_dqn_learner uav_dqn_policy ${TORCH_LIBRARIES} yaml-cpp)
 # Adam's loop vectorises only where sqrt need not set errno (nothing reads it).
 set_source_files_properties(src/learner/adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

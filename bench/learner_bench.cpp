@@ -27,6 +27,7 @@
 
 #include "args.h"
 #include "learner_rate.h"
+#include "learner/checkpoint_file.h"
 #include "learner/dqn.h"
 #include "learner/lstm.h"
 

@@ -16,6 +16,7 @@
 #include "common/process.h"
 #include "file_text.h"
 #include "learner/adam.h"
+#include "learner/checkpoint_file.h"
 #include "learner/dqn.h"
 #include "learner/lstm.h"
 #include "learner/network.h"
@@ -975,6 +976,34 @@ TEST(Checkpoint, BytesTakenNowAreWrittenLaterAsTheyWere) {
   EXPECT_EQ(b.updates(), 20);
   EXPECT_EQ(b.envSteps(), env_steps);
   EXPECT_GT(a.envSteps(), env_steps);
+}
+
+// learner_ros's periodic checkpoint goes through a CheckpointWriter: one write at a time, so that an
+// older checkpoint written in the background never lands on a newer one; a background write that
+// fails reports its error and leaves the previous file.
+TEST(Checkpoint, TheWriterWritesOneAtATimeAndReportsEachOnce) {
+  const std::string path = tmpFile("writer.ckpt");
+  CheckpointWriter w;
+  EXPECT_FALSE(w.finished(true));
+  const std::string big(64 << 20, 'a');
+  w.start(path, big);
+  EXPECT_THROW(w.write(path, "b"), std::logic_error);  // the first is unfinished or untaken
+  EXPECT_THROW(w.start(path, "b"), std::logic_error);
+  const auto first = w.finished(/*wait=*/true);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->error, "");
+  EXPECT_GT(first->seconds, 0.0);
+  EXPECT_FALSE(w.finished(true)) << "an outcome is reported once";
+  EXPECT_EQ(fileText(path), big);
+  w.write(path, "b");
+  EXPECT_EQ(fileText(path), "b");
+  w.start(tmpFile("no_such_dir/writer.ckpt"), "c");
+  const auto failed = w.finished(true);
+  ASSERT_TRUE(failed);
+  EXPECT_NE(failed->error.find("cannot create"), std::string::npos) << failed->error;
+  EXPECT_EQ(fileText(path), "b");
+  EXPECT_THROW(w.write(tmpFile("no_such_dir/writer.ckpt"), "d"), CheckpointError);
+  fs::remove(path);
 }
 
 // glibc keeps freed memory below M_TRIM_THRESHOLD (1 GiB, tuneProcess): without handing back what a

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "learner/adam.h"
+#include "learner/checkpoint_file.h"
 #include "learner/network.h"
 #include "learner/network_io.h"
 
@@ -308,28 +309,6 @@ std::string DqnLearner::checkpointBytes(bool with_replay) const {
 
 void DqnLearner::saveCheckpoint(const std::string& path, bool with_replay) const {
   writeCheckpointFile(path, checkpointBytes(with_replay));
-}
-
-void writeCheckpointFile(const std::string& path, std::string bytes) {
-  const ReleaseFreedMemoryOnExit release;  // after the bytes below are freed, also on a failure
-  const std::string held = std::move(bytes);
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw CheckpointError(path + ": cannot create " + tmp + ": " + std::strerror(errno));
-  int error = 0;
-  if (std::fwrite(held.data(), 1, held.size(), f) != held.size()) error = errno ? errno : EIO;
-  if (std::fflush(f) != 0 && error == 0) error = errno;
-  if (::fsync(::fileno(f)) != 0 && error == 0) error = errno;
-  if (std::fclose(f) != 0 && error == 0) error = errno;
-  if (error != 0) {
-    std::remove(tmp.c_str());
-    throw CheckpointError(path + ": cannot write the checkpoint (" + std::strerror(error) +
-                          "); the previous checkpoint, if any, is unchanged");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw CheckpointError(path + ": cannot move the written checkpoint into place");
-  }
 }
 
 void DqnLearner::loadCheckpoint(const std::string& path) {

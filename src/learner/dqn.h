@@ -75,8 +75,8 @@ class DqnLearner {
   std::string exportPolicy(bool bfloat16_weights = false) const;
 
   // One file, written atomically (temporary file, fsync, rename). with_replay adds the buffer.
-  // saveCheckpoint = writeCheckpointFile(path, checkpointBytes(with_replay)): the two halves apart
-  // let a caller write the bytes on another thread while the learner goes on (learner_ros).
+  // saveCheckpoint = writeCheckpointFile(path, checkpointBytes(with_replay)) (checkpoint_file.h):
+  // the two halves apart let a caller write the bytes on another thread while the learner goes on.
   void saveCheckpoint(const std::string& path, bool with_replay) const;
   std::string checkpointBytes(bool with_replay) const;  // the whole checkpoint, in memory
   void loadCheckpoint(const std::string& path);  // throws CheckpointError; all or nothing
@@ -90,11 +90,5 @@ class DqnLearner {
   int64_t updates_ = 0, env_steps_ = 0;
   std::atomic<int64_t> episodes_{0};
 };
-
-// Writes a checkpoint's bytes to path: a temporary file, fsync, then rename, so that the file is
-// either the previous checkpoint or the whole new one. Throws CheckpointError (the previous
-// checkpoint, if any, unchanged); touches no learner, so it may run on any thread. The bytes are
-// freed and their memory given back to the system before it returns.
-void writeCheckpointFile(const std::string& path, std::string bytes);
 
 }  // namespace uav_dqn::learner

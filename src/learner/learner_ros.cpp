@@ -280,7 +280,6 @@ void LearnerRos::progress(double dt) {
 bool LearnerRos::checkpoint(const char* why, bool in_background) {
   finishWrite(/*wait=*/true);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto seconds = [](std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); };
   std::string bytes;
   try {
     bytes = learner_->checkpointBytes(save_replay_);
@@ -290,41 +289,34 @@ bool LearnerRos::checkpoint(const char* why, bool in_background) {
   }
   char timing[96];
   std::snprintf(timing, sizeof timing, "%.1f MB, serialised in %.2f s", bytes.size() / 1e6,
-                seconds(std::chrono::steady_clock::now() - t0));
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   const std::string message = "saved " + checkpoint_path_ + " at " + std::to_string(learner_->updates()) +
                               " updates (" + why + "; " + timing;
   if (in_background) {
     write_message_ = message;
-    write_start_ = std::chrono::steady_clock::now();
-    write_ = std::async(std::launch::async, [path = checkpoint_path_, bytes = std::move(bytes)]() mutable {
-      learner::writeCheckpointFile(path, std::move(bytes));
-    });
+    writer_.start(checkpoint_path_, std::move(bytes));
     return true;
   }
-  const auto w0 = std::chrono::steady_clock::now();
   try {
-    learner::writeCheckpointFile(checkpoint_path_, std::move(bytes));
+    const double seconds = writer_.write(checkpoint_path_, std::move(bytes));
+    std::snprintf(timing, sizeof timing, ", written in %.2f s)", seconds);
   } catch (const std::exception& e) {
     reportSave(false, e.what());
     return false;
   }
-  std::snprintf(timing, sizeof timing, ", written in %.2f s)", seconds(std::chrono::steady_clock::now() - w0));
   reportSave(true, message + timing);
   return true;
 }
 
 bool LearnerRos::finishWrite(bool wait) {
-  if (!write_.valid()) return true;
-  if (!wait && write_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return true;
-  try {
-    write_.get();
-  } catch (const std::exception& e) {
-    reportSave(false, e.what());
+  const std::optional<learner::CheckpointWriter::Outcome> o = writer_.finished(wait);
+  if (!o) return true;
+  if (!o->error.empty()) {
+    reportSave(false, o->error);
     return false;
   }
   char timing[96];
-  std::snprintf(timing, sizeof timing, ", written in %.2f s while the updates went on)",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start_).count());
+  std::snprintf(timing, sizeof timing, ", written in %.2f s while the updates went on)", o->seconds);
   reportSave(true, write_message_ + timing);
   return true;
 }

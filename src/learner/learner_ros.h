@@ -8,10 +8,8 @@
 #pragma once
 
 #include <atomic>
-#include <chrono>
 #include <condition_variable>
 #include <deque>
-#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -22,6 +20,7 @@
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
+#include "learner/checkpoint_file.h"
 #include "learner/dqn.h"
 #include "uav_dqn/EpisodeStats.h"
 #include "uav_dqn/Experience.h"
@@ -91,9 +90,8 @@ class LearnerRos {
   std::string save_message_;
   std::condition_variable saved_;
 
-  std::future<void> write_;         // the periodic checkpoint's write in flight (training thread)
-  std::string write_message_;       // what is logged when it succeeds
-  std::chrono::steady_clock::time_point write_start_;
+  learner::CheckpointWriter writer_;  // training thread only
+  std::string write_message_;         // what is logged when the background write succeeds
 
   std::atomic<bool> stop_{false}, done_{false};
   std::thread thread_;
