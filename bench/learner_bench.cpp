@@ -318,13 +318,18 @@ int main(int argc, char** argv) {
   std::printf("checkpoint of improved_depth with its full replay: serialised in %.2f s (the updates wait: %.1f %% of "
               "the learner's time at one checkpoint per 1000 updates), written in %.2f s beside them\n",
               checkpoint_s, 100 * checkpoint_share, ck.write_s);
+  // The same with ten times the replay (ablations/improved_depth_replay: 100,000 transitions).
+  const CheckpointTimes big = checkpointTimes(configure(Case{"improved_depth_replay", "ablations/improved_depth_replay",
+                                                             -1, -1, ""}, bf16 ? "bfloat16" : "float32", true));
+  std::printf("checkpoint of improved_depth_replay (100,000 transitions): serialised in %.2f s, written in %.2f s\n",
+              big.serialise_s, big.write_s);
   const RecurrenceTimes rec = recurrenceTimes(configure(Case{"improved", "improved", -1, -1, ""}, "float32", true), seconds);
   std::printf("recurrence of an improved update (online 13 steps with backward, target 13): %.2f ms, the same steps "
               "in LibTorch's operations with autograd %.2f ms (x%.2f)\n",
               rec.ours_ms, rec.libtorch_ms, rec.libtorch_ms / rec.ours_ms);
   std::printf("learner_bench: updates_per_s_improved=%.2f python_ratio=%.2f flops_fraction=%.2f "
-              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f checkpoint_s=%.2f checkpoint_share=%.3f checkpoint_write_s=%.2f\n",
+              "speedup_vs_baseline=%.2f work_ratio=%.2f recurrence_speedup=%.2f checkpoint_s=%.2f checkpoint_share=%.3f checkpoint_write_s=%.2f checkpoint_replay100k_s=%.2f checkpoint_replay100k_write_s=%.2f\n",
               improved_ups, min_ratio, min_fraction, min_speedup, min_work, rec.libtorch_ms / rec.ours_ms, checkpoint_s,
-              checkpoint_share, ck.write_s);
+              checkpoint_share, ck.write_s, big.serialise_s, big.write_s);
   return 0;
 }
