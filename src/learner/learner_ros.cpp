@@ -308,17 +308,12 @@ bool LearnerRos::checkpoint(const char* why, bool in_background) {
   return true;
 }
 
-bool LearnerRos::finishWrite(bool wait) {
+void LearnerRos::finishWrite(bool wait) {
   const std::optional<learner::CheckpointWriter::Outcome> o = writer_.finished(wait);
-  if (!o) return true;
-  if (!o->error.empty()) {
-    reportSave(false, o->error);
-    return false;
-  }
+  if (!o) return;
   char timing[96];
   std::snprintf(timing, sizeof timing, ", written in %.2f s while the updates went on)", o->seconds);
-  reportSave(true, write_message_ + timing);
-  return true;
+  reportSave(o->error.empty(), o->error.empty() ? write_message_ + timing : o->error);
 }
 
 void LearnerRos::reportSave(bool ok, const std::string& message) {

@@ -66,7 +66,7 @@ class LearnerRos {
   // updates wait for, and written to disk on a thread of its own while they go on; otherwise
   // written before it returns. Either way after the write in flight, if any: one at a time.
   bool checkpoint(const char* why, bool in_background = false);
-  bool finishWrite(bool wait);  // the background write's outcome logged once it is done; false: it failed
+  void finishWrite(bool wait);  // the background write's outcome logged once it is done (or, wait: now)
   void reportSave(bool ok, const std::string& message);  // save_message_ and the log
   void markDone();                    // RUN/done, after the final checkpoint
 
